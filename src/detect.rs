@@ -1,0 +1,348 @@
+//! Broad phase: a cell grid with a skin (Verlet list), the bond list and the
+//! sphere-wall candidates. The list is rebuilt only when something may have
+//! moved by more than the skin; a pair that stays within reach keeps its
+//! history across rebuilds.
+
+use crate::Vec3;
+use crate::laws::{BondState, LinearState};
+use crate::model::{Particles, Wall};
+
+/// A candidate frictional contact between two unbonded spheres (a < b).
+#[derive(Clone, Copy, Debug)]
+pub struct ContactPair {
+    /// First particle.
+    pub a: u32,
+    /// Second particle.
+    pub b: u32,
+    /// Index of the contact law.
+    pub law: u16,
+    /// Normal at the previous step, for transporting the history.
+    pub normal: Vec3,
+    /// History of the contact law.
+    pub state: LinearState,
+}
+
+/// A candidate contact between a wall and a sphere.
+#[derive(Clone, Copy, Debug)]
+pub struct WallPair {
+    /// Wall index.
+    pub wall: u32,
+    /// Particle index.
+    pub particle: u32,
+    /// Index of the contact law.
+    pub law: u16,
+    /// History of the contact law.
+    pub state: LinearState,
+}
+
+/// A bond between two spheres (a < b), intact or broken. Broken bonds stay in
+/// the list as frictional contacts, so their pair is reported as `broken`.
+#[derive(Clone, Copy, Debug)]
+pub struct Bond {
+    /// First particle.
+    pub a: u32,
+    /// Second particle.
+    pub b: u32,
+    /// Index of the bond law.
+    pub law: u16,
+    /// Index of the frictional contact law acting in parallel, if any.
+    pub contact_law: Option<u16>,
+    /// Whether the bond still holds.
+    pub intact: bool,
+    /// Normal at the previous step.
+    pub normal: Vec3,
+    /// Bond history and strengths.
+    pub bond: BondState,
+    /// History of the parallel frictional contact.
+    pub contact: LinearState,
+}
+
+/// Candidate pairs within reach (radii plus skin), kept between rebuilds.
+#[derive(Debug, Default)]
+pub struct NeighborList {
+    /// Extra reach beyond touching, m.
+    pub skin: f64,
+    /// Sphere-sphere candidates, sorted by (a, b).
+    pub pairs: Vec<ContactPair>,
+    /// Sphere-wall candidates, sorted by (wall, particle).
+    pub wall_pairs: Vec<WallPair>,
+    /// Number of rebuilds so far.
+    pub rebuilds: u64,
+    reference: Vec<Vec3>,
+    wall_reference: Vec<Vec3>,
+    spare_pairs: Vec<ContactPair>,
+    spare_wall_pairs: Vec<WallPair>,
+    cell_start: Vec<u32>,
+    cell_items: Vec<u32>,
+    cell_of: Vec<u32>,
+    /// Bonded partners of each particle (CSR), excluded from the list.
+    bond_offsets: Vec<u32>,
+    bond_partners: Vec<u32>,
+}
+
+/// Which contact law (if any) acts between two materials.
+pub trait LawTable {
+    /// Contact law index for materials `ma`, `mb` of two spheres.
+    fn sphere_law(&self, ma: u16, mb: u16) -> Option<u16>;
+    /// Contact law index for a wall of material `mw` and a sphere of `mp`.
+    fn wall_law(&self, mw: u16, mp: u16) -> Option<u16>;
+}
+
+impl NeighborList {
+    /// An empty list with the given skin; `bonds` are never listed as contacts.
+    pub fn new(skin: f64, particle_count: usize, bonds: &[Bond]) -> Self {
+        let mut counts = vec![0u32; particle_count + 1];
+        for b in bonds {
+            counts[b.a as usize + 1] += 1;
+            counts[b.b as usize + 1] += 1;
+        }
+        for i in 0..particle_count {
+            counts[i + 1] += counts[i];
+        }
+        let mut fill = counts.clone();
+        let mut partners = vec![0u32; counts[particle_count] as usize];
+        for b in bonds {
+            partners[fill[b.a as usize] as usize] = b.b;
+            fill[b.a as usize] += 1;
+            partners[fill[b.b as usize] as usize] = b.a;
+            fill[b.b as usize] += 1;
+        }
+        Self {
+            skin,
+            bond_offsets: counts,
+            bond_partners: partners,
+            ..Self::default()
+        }
+    }
+
+    fn bonded(&self, i: u32, j: u32) -> bool {
+        let s = self.bond_offsets[i as usize] as usize;
+        let e = self.bond_offsets[i as usize + 1] as usize;
+        self.bond_partners[s..e].contains(&j)
+    }
+
+    /// Whether anything may have moved far enough since the last rebuild for
+    /// a pair to come into contact unseen.
+    pub fn needs_rebuild(&self, particles: &Particles, walls: &[Wall]) -> bool {
+        if self.reference.len() != particles.len() || self.wall_reference.len() != walls.len() {
+            return true;
+        }
+        let mut max2 = 0.0f64;
+        for (x, r) in particles.position.iter().zip(&self.reference) {
+            max2 = max2.max((x - r).norm_squared());
+        }
+        let max_particle = max2.sqrt();
+        let max_wall = walls
+            .iter()
+            .zip(&self.wall_reference)
+            .map(|(w, r)| (w.point - r).dot(&w.normal).abs())
+            .fold(0.0, f64::max);
+        2.0 * max_particle > self.skin || max_particle + max_wall > self.skin
+    }
+
+    /// Rebuilds the candidate lists, carrying history over for pairs that
+    /// were already listed.
+    pub fn rebuild(&mut self, particles: &Particles, walls: &[Wall], laws: &impl LawTable) {
+        self.rebuilds += 1;
+        self.reference.clear();
+        self.reference.extend_from_slice(&particles.position);
+        self.wall_reference.clear();
+        self.wall_reference.extend(walls.iter().map(|w| w.point));
+
+        std::mem::swap(&mut self.pairs, &mut self.spare_pairs);
+        self.pairs.clear();
+        self.build_sphere_pairs(particles, laws);
+        self.pairs.sort_unstable_by_key(|p| ((p.a as u64) << 32) | p.b as u64);
+        carry_history(&self.spare_pairs, &mut self.pairs, |p| ((p.a as u64) << 32) | p.b as u64, |old, new| {
+            new.state = old.state;
+            new.normal = old.normal;
+        });
+
+        std::mem::swap(&mut self.wall_pairs, &mut self.spare_wall_pairs);
+        self.wall_pairs.clear();
+        for (w, wall) in walls.iter().enumerate() {
+            for i in 0..particles.len() {
+                let r = particles.radius[i];
+                let dist = (particles.position[i] - wall.point).dot(&wall.normal);
+                if dist < r + self.skin && dist > -r {
+                    if let Some(law) = laws.wall_law(wall.material, particles.material[i]) {
+                        self.wall_pairs.push(WallPair {
+                            wall: w as u32,
+                            particle: i as u32,
+                            law,
+                            state: LinearState::default(),
+                        });
+                    }
+                }
+            }
+        }
+        carry_history(
+            &self.spare_wall_pairs,
+            &mut self.wall_pairs,
+            |p| ((p.wall as u64) << 32) | p.particle as u64,
+            |old, new| new.state = old.state,
+        );
+    }
+
+    fn build_sphere_pairs(&mut self, particles: &Particles, laws: &impl LawTable) {
+        let n = particles.len();
+        if n < 2 {
+            return;
+        }
+        let (mut lo, mut hi) = (particles.position[0], particles.position[0]);
+        let mut rmax = 0.0f64;
+        for (x, &r) in particles.position.iter().zip(&particles.radius) {
+            lo = lo.inf(x);
+            hi = hi.sup(x);
+            rmax = rmax.max(r);
+        }
+        let extent = hi - lo;
+        let mut h = 2.0 * rmax + self.skin;
+        // Keep the grid no larger than a few cells per particle, whatever the
+        // spread of the particles.
+        let max_cells = (4 * n + 64) as f64;
+        loop {
+            let cells: f64 = (0..3).map(|k| (extent[k] / h).floor() + 1.0).product();
+            if cells <= max_cells {
+                break;
+            }
+            h *= 1.5;
+        }
+        let dims = [0, 1, 2].map(|k| ((extent[k] / h).floor() as usize) + 1);
+        let cell_count = dims[0] * dims[1] * dims[2];
+        let cell_coord = |x: &Vec3| [0, 1, 2].map(|k| (((x[k] - lo[k]) / h) as usize).min(dims[k] - 1));
+
+        self.cell_start.clear();
+        self.cell_start.resize(cell_count + 1, 0);
+        self.cell_of.clear();
+        for x in &particles.position {
+            let c = cell_coord(x);
+            let id = (c[2] * dims[1] + c[1]) * dims[0] + c[0];
+            self.cell_of.push(id as u32);
+            self.cell_start[id + 1] += 1;
+        }
+        for c in 0..cell_count {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.cell_items.clear();
+        self.cell_items.resize(n, 0);
+        // Fill from the back of each cell so that the start offsets survive.
+        for i in (0..n).rev() {
+            let c = self.cell_of[i] as usize;
+            self.cell_start[c + 1] -= 1;
+            self.cell_items[self.cell_start[c + 1] as usize] = i as u32;
+        }
+        // cell_start[c+1] now holds the start of cell c: shift back so that
+        // cell c spans cell_start[c]..cell_start[c+1].
+        for c in 0..cell_count {
+            self.cell_start[c] = self.cell_start[c + 1];
+        }
+        self.cell_start[cell_count] = n as u32;
+
+        for i in 0..n {
+            let xi = particles.position[i];
+            let ri = particles.radius[i];
+            let c = cell_coord(&xi);
+            for dz in -1i64..=1 {
+                let z = c[2] as i64 + dz;
+                if z < 0 || z >= dims[2] as i64 {
+                    continue;
+                }
+                for dy in -1i64..=1 {
+                    let y = c[1] as i64 + dy;
+                    if y < 0 || y >= dims[1] as i64 {
+                        continue;
+                    }
+                    for dx in -1i64..=1 {
+                        let x = c[0] as i64 + dx;
+                        if x < 0 || x >= dims[0] as i64 {
+                            continue;
+                        }
+                        let cell = ((z as usize * dims[1]) + y as usize) * dims[0] + x as usize;
+                        let (s, e) = (self.cell_start[cell] as usize, self.cell_start[cell + 1] as usize);
+                        for k in s..e {
+                            let j = self.cell_items[k] as usize;
+                            if j <= i {
+                                continue;
+                            }
+                            let reach = ri + particles.radius[j] + self.skin;
+                            if (particles.position[j] - xi).norm_squared() >= reach * reach {
+                                continue;
+                            }
+                            if self.bonded(i as u32, j as u32) {
+                                continue;
+                            }
+                            let Some(law) = laws.sphere_law(particles.material[i], particles.material[j]) else {
+                                continue;
+                            };
+                            self.pairs.push(ContactPair {
+                                a: i as u32,
+                                b: j as u32,
+                                law,
+                                normal: (particles.position[j] - xi).normalize(),
+                                state: LinearState::default(),
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Copies history from `old` into `new` for the keys both hold; both sorted.
+fn carry_history<T>(old: &[T], new: &mut [T], key: impl Fn(&T) -> u64, copy: impl Fn(&T, &mut T)) {
+    let mut k = 0;
+    for item in new.iter_mut() {
+        let target = key(item);
+        while k < old.len() && key(&old[k]) < target {
+            k += 1;
+        }
+        if k < old.len() && key(&old[k]) == target {
+            copy(&old[k], item);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct AllLinear;
+    impl LawTable for AllLinear {
+        fn sphere_law(&self, _: u16, _: u16) -> Option<u16> {
+            Some(0)
+        }
+        fn wall_law(&self, _: u16, _: u16) -> Option<u16> {
+            Some(0)
+        }
+    }
+
+    #[test]
+    fn grid_finds_exactly_the_pairs_a_brute_force_search_finds() {
+        let mut p = Particles::default();
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..400 {
+            let x = Vec3::new(rnd(), rnd(), rnd() * 0.3);
+            p.push_sphere(x, 0.01 + 0.02 * rnd(), 1000.0, 0);
+        }
+        let mut list = NeighborList::new(0.005, p.len(), &[]);
+        list.rebuild(&p, &[], &AllLinear);
+        let mut brute = vec![];
+        for i in 0..p.len() {
+            for j in i + 1..p.len() {
+                let reach = p.radius[i] + p.radius[j] + 0.005;
+                if (p.position[j] - p.position[i]).norm_squared() < reach * reach {
+                    brute.push((i as u32, j as u32));
+                }
+            }
+        }
+        let found: Vec<_> = list.pairs.iter().map(|c| (c.a, c.b)).collect();
+        assert!(!brute.is_empty());
+        assert_eq!(found, brute);
+    }
+}

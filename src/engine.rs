@@ -1,0 +1,500 @@
+//! The simulation state and its time step. [`Simulation::advance`] shows
+//! the stages of a step in order; every container is a field of the
+//! simulation, passed explicitly, with no global state.
+
+use crate::detect::{Bond, LawTable, NeighborList};
+use crate::error::RunError;
+use crate::geometry::{self, BodyState, PairKinematics};
+use crate::integrate::{self, Integrator, LocalDamping};
+use crate::laws::{BondModel, ContactModel, FailureMode, Response};
+use crate::model::{DofMask, Material, Particles, Schedule, Wall};
+use crate::Vec3;
+
+/// Settings of the time integration.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    /// Time step, s.
+    pub dt: f64,
+    /// Integrator.
+    pub integrator: Integrator,
+    /// Local damping.
+    pub damping: LocalDamping,
+    /// Gravitational acceleration, m/s^2.
+    pub gravity: Vec3,
+}
+
+/// A bond break, as written to `breaks.csv`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BreakEvent {
+    /// Step at which the bond broke.
+    pub step: u64,
+    /// Time, s.
+    pub time: f64,
+    /// First particle.
+    pub a: u32,
+    /// Second particle.
+    pub b: u32,
+    /// Name of the bond law.
+    pub law: &'static str,
+    /// Failure mode.
+    pub mode: FailureMode,
+    /// Normal stress at failure, tension positive, Pa.
+    pub sigma: f64,
+    /// Shear stress at failure, Pa.
+    pub tau: f64,
+    /// Strength crossed, Pa.
+    pub strength: f64,
+}
+
+/// Contact-law lookup by pair of materials.
+#[derive(Clone, Debug, Default)]
+pub struct MaterialPairs {
+    /// Number of materials.
+    pub count: usize,
+    /// Contact law index for each ordered pair of materials (row-major).
+    pub contact: Vec<Option<u16>>,
+    /// Bond law index for each ordered pair of materials (row-major).
+    pub bond: Vec<Option<u16>>,
+}
+
+impl LawTable for MaterialPairs {
+    fn sphere_law(&self, ma: u16, mb: u16) -> Option<u16> {
+        self.contact[ma as usize * self.count + mb as usize]
+    }
+    fn wall_law(&self, mw: u16, mp: u16) -> Option<u16> {
+        self.contact[mw as usize * self.count + mp as usize]
+    }
+}
+
+/// Energies of the system, J.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Energy {
+    /// Translational plus rotational kinetic energy (from stored velocities).
+    pub kinetic: f64,
+    /// Strain energy stored in intact bonds.
+    pub bond_strain: f64,
+    /// Strain energy stored in frictional contacts.
+    pub contact_strain: f64,
+    /// Gravitational potential energy, -m g.x.
+    pub gravitational: f64,
+}
+
+impl Energy {
+    /// The sum of all terms.
+    pub fn total(&self) -> f64 {
+        self.kinetic + self.bond_strain + self.contact_strain + self.gravitational
+    }
+}
+
+/// A complete simulation.
+#[derive(Debug)]
+pub struct Simulation {
+    /// The particles.
+    pub particles: Particles,
+    /// The walls.
+    pub walls: Vec<Wall>,
+    /// Materials, by index.
+    pub materials: Vec<Material>,
+    /// Contact laws, by index.
+    pub contact_laws: Vec<ContactModel>,
+    /// Bond laws, by index.
+    pub bond_laws: Vec<BondModel>,
+    /// Which law acts between which materials.
+    pub pairs: MaterialPairs,
+    /// Bonds, intact and broken.
+    pub bonds: Vec<Bond>,
+    /// Neighbour candidates with their history.
+    pub neighbors: NeighborList,
+    /// Prescribed motions of particles.
+    pub schedules: Vec<Schedule>,
+    /// Integration settings.
+    pub settings: Settings,
+    /// Current step.
+    pub step: u64,
+    /// Current time, s.
+    pub time: f64,
+    /// Breaks that happened since they were last taken.
+    pub breaks: Vec<BreakEvent>,
+    /// Total number of breaks.
+    pub broken_bonds: usize,
+    ready: bool,
+}
+
+#[inline]
+fn body(p: &Particles, i: usize) -> BodyState {
+    BodyState {
+        position: p.position[i],
+        velocity: p.velocity[i],
+        angular_velocity: p.angular_velocity[i],
+        radius: p.radius[i],
+    }
+}
+
+#[inline]
+fn scatter(p: &mut Particles, a: usize, b: usize, k: &PairKinematics, r: &Response) {
+    let f = r.force_on_b;
+    p.force[b] += f;
+    p.force[a] -= f;
+    p.torque[b] += r.moment_on_b + k.branch_b.cross(&f);
+    p.torque[a] += -r.moment_on_b - k.branch_a.cross(&f);
+}
+
+impl Simulation {
+    /// Assembles a simulation. Forces are computed on the first call to
+    /// [`Simulation::initialize`] (or [`Simulation::advance`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        particles: Particles,
+        walls: Vec<Wall>,
+        materials: Vec<Material>,
+        contact_laws: Vec<ContactModel>,
+        bond_laws: Vec<BondModel>,
+        pairs: MaterialPairs,
+        bonds: Vec<Bond>,
+        schedules: Vec<Schedule>,
+        settings: Settings,
+        skin: f64,
+    ) -> Self {
+        let neighbors = NeighborList::new(skin, particles.len(), &bonds);
+        Self {
+            particles,
+            walls,
+            materials,
+            contact_laws,
+            bond_laws,
+            pairs,
+            bonds,
+            neighbors,
+            schedules,
+            settings,
+            step: 0,
+            time: 0.0,
+            breaks: Vec::new(),
+            broken_bonds: 0,
+            ready: false,
+        }
+    }
+
+    /// Computes the forces at step 0 (no history is advanced: nothing has
+    /// moved yet). Called once; later calls do nothing.
+    pub fn initialize(&mut self) {
+        if self.ready {
+            return;
+        }
+        self.ready = true;
+        self.neighbors.rebuild(&self.particles, &self.walls, &self.pairs);
+        self.compute_forces(false);
+    }
+
+    /// One time step, from step n to n+1. The stages, in order:
+    /// 1. kick (the whole step for leap-frog, half for Verlet) with the forces of step n;
+    /// 2. prescribed velocities for the coming interval;
+    /// 3. drift of particles and walls;
+    /// 4. broad phase, only when something may have moved beyond the skin;
+    /// 5. contact and bond forces at step n+1 (breaks are recorded here);
+    /// 6. Verlet's second half kick.
+    pub fn advance(&mut self) -> Result<(), RunError> {
+        self.initialize();
+        let s = &self.settings;
+        let (dt, gravity, damping) = (s.dt, s.gravity, s.damping);
+        let verlet = s.integrator == Integrator::VelocityVerlet;
+
+        // 1. kick
+        if verlet {
+            integrate::kick(&mut self.particles, gravity, damping, dt, 0.5, 0.0);
+        } else {
+            integrate::kick(&mut self.particles, gravity, damping, dt, 1.0, 0.5);
+        }
+        // 2. prescribed motion, at the middle of the interval
+        let t_mid = self.time + 0.5 * dt;
+        integrate::prescribe(&mut self.particles, &self.schedules, t_mid);
+        // 3. drift
+        let bad = integrate::drift(&mut self.particles, dt);
+        for wall in &mut self.walls {
+            wall.velocity = wall.schedule.at(t_mid).0;
+            wall.point += wall.velocity * dt;
+        }
+        self.step += 1;
+        self.time = self.step as f64 * dt;
+        if let Some(particle) = bad {
+            return Err(RunError::NonFinite {
+                step: self.step,
+                particle,
+                quantity: "position or angular velocity",
+            });
+        }
+        // 4. broad phase
+        if self.neighbors.needs_rebuild(&self.particles, &self.walls) {
+            self.neighbors.rebuild(&self.particles, &self.walls, &self.pairs);
+        }
+        // 5. forces
+        self.compute_forces(true);
+        // 6. second half kick
+        if verlet {
+            integrate::kick(&mut self.particles, gravity, damping, dt, 0.5, 0.5);
+        }
+        Ok(())
+    }
+
+    /// Resets and accumulates all forces and torques at the current positions.
+    /// With `advance` false, histories are not advanced.
+    fn compute_forces(&mut self, advance: bool) {
+        let dt = self.settings.dt;
+        let g = self.settings.gravity;
+        let p = &mut self.particles;
+        for i in 0..p.len() {
+            p.force[i] = g * p.mass[i];
+            p.torque[i] = Vec3::zeros();
+        }
+        for w in &mut self.walls {
+            w.force = Vec3::zeros();
+        }
+
+        for c in &mut self.neighbors.pairs {
+            let (a, b) = (c.a as usize, c.b as usize);
+            let k = geometry::sphere_sphere(&body(p, a), &body(p, b), Some(c.normal), dt, advance);
+            let r = self.contact_laws[c.law as usize].apply(&k, &mut c.state);
+            c.normal = k.normal;
+            if r.force_on_b != Vec3::zeros() {
+                scatter(p, a, b, &k, &r);
+            }
+        }
+
+        for bond in &mut self.bonds {
+            let (a, b) = (bond.a as usize, bond.b as usize);
+            let k = geometry::sphere_sphere(&body(p, a), &body(p, b), Some(bond.normal), dt, advance);
+            bond.normal = k.normal;
+            let mut r = Response::default();
+            if bond.intact {
+                let law = &self.bond_laws[bond.law as usize];
+                r = law.apply(&k, &mut bond.bond);
+                if let Some(f) = r.failure {
+                    bond.intact = false;
+                    self.broken_bonds += 1;
+                    self.breaks.push(BreakEvent {
+                        step: self.step,
+                        time: self.time,
+                        a: bond.a,
+                        b: bond.b,
+                        law: law.name(),
+                        mode: f.mode,
+                        sigma: f.sigma,
+                        tau: f.tau,
+                        strength: f.strength,
+                    });
+                }
+            }
+            if let Some(cl) = bond.contact_law {
+                let rc = self.contact_laws[cl as usize].apply(&k, &mut bond.contact);
+                r = r.parallel(rc, k.normal);
+            }
+            scatter(p, a, b, &k, &r);
+        }
+
+        for c in &mut self.neighbors.wall_pairs {
+            let wall = &mut self.walls[c.wall as usize];
+            let i = c.particle as usize;
+            let k = geometry::wall_sphere(wall.point, wall.normal, wall.velocity, &body(p, i), Some(wall.normal), dt, advance);
+            let r = self.contact_laws[c.law as usize].apply(&k, &mut c.state);
+            p.force[i] += r.force_on_b;
+            p.torque[i] += r.moment_on_b + k.branch_b.cross(&r.force_on_b);
+            wall.force -= r.force_on_b;
+        }
+    }
+
+    /// Kinematics of particles `a`, `b` now, without increments.
+    pub fn pair_kinematics(&self, a: usize, b: usize) -> PairKinematics {
+        geometry::sphere_sphere(&body(&self.particles, a), &body(&self.particles, b), None, self.settings.dt, false)
+    }
+
+    /// The force and moment between two particles in their current state,
+    /// and whether the pair is bonded, broken, in contact or neither.
+    pub fn pair_report(&self, a: usize, b: usize) -> (PairStatus, Response) {
+        let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+        let k = self.pair_kinematics(lo, hi);
+        let mut out = if let Some(bond) = self.bonds.iter().find(|x| x.a as usize == lo && x.b as usize == hi) {
+            let mut r = Response::default();
+            if bond.intact {
+                r = self.bond_laws[bond.law as usize].report(&k, &bond.bond);
+            }
+            if let Some(cl) = bond.contact_law {
+                r = r.parallel(self.contact_laws[cl as usize].report(&k, &bond.contact), k.normal);
+            }
+            let status = if bond.intact { PairStatus::Bonded } else { PairStatus::Broken };
+            (status, r)
+        } else {
+            let key = ((lo as u64) << 32) | hi as u64;
+            let found = self
+                .neighbors
+                .pairs
+                .binary_search_by_key(&key, |c| ((c.a as u64) << 32) | c.b as u64)
+                .ok()
+                .map(|i| &self.neighbors.pairs[i]);
+            match found {
+                Some(c) if k.touching() => (PairStatus::Contact, self.contact_laws[c.law as usize].report(&k, &c.state)),
+                _ => (PairStatus::None, Response::default()),
+            }
+        };
+        if a > b {
+            // Report as seen from the pair (a, b): the force on `b` is the
+            // reaction, and the normal flips with it.
+            out.1.force_on_b = -out.1.force_on_b;
+            out.1.moment_on_b = -out.1.moment_on_b;
+        }
+        out
+    }
+
+    /// Energies of the system.
+    pub fn energy(&self) -> Energy {
+        let p = &self.particles;
+        let mut e = Energy::default();
+        for i in 0..p.len() {
+            if p.fixed[i] == DofMask::ALL && p.schedule[i].is_none() {
+                continue;
+            }
+            e.kinetic += 0.5 * p.mass[i] * p.velocity[i].norm_squared() + 0.5 * p.inertia[i] * p.angular_velocity[i].norm_squared();
+            e.gravitational -= p.mass[i] * self.settings.gravity.dot(&p.position[i]);
+        }
+        let contact_energy = |law: &ContactModel, k: &PairKinematics, shear: Vec3| {
+            if !k.touching() {
+                return 0.0;
+            }
+            let kn = law.normal_stiffness(k.radius_a, k.radius_b);
+            let ks = law.shear_stiffness(k.radius_a, k.radius_b);
+            0.5 * kn * k.overlap * k.overlap + 0.5 * shear.norm_squared() / ks
+        };
+        for c in &self.neighbors.pairs {
+            let k = self.pair_kinematics(c.a as usize, c.b as usize);
+            e.contact_strain += contact_energy(&self.contact_laws[c.law as usize], &k, c.state.shear_force);
+        }
+        for w in &self.neighbors.wall_pairs {
+            let wall = &self.walls[w.wall as usize];
+            let k = geometry::wall_sphere(wall.point, wall.normal, wall.velocity, &body(p, w.particle as usize), None, 0.0, false);
+            e.contact_strain += contact_energy(&self.contact_laws[w.law as usize], &k, w.state.shear_force);
+        }
+        for bond in &self.bonds {
+            let k = self.pair_kinematics(bond.a as usize, bond.b as usize);
+            if let Some(cl) = bond.contact_law {
+                e.contact_strain += contact_energy(&self.contact_laws[cl as usize], &k, bond.contact.shear_force);
+            }
+            if bond.intact {
+                let el = self.bond_laws[bond.law as usize].elastic();
+                let s = el.section(k.radius_a, k.radius_b);
+                let (kn, ks) = el.stiffness_per_area(k.radius_a, k.radius_b);
+                let st = &bond.bond;
+                e.bond_strain += 0.5 * st.normal_force.powi(2) / (kn * s.area)
+                    + 0.5 * st.shear_force.norm_squared() / (ks * s.area)
+                    + 0.5 * st.twist_moment.powi(2) / (ks * s.polar)
+                    + 0.5 * st.bending_moment.norm_squared() / (kn * s.inertia);
+            }
+        }
+        e
+    }
+
+    /// PFC's critical time-step estimate, s: the smallest over free particles
+    /// of sqrt(m / k_translation) and sqrt(I / k_rotation), where the
+    /// stiffnesses sum the particle's bonds and current contacts. A particle
+    /// with neither is given one contact with a twin of itself, and one with
+    /// each wall. Infinite when nothing has stiffness.
+    pub fn critical_time_step(&mut self) -> f64 {
+        self.initialize();
+        let p = &self.particles;
+        let n = p.len();
+        let mut kt = vec![0.0f64; n];
+        let mut kr = vec![0.0f64; n];
+        let add = |kt: &mut Vec<f64>, kr: &mut Vec<f64>, i: usize, trans: f64, rot: f64| {
+            kt[i] += trans;
+            kr[i] += rot;
+        };
+        for bond in &self.bonds {
+            let (a, b) = (bond.a as usize, bond.b as usize);
+            let k = self.pair_kinematics(a, b);
+            let (mut trans, mut shear, mut rot) = (0.0, 0.0, 0.0);
+            if bond.intact {
+                let el = self.bond_laws[bond.law as usize].elastic();
+                let s = el.section(k.radius_a, k.radius_b);
+                let (kn, ks) = el.stiffness_per_area(k.radius_a, k.radius_b);
+                trans += (kn * s.area).max(ks * s.area);
+                shear += ks * s.area;
+                rot += (kn * s.inertia).max(ks * s.polar);
+            }
+            if let Some(cl) = bond.contact_law {
+                let law = &self.contact_laws[cl as usize];
+                let (kn, ks) = (law.normal_stiffness(k.radius_a, k.radius_b), law.shear_stiffness(k.radius_a, k.radius_b));
+                trans += kn.max(ks);
+                shear += ks;
+            }
+            add(&mut kt, &mut kr, a, trans, rot + shear * k.branch_a.norm_squared());
+            add(&mut kt, &mut kr, b, trans, rot + shear * k.branch_b.norm_squared());
+        }
+        for c in &self.neighbors.pairs {
+            let (a, b) = (c.a as usize, c.b as usize);
+            let k = self.pair_kinematics(a, b);
+            if !k.touching() {
+                continue;
+            }
+            let law = &self.contact_laws[c.law as usize];
+            let (kn, ks) = (law.normal_stiffness(k.radius_a, k.radius_b), law.shear_stiffness(k.radius_a, k.radius_b));
+            add(&mut kt, &mut kr, a, kn.max(ks), ks * k.branch_a.norm_squared());
+            add(&mut kt, &mut kr, b, kn.max(ks), ks * k.branch_b.norm_squared());
+        }
+        let mut dt = f64::INFINITY;
+        for i in 0..n {
+            if p.fixed[i] == DofMask::ALL {
+                continue;
+            }
+            let (mut t, mut r) = (kt[i], kr[i]);
+            if t == 0.0 {
+                let r_i = p.radius[i];
+                let m = p.material[i];
+                let mut candidates: Vec<f64> = Vec::new();
+                if let Some(l) = self.pairs.sphere_law(m, m) {
+                    candidates.push(r_i);
+                    let law = &self.contact_laws[l as usize];
+                    t = t.max(law.normal_stiffness(r_i, r_i).max(law.shear_stiffness(r_i, r_i)));
+                    r = r.max(law.shear_stiffness(r_i, r_i) * r_i * r_i);
+                }
+                for w in &self.walls {
+                    if let Some(l) = self.pairs.wall_law(w.material, m) {
+                        let law = &self.contact_laws[l as usize];
+                        let (kn, ks) = (law.normal_stiffness(f64::INFINITY, r_i), law.shear_stiffness(f64::INFINITY, r_i));
+                        t = t.max(kn.max(ks));
+                        r = r.max(ks * r_i * r_i);
+                    }
+                }
+            }
+            if t > 0.0 {
+                dt = dt.min((p.mass[i] / t).sqrt());
+            }
+            if r > 0.0 {
+                dt = dt.min((p.inertia[i] / r).sqrt());
+            }
+        }
+        dt
+    }
+}
+
+/// What links a recorded pair at a step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PairStatus {
+    /// An intact bond (with the frictional contact in parallel).
+    Bonded,
+    /// A bond that broke; only the frictional contact remains.
+    Broken,
+    /// Two unbonded particles touching.
+    Contact,
+    /// Neither touching nor bonded.
+    None,
+}
+
+impl PairStatus {
+    /// Name used in `contacts.csv`.
+    pub fn name(self) -> &'static str {
+        match self {
+            PairStatus::Bonded => "bonded",
+            PairStatus::Broken => "broken",
+            PairStatus::Contact => "contact",
+            PairStatus::None => "none",
+        }
+    }
+}

@@ -1,0 +1,92 @@
+//! Errors a user can cause: bad scenes and failed runs. Every message names
+//! the field (or the particle, or the step) and the reason.
+
+use std::fmt;
+
+/// A problem with a scene file, located by the path of the offending field
+/// (for example `bond_law[0].beta_n`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneError {
+    /// Dotted path of the field in the scene, `""` for the file as a whole.
+    pub field: String,
+    /// Why the value is refused.
+    pub reason: String,
+}
+
+impl SceneError {
+    /// An error about `field` for `reason`.
+    pub fn new(field: impl Into<String>, reason: impl Into<String>) -> Self {
+        Self {
+            field: field.into(),
+            reason: reason.into(),
+        }
+    }
+}
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.field.is_empty() {
+            write!(f, "scene error: {}", self.reason)
+        } else {
+            write!(f, "scene error in `{}`: {}", self.field, self.reason)
+        }
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+/// Why a run stopped before its end.
+#[derive(Debug)]
+pub enum RunError {
+    /// The scene was refused before anything ran.
+    Scene(SceneError),
+    /// A particle's state became NaN or infinite.
+    NonFinite {
+        /// Step at which it was detected.
+        step: u64,
+        /// Index of the first offending particle.
+        particle: usize,
+        /// Which quantity.
+        quantity: &'static str,
+    },
+    /// Writing results failed.
+    Io(std::io::Error),
+}
+
+impl fmt::Display for RunError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RunError::Scene(e) => e.fmt(f),
+            RunError::NonFinite {
+                step,
+                particle,
+                quantity,
+            } => write!(
+                f,
+                "particle {particle}: {quantity} became NaN or infinite at step {step} \
+                 (the time step is probably too large, or a stiffness is unrealistic)"
+            ),
+            RunError::Io(e) => write!(f, "could not write results: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for RunError {}
+
+impl From<SceneError> for RunError {
+    fn from(e: SceneError) -> Self {
+        RunError::Scene(e)
+    }
+}
+
+impl From<std::io::Error> for RunError {
+    fn from(e: std::io::Error) -> Self {
+        RunError::Io(e)
+    }
+}
+
+impl From<csv::Error> for RunError {
+    fn from(e: csv::Error) -> Self {
+        RunError::Io(std::io::Error::other(e))
+    }
+}

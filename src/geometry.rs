@@ -1,0 +1,255 @@
+//! Contact kinematics between two bodies, shared by every law.
+//!
+//! Body A is the first of a pair (the wall, for a sphere-wall pair), body B
+//! the second. The normal points from A to B; displacement increments are
+//! those of B's material point at the contact relative to A's, over one step.
+
+use crate::Vec3;
+
+/// Everything a law needs to know about a pair at one step.
+#[derive(Clone, Copy, Debug)]
+pub struct PairKinematics {
+    /// Unit normal from A to B.
+    pub normal: Vec3,
+    /// Centre distance (sphere-sphere) or centre-to-plane distance, m.
+    pub distance: f64,
+    /// Overlap, positive when touching, m.
+    pub overlap: f64,
+    /// Radius of A, m (`f64::INFINITY` for a wall).
+    pub radius_a: f64,
+    /// Radius of B, m.
+    pub radius_b: f64,
+    /// Contact point minus centre of A, m (zero for a wall).
+    pub branch_a: Vec3,
+    /// Contact point minus centre of B, m.
+    pub branch_b: Vec3,
+    /// Normal part of the relative displacement increment, m (positive opening).
+    pub normal_increment: f64,
+    /// Shear part of the relative displacement increment, m.
+    pub shear_increment: Vec3,
+    /// Relative rotation increment (omega_B - omega_A) dt, rad.
+    pub rotation_increment: Vec3,
+    /// Rotation that carries vectors stored in the previous contact frame
+    /// into the current one.
+    pub frame: FrameTransport,
+    /// Time step, s.
+    pub dt: f64,
+}
+
+impl PairKinematics {
+    /// The smaller radius of the pair (the sphere's, for a wall).
+    #[inline]
+    pub fn min_radius(&self) -> f64 {
+        self.radius_a.min(self.radius_b)
+    }
+    /// Whether the bodies touch.
+    #[inline]
+    pub fn touching(&self) -> bool {
+        self.overlap > 0.0
+    }
+}
+
+/// The rotation of the contact frame over one step: the smallest rotation
+/// taking the old normal to the new one, followed by a twist about the new
+/// normal through the mean spin of the two bodies about it.
+#[derive(Clone, Copy, Debug)]
+pub struct FrameTransport {
+    /// old normal x new normal.
+    cross: Vec3,
+    /// old normal . new normal.
+    cos: f64,
+    /// New normal.
+    normal: Vec3,
+    /// cos and sin of the twist angle.
+    twist_cos: f64,
+    twist_sin: f64,
+}
+
+impl FrameTransport {
+    /// The identity (nothing moved).
+    pub fn identity(normal: Vec3) -> Self {
+        Self {
+            cross: Vec3::zeros(),
+            cos: 1.0,
+            normal,
+            twist_cos: 1.0,
+            twist_sin: 0.0,
+        }
+    }
+
+    /// From the previous normal, the current one and the twist angle, rad.
+    pub fn new(old_normal: Vec3, normal: Vec3, twist_angle: f64) -> Self {
+        let (twist_sin, twist_cos) = twist_angle.sin_cos();
+        Self {
+            cross: old_normal.cross(&normal),
+            cos: old_normal.dot(&normal),
+            normal,
+            twist_cos,
+            twist_sin,
+        }
+    }
+
+    /// Carries a vector stored in the old frame into the new one. Lengths are
+    /// preserved to round-off, so a rigid rotation creates no force.
+    #[inline]
+    pub fn apply(&self, v: Vec3) -> Vec3 {
+        // Rodrigues' formula for the minimal rotation, written without the
+        // normalised axis: v' = c v + a x v + a (a.v) / (1 + c).
+        let denom = 1.0 + self.cos;
+        let v1 = if denom > 1e-12 {
+            v * self.cos + self.cross.cross(&v) + self.cross * (self.cross.dot(&v) / denom)
+        } else {
+            // Normal reversed in one step: no unique rotation; keep v.
+            v
+        };
+        if self.twist_sin == 0.0 {
+            return v1;
+        }
+        let n = self.normal;
+        v1 * self.twist_cos + n.cross(&v1) * self.twist_sin + n * (n.dot(&v1) * (1.0 - self.twist_cos))
+    }
+
+    /// Carries a vector that must lie in the contact plane (a shear force, a
+    /// bending moment), removing the round-off component along the normal.
+    #[inline]
+    pub fn apply_tangential(&self, v: Vec3) -> Vec3 {
+        let w = self.apply(v);
+        w - self.normal * self.normal.dot(&w)
+    }
+}
+
+/// The state of one body that kinematics reads.
+#[derive(Clone, Copy, Debug)]
+pub struct BodyState {
+    /// Centre, m.
+    pub position: Vec3,
+    /// Velocity over the coming interval, m/s.
+    pub velocity: Vec3,
+    /// Angular velocity, rad/s.
+    pub angular_velocity: Vec3,
+    /// Radius, m.
+    pub radius: f64,
+}
+
+/// Kinematics of two spheres. `old_normal` is the normal stored at the
+/// previous step (`None` for a new pair). With `advance` false the increments
+/// are zero (used at set-up, before anything has moved).
+#[inline]
+pub fn sphere_sphere(a: &BodyState, b: &BodyState, old_normal: Option<Vec3>, dt: f64, advance: bool) -> PairKinematics {
+    let delta = b.position - a.position;
+    let distance = delta.norm();
+    let normal = if distance > 0.0 { delta / distance } else { Vec3::z() };
+    let overlap = a.radius + b.radius - distance;
+    // Contact point in the middle of the overlap (or of the gap).
+    let reach_a = a.radius - 0.5 * overlap;
+    let branch_a = normal * reach_a;
+    let branch_b = branch_a - delta;
+    let mut k = PairKinematics {
+        normal,
+        distance,
+        overlap,
+        radius_a: a.radius,
+        radius_b: b.radius,
+        branch_a,
+        branch_b,
+        normal_increment: 0.0,
+        shear_increment: Vec3::zeros(),
+        rotation_increment: Vec3::zeros(),
+        frame: FrameTransport::identity(normal),
+        dt,
+    };
+    if advance {
+        let vc = (b.velocity + b.angular_velocity.cross(&branch_b)) - (a.velocity + a.angular_velocity.cross(&branch_a));
+        fill_increments(&mut k, vc, a.angular_velocity, b.angular_velocity, old_normal);
+    }
+    k
+}
+
+/// Kinematics of a wall (body A: point on the plane, unit normal, velocity)
+/// and a sphere (body B).
+#[inline]
+pub fn wall_sphere(
+    point: Vec3,
+    wall_normal: Vec3,
+    wall_velocity: Vec3,
+    b: &BodyState,
+    old_normal: Option<Vec3>,
+    dt: f64,
+    advance: bool,
+) -> PairKinematics {
+    let distance = (b.position - point).dot(&wall_normal);
+    let overlap = b.radius - distance;
+    let branch_b = -wall_normal * (b.radius - 0.5 * overlap);
+    let mut k = PairKinematics {
+        normal: wall_normal,
+        distance,
+        overlap,
+        radius_a: f64::INFINITY,
+        radius_b: b.radius,
+        branch_a: Vec3::zeros(),
+        branch_b,
+        normal_increment: 0.0,
+        shear_increment: Vec3::zeros(),
+        rotation_increment: Vec3::zeros(),
+        frame: FrameTransport::identity(wall_normal),
+        dt,
+    };
+    if advance {
+        let vc = b.velocity + b.angular_velocity.cross(&branch_b) - wall_velocity;
+        fill_increments(&mut k, vc, Vec3::zeros(), b.angular_velocity, old_normal);
+    }
+    k
+}
+
+#[inline]
+fn fill_increments(k: &mut PairKinematics, vc: Vec3, wa: Vec3, wb: Vec3, old_normal: Option<Vec3>) {
+    let n = k.normal;
+    let du = vc * k.dt;
+    k.normal_increment = du.dot(&n);
+    k.shear_increment = du - n * k.normal_increment;
+    k.rotation_increment = (wb - wa) * k.dt;
+    if let Some(old) = old_normal {
+        let twist = 0.5 * (wa + wb).dot(&n) * k.dt;
+        k.frame = FrameTransport::new(old, n, twist);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn transport_preserves_length_and_maps_old_normal_to_new() {
+        let old = Vec3::new(1.0, 0.2, -0.3).normalize();
+        let new = Vec3::new(0.9, 0.35, -0.2).normalize();
+        let t = FrameTransport::new(old, new, 0.01);
+        assert_relative_eq!(t.apply(old), new, epsilon = 1e-15);
+        let v = Vec3::new(0.3, -2.0, 0.7);
+        assert_relative_eq!(t.apply(v).norm(), v.norm(), epsilon = 1e-14);
+    }
+
+    #[test]
+    fn twist_rotates_about_normal_by_the_given_angle() {
+        let n = Vec3::z();
+        let t = FrameTransport::new(n, n, std::f64::consts::FRAC_PI_2);
+        assert_relative_eq!(t.apply(Vec3::x()), Vec3::y(), epsilon = 1e-15);
+    }
+
+    #[test]
+    fn rigid_rotation_gives_no_relative_motion_at_contact() {
+        let w = Vec3::new(0.3, -1.0, 2.0);
+        let pa = Vec3::new(0.0, 0.0, 0.0);
+        let pb = Vec3::new(1.9e-3, 0.2e-3, 0.1e-3);
+        let body = |p: Vec3, r| BodyState {
+            position: p,
+            velocity: w.cross(&p),
+            angular_velocity: w,
+            radius: r,
+        };
+        let k = sphere_sphere(&body(pa, 1e-3), &body(pb, 0.9e-3), Some(pb.normalize()), 1e-6, true);
+        assert!(k.normal_increment.abs() < 1e-22);
+        assert!(k.shear_increment.norm() < 1e-22);
+        assert_eq!(k.rotation_increment, Vec3::zeros());
+    }
+}

@@ -1,0 +1,131 @@
+//! Time integration: kick and drift for leap-frog (kick-drift, as YADE) and
+//! velocity Verlet (as LIGGGHTS and LAMMPS), local non-viscous damping in the
+//! PFC/YADE form, and prescribed motion.
+
+use crate::model::{Particles, Schedule};
+use crate::{Quat, Vec3};
+
+/// The time integrator of a scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Integrator {
+    /// Kick-drift leap-frog: v(n+1/2) = v(n-1/2) + a(n) dt, x(n+1) = x(n) + v(n+1/2) dt.
+    /// Stored velocities lag positions by half a step; an initial velocity is
+    /// read as v(-1/2) (YADE's convention).
+    LeapFrog,
+    /// Velocity Verlet: half kick, drift, forces, half kick. Stored velocities
+    /// are at the same time as positions.
+    VelocityVerlet,
+}
+
+impl Integrator {
+    /// Name used in scenes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::LeapFrog => "leapfrog",
+            Integrator::VelocityVerlet => "velocity_verlet",
+        }
+    }
+}
+
+/// Local non-viscous damping (Cundall): each component of the force is
+/// reduced by alpha |F_i| in the direction opposing the velocity component.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LocalDamping {
+    /// alpha in [0, 1).
+    pub coefficient: f64,
+    /// Whether gravity is part of the damped force (YADE's `dampGravity`).
+    pub damp_gravity: bool,
+}
+
+/// Applies the damping to one component: `force` is the force to damp,
+/// `velocity` the best estimate of the velocity at the force's time.
+#[inline]
+fn damp(force: f64, velocity: f64, alpha: f64) -> f64 {
+    if velocity == 0.0 {
+        return force;
+    }
+    force - alpha * force.abs() * velocity.signum()
+}
+
+/// v += a * fraction * dt for every free degree of freedom. The damping's
+/// velocity estimate is v + a * estimate_offset * dt (the velocity at the time
+/// the force was computed).
+pub fn kick(particles: &mut Particles, gravity: Vec3, damping: LocalDamping, dt: f64, fraction: f64, estimate_offset: f64) {
+    let alpha = damping.coefficient;
+    for i in 0..particles.len() {
+        let fixed = particles.fixed[i];
+        if fixed == crate::model::DofMask::ALL {
+            continue;
+        }
+        let m = particles.mass[i];
+        let inertia = particles.inertia[i];
+        let gravity_force = gravity * m;
+        let f = particles.force[i];
+        let t = particles.torque[i];
+        let v = &mut particles.velocity[i];
+        for k in 0..3 {
+            if fixed.translation(k) {
+                continue;
+            }
+            let mut fk = f[k];
+            if alpha > 0.0 {
+                let v_est = v[k] + fk / m * estimate_offset * dt;
+                fk = if damping.damp_gravity {
+                    damp(fk, v_est, alpha)
+                } else {
+                    damp(fk - gravity_force[k], v_est, alpha) + gravity_force[k]
+                };
+            }
+            v[k] += fk / m * fraction * dt;
+        }
+        let w = &mut particles.angular_velocity[i];
+        for k in 0..3 {
+            if fixed.rotation(k) {
+                continue;
+            }
+            let mut tk = t[k];
+            if alpha > 0.0 {
+                let w_est = w[k] + tk / inertia * estimate_offset * dt;
+                tk = damp(tk, w_est, alpha);
+            }
+            w[k] += tk / inertia * fraction * dt;
+        }
+    }
+}
+
+/// Sets the fixed degrees of freedom that follow a schedule to the
+/// schedule's velocity at time `t` (the middle of the coming interval).
+pub fn prescribe(particles: &mut Particles, schedules: &[Schedule], t: f64) {
+    for i in 0..particles.len() {
+        let Some(s) = particles.schedule[i] else { continue };
+        let (v, w) = schedules[s as usize].at(t);
+        let fixed = particles.fixed[i];
+        for k in 0..3 {
+            if fixed.translation(k) {
+                particles.velocity[i][k] = v[k];
+            }
+            if fixed.rotation(k) {
+                particles.angular_velocity[i][k] = w[k];
+            }
+        }
+    }
+}
+
+/// x += v dt and q <- exp(w dt) q for every particle. Returns the index of a
+/// particle whose state is no longer finite, if any.
+pub fn drift(particles: &mut Particles, dt: f64) -> Option<usize> {
+    let mut bad = None;
+    for i in 0..particles.len() {
+        let v = particles.velocity[i];
+        let w = particles.angular_velocity[i];
+        particles.position[i] += v * dt;
+        if w != Vec3::zeros() {
+            let q = Quat::from_scaled_axis(w * dt) * particles.orientation[i];
+            particles.orientation[i] = Quat::new_normalize(q.into_inner());
+        }
+        if bad.is_none() && !(particles.position[i].iter().all(|c| c.is_finite()) && w.iter().all(|c| c.is_finite())) {
+            bad = Some(i);
+        }
+    }
+    bad
+}
