@@ -153,10 +153,15 @@ impl NeighborList {
         self.pairs.clear();
         self.build_sphere_pairs(particles, laws);
         self.pairs.sort_unstable_by_key(|p| ((p.a as u64) << 32) | p.b as u64);
-        carry_history(&self.spare_pairs, &mut self.pairs, |p| ((p.a as u64) << 32) | p.b as u64, |old, new| {
-            new.state = old.state;
-            new.normal = old.normal;
-        });
+        carry_history(
+            &self.spare_pairs,
+            &mut self.pairs,
+            |p| ((p.a as u64) << 32) | p.b as u64,
+            |old, new| {
+                new.state = old.state;
+                new.normal = old.normal;
+            },
+        );
 
         std::mem::swap(&mut self.wall_pairs, &mut self.spare_wall_pairs);
         self.wall_pairs.clear();

@@ -2,13 +2,13 @@
 //! the stages of a step in order; every container is a field of the
 //! simulation, passed explicitly, with no global state.
 
+use crate::Vec3;
 use crate::detect::{Bond, LawTable, NeighborList};
 use crate::error::RunError;
 use crate::geometry::{self, BodyState, PairKinematics};
 use crate::integrate::{self, Integrator, LocalDamping};
 use crate::laws::{BondModel, ContactModel, FailureMode, Response};
 use crate::model::{DofMask, Material, Particles, Schedule, Wall};
-use crate::Vec3;
 
 /// Settings of the time integration.
 #[derive(Clone, Debug)]
@@ -294,7 +294,15 @@ impl Simulation {
         for c in &mut self.neighbors.wall_pairs {
             let wall = &mut self.walls[c.wall as usize];
             let i = c.particle as usize;
-            let k = geometry::wall_sphere(wall.point, wall.normal, wall.velocity, &body(p, i), Some(wall.normal), dt, advance);
+            let k = geometry::wall_sphere(
+                wall.point,
+                wall.normal,
+                wall.velocity,
+                &body(p, i),
+                Some(wall.normal),
+                dt,
+                advance,
+            );
             let r = self.contact_laws[c.law as usize].apply(&k, &mut c.state);
             p.force[i] += r.force_on_b;
             p.torque[i] += r.moment_on_b + k.branch_b.cross(&r.force_on_b);
@@ -304,7 +312,13 @@ impl Simulation {
 
     /// Kinematics of particles `a`, `b` now, without increments.
     pub fn pair_kinematics(&self, a: usize, b: usize) -> PairKinematics {
-        geometry::sphere_sphere(&body(&self.particles, a), &body(&self.particles, b), None, self.settings.dt, false)
+        geometry::sphere_sphere(
+            &body(&self.particles, a),
+            &body(&self.particles, b),
+            None,
+            self.settings.dt,
+            false,
+        )
     }
 
     /// The force and moment between two particles in their current state,
@@ -320,7 +334,11 @@ impl Simulation {
             if let Some(cl) = bond.contact_law {
                 r = r.parallel(self.contact_laws[cl as usize].report(&k, &bond.contact), k.normal);
             }
-            let status = if bond.intact { PairStatus::Bonded } else { PairStatus::Broken };
+            let status = if bond.intact {
+                PairStatus::Bonded
+            } else {
+                PairStatus::Broken
+            };
             (status, r)
         } else {
             let key = ((lo as u64) << 32) | hi as u64;
@@ -331,7 +349,10 @@ impl Simulation {
                 .ok()
                 .map(|i| &self.neighbors.pairs[i]);
             match found {
-                Some(c) if k.touching() => (PairStatus::Contact, self.contact_laws[c.law as usize].report(&k, &c.state)),
+                Some(c) if k.touching() => (
+                    PairStatus::Contact,
+                    self.contact_laws[c.law as usize].report(&k, &c.state),
+                ),
                 _ => (PairStatus::None, Response::default()),
             }
         };
@@ -352,7 +373,8 @@ impl Simulation {
             if p.fixed[i] == DofMask::ALL && p.schedule[i].is_none() {
                 continue;
             }
-            e.kinetic += 0.5 * p.mass[i] * p.velocity[i].norm_squared() + 0.5 * p.inertia[i] * p.angular_velocity[i].norm_squared();
+            e.kinetic += 0.5 * p.mass[i] * p.velocity[i].norm_squared()
+                + 0.5 * p.inertia[i] * p.angular_velocity[i].norm_squared();
             e.gravitational -= p.mass[i] * self.settings.gravity.dot(&p.position[i]);
         }
         let contact_energy = |law: &ContactModel, k: &PairKinematics, shear: Vec3| {
@@ -369,7 +391,15 @@ impl Simulation {
         }
         for w in &self.neighbors.wall_pairs {
             let wall = &self.walls[w.wall as usize];
-            let k = geometry::wall_sphere(wall.point, wall.normal, wall.velocity, &body(p, w.particle as usize), None, 0.0, false);
+            let k = geometry::wall_sphere(
+                wall.point,
+                wall.normal,
+                wall.velocity,
+                &body(p, w.particle as usize),
+                None,
+                0.0,
+                false,
+            );
             e.contact_strain += contact_energy(&self.contact_laws[w.law as usize], &k, w.state.shear_force);
         }
         for bond in &self.bonds {
@@ -420,7 +450,10 @@ impl Simulation {
             }
             if let Some(cl) = bond.contact_law {
                 let law = &self.contact_laws[cl as usize];
-                let (kn, ks) = (law.normal_stiffness(k.radius_a, k.radius_b), law.shear_stiffness(k.radius_a, k.radius_b));
+                let (kn, ks) = (
+                    law.normal_stiffness(k.radius_a, k.radius_b),
+                    law.shear_stiffness(k.radius_a, k.radius_b),
+                );
                 trans += kn.max(ks);
                 shear += ks;
             }
@@ -434,7 +467,10 @@ impl Simulation {
                 continue;
             }
             let law = &self.contact_laws[c.law as usize];
-            let (kn, ks) = (law.normal_stiffness(k.radius_a, k.radius_b), law.shear_stiffness(k.radius_a, k.radius_b));
+            let (kn, ks) = (
+                law.normal_stiffness(k.radius_a, k.radius_b),
+                law.shear_stiffness(k.radius_a, k.radius_b),
+            );
             add(&mut kt, &mut kr, a, kn.max(ks), ks * k.branch_a.norm_squared());
             add(&mut kt, &mut kr, b, kn.max(ks), ks * k.branch_b.norm_squared());
         }
@@ -457,7 +493,10 @@ impl Simulation {
                 for w in &self.walls {
                     if let Some(l) = self.pairs.wall_law(w.material, m) {
                         let law = &self.contact_laws[l as usize];
-                        let (kn, ks) = (law.normal_stiffness(f64::INFINITY, r_i), law.shear_stiffness(f64::INFINITY, r_i));
+                        let (kn, ks) = (
+                            law.normal_stiffness(f64::INFINITY, r_i),
+                            law.shear_stiffness(f64::INFINITY, r_i),
+                        );
                         t = t.max(kn.max(ks));
                         r = r.max(ks * r_i * r_i);
                     }

@@ -159,7 +159,8 @@ pub fn sphere_sphere(a: &BodyState, b: &BodyState, old_normal: Option<Vec3>, dt:
         dt,
     };
     if advance {
-        let vc = (b.velocity + b.angular_velocity.cross(&branch_b)) - (a.velocity + a.angular_velocity.cross(&branch_a));
+        let vc =
+            (b.velocity + b.angular_velocity.cross(&branch_b)) - (a.velocity + a.angular_velocity.cross(&branch_a));
         fill_increments(&mut k, vc, a.angular_velocity, b.angular_velocity, old_normal);
     }
     k

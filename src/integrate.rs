@@ -50,7 +50,14 @@ fn damp(force: f64, velocity: f64, alpha: f64) -> f64 {
 /// v += a * fraction * dt for every free degree of freedom. The damping's
 /// velocity estimate is v + a * estimate_offset * dt (the velocity at the time
 /// the force was computed).
-pub fn kick(particles: &mut Particles, gravity: Vec3, damping: LocalDamping, dt: f64, fraction: f64, estimate_offset: f64) {
+pub fn kick(
+    particles: &mut Particles,
+    gravity: Vec3,
+    damping: LocalDamping,
+    dt: f64,
+    fraction: f64,
+    estimate_offset: f64,
+) {
     let alpha = damping.coefficient;
     for i in 0..particles.len() {
         let fixed = particles.fixed[i];

@@ -19,6 +19,7 @@ pub mod integrate;
 pub mod laws;
 pub mod model;
 pub mod record;
+pub mod runner;
 pub mod scene;
 
 /// The 3-vector type used everywhere (components in the global frame).

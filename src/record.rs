@@ -1,0 +1,353 @@
+//! Writers for a run's outputs: `contacts.csv`, `particles.csv`, `walls.csv`,
+//! `breaks.csv`, `energy.csv` and `units.csv` (the companion file that gives
+//! every column's unit and sign convention). Rows are flushed at each
+//! recorded step, so a run that fails keeps everything written before.
+
+use crate::engine::{BreakEvent, Simulation};
+use crate::scene::{OutputPlan, PairSelection, ParticleSelection};
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+type Csv = csv::Writer<BufWriter<File>>;
+
+/// Columns of each file: (file, column, unit, meaning).
+pub const UNITS: &[(&str, &str, &str, &str)] = &[
+    ("contacts.csv", "step", "1", "time step index"),
+    ("contacts.csv", "time", "s", "simulated time"),
+    ("contacts.csv", "id_a", "1", "first particle of the pair (as recorded)"),
+    (
+        "contacts.csv",
+        "id_b",
+        "1",
+        "second particle; forces and moments act on it",
+    ),
+    ("contacts.csv", "state", "-", "bonded | broken | contact | none"),
+    (
+        "contacts.csv",
+        "fx,fy,fz",
+        "N",
+        "force the pair applies to particle b, global components",
+    ),
+    (
+        "contacts.csv",
+        "mx,my,mz",
+        "N m",
+        "pure moment (bond bending + twisting) on particle b, global; not the lever-arm torque",
+    ),
+    (
+        "contacts.csv",
+        "fn",
+        "N",
+        "normal force, compression positive (a bond in tension has fn < 0)",
+    ),
+    ("contacts.csv", "fs", "N", "magnitude of the shear force"),
+    (
+        "contacts.csv",
+        "mt",
+        "N m",
+        "twisting moment about the normal from a to b, signed",
+    ),
+    ("contacts.csv", "mb", "N m", "magnitude of the bending moment"),
+    (
+        "contacts.csv",
+        "overlap",
+        "m",
+        "R_a + R_b - centre distance (positive when touching)",
+    ),
+    ("particles.csv", "step,time", "1,s", "as above"),
+    ("particles.csv", "id", "1", "particle id"),
+    ("particles.csv", "x,y,z", "m", "centre position"),
+    (
+        "particles.csv",
+        "vx,vy,vz",
+        "m/s",
+        "velocity (leapfrog: half a step before `time`)",
+    ),
+    (
+        "particles.csv",
+        "wx,wy,wz",
+        "rad/s",
+        "angular velocity (same time convention)",
+    ),
+    (
+        "particles.csv",
+        "fx,fy,fz",
+        "N",
+        "total force from contacts, bonds and gravity (before damping)",
+    ),
+    ("particles.csv", "tx,ty,tz", "N m", "total torque about the centre"),
+    ("walls.csv", "step,time", "1,s", "as above"),
+    ("walls.csv", "wall", "-", "wall name"),
+    ("walls.csv", "x,y,z", "m", "the wall's reference point"),
+    ("walls.csv", "fx,fy,fz", "N", "force the particles apply on the wall"),
+    ("breaks.csv", "step,time", "1,s", "step at which the bond broke"),
+    ("breaks.csv", "id_a,id_b", "1", "bonded pair"),
+    ("breaks.csv", "law", "-", "bond law"),
+    ("breaks.csv", "mode", "-", "tension | shear"),
+    (
+        "breaks.csv",
+        "sigma",
+        "Pa",
+        "normal stress at failure as the law defines it, tension positive",
+    ),
+    (
+        "breaks.csv",
+        "tau",
+        "Pa",
+        "shear stress at failure as the law defines it",
+    ),
+    (
+        "breaks.csv",
+        "strength",
+        "Pa",
+        "strength crossed: tensile strength, or shear strength at the current normal stress",
+    ),
+    (
+        "energy.csv",
+        "kinetic",
+        "J",
+        "translational + rotational kinetic energy of free particles",
+    ),
+    ("energy.csv", "bond_strain", "J", "strain energy in intact bonds"),
+    (
+        "energy.csv",
+        "contact_strain",
+        "J",
+        "strain energy in frictional contacts",
+    ),
+    ("energy.csv", "gravitational", "J", "-m g.x summed"),
+];
+
+/// The open output files of a run.
+pub struct Recorder {
+    plan: OutputPlan,
+    contacts: Option<Csv>,
+    particles: Option<Csv>,
+    walls: Option<Csv>,
+    energy: Option<Csv>,
+    breaks: Csv,
+}
+
+fn open(dir: &Path, name: &str, header: &[&str]) -> std::io::Result<Csv> {
+    let mut w = csv::Writer::from_writer(BufWriter::new(File::create(dir.join(name))?));
+    w.write_record(header).map_err(std::io::Error::other)?;
+    Ok(w)
+}
+
+fn io(e: csv::Error) -> std::io::Error {
+    std::io::Error::other(e)
+}
+
+impl Recorder {
+    /// Creates the output files in `dir` (which must exist) and writes headers.
+    pub fn create(dir: &Path, plan: &OutputPlan, sim: &Simulation) -> std::io::Result<Self> {
+        let mut units = csv::Writer::from_path(dir.join("units.csv")).map_err(io)?;
+        units.write_record(["file", "column", "unit", "meaning"]).map_err(io)?;
+        for row in UNITS {
+            units.write_record([row.0, row.1, row.2, row.3]).map_err(io)?;
+        }
+        units.flush()?;
+        let contacts = (plan.pairs != PairSelection::None)
+            .then(|| {
+                open(
+                    dir,
+                    "contacts.csv",
+                    &[
+                        "step", "time", "id_a", "id_b", "state", "fx", "fy", "fz", "mx", "my", "mz", "fn", "fs", "mt",
+                        "mb", "overlap",
+                    ],
+                )
+            })
+            .transpose()?;
+        let particles = (plan.particles != ParticleSelection::None)
+            .then(|| {
+                open(
+                    dir,
+                    "particles.csv",
+                    &[
+                        "step", "time", "id", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "fx", "fy", "fz",
+                        "tx", "ty", "tz",
+                    ],
+                )
+            })
+            .transpose()?;
+        let walls = (!sim.walls.is_empty())
+            .then(|| {
+                open(
+                    dir,
+                    "walls.csv",
+                    &["step", "time", "wall", "x", "y", "z", "fx", "fy", "fz"],
+                )
+            })
+            .transpose()?;
+        let energy = plan
+            .energy
+            .then(|| {
+                open(
+                    dir,
+                    "energy.csv",
+                    &[
+                        "step",
+                        "time",
+                        "kinetic",
+                        "bond_strain",
+                        "contact_strain",
+                        "gravitational",
+                    ],
+                )
+            })
+            .transpose()?;
+        let breaks = open(
+            dir,
+            "breaks.csv",
+            &[
+                "step", "time", "id_a", "id_b", "law", "mode", "sigma", "tau", "strength",
+            ],
+        )?;
+        Ok(Self {
+            plan: plan.clone(),
+            contacts,
+            particles,
+            walls,
+            energy,
+            breaks,
+        })
+    }
+
+    /// Whether step `step` of a run of `last` steps is recorded.
+    pub fn is_record_step(&self, step: u64, last: u64) -> bool {
+        step % self.plan.every == 0 || step == last
+    }
+
+    /// Writes the breaks that happened since the last call, and forgets them.
+    pub fn write_breaks(&mut self, breaks: &mut Vec<BreakEvent>) -> std::io::Result<()> {
+        if breaks.is_empty() {
+            return Ok(());
+        }
+        for b in breaks.drain(..) {
+            self.breaks
+                .serialize((
+                    b.step,
+                    b.time,
+                    b.a,
+                    b.b,
+                    b.law,
+                    b.mode.name(),
+                    b.sigma,
+                    b.tau,
+                    b.strength,
+                ))
+                .map_err(io)?;
+        }
+        self.breaks.flush()
+    }
+
+    /// Writes one recorded step.
+    pub fn write_step(&mut self, sim: &Simulation) -> std::io::Result<()> {
+        let (step, time) = (sim.step, sim.time);
+        if let Some(w) = &mut self.contacts {
+            let mut row = |a: usize, b: usize| -> std::io::Result<()> {
+                let (status, r) = sim.pair_report(a, b);
+                let overlap = sim.pair_kinematics(a, b).overlap;
+                let (f, m) = (r.force_on_b, r.moment_on_b);
+                w.serialize((
+                    step,
+                    time,
+                    a,
+                    b,
+                    status.name(),
+                    f.x,
+                    f.y,
+                    f.z,
+                    m.x,
+                    m.y,
+                    m.z,
+                    r.normal_force,
+                    r.shear_force,
+                    r.twist_moment,
+                    r.bending_moment,
+                    overlap,
+                ))
+                .map_err(io)
+            };
+            match &self.plan.pairs {
+                PairSelection::None => {}
+                PairSelection::List(l) => {
+                    for &(a, b) in l {
+                        row(a as usize, b as usize)?;
+                    }
+                }
+                PairSelection::Bonds | PairSelection::All => {
+                    for bond in &sim.bonds {
+                        row(bond.a as usize, bond.b as usize)?;
+                    }
+                    if self.plan.pairs == PairSelection::All {
+                        for c in &sim.neighbors.pairs {
+                            if sim.pair_kinematics(c.a as usize, c.b as usize).touching() {
+                                row(c.a as usize, c.b as usize)?;
+                            }
+                        }
+                    }
+                }
+            }
+            w.flush()?;
+        }
+        if let Some(w) = &mut self.particles {
+            let p = &sim.particles;
+            let mut row = |i: usize| {
+                let (x, v, om, f, t) = (
+                    p.position[i],
+                    p.velocity[i],
+                    p.angular_velocity[i],
+                    p.force[i],
+                    p.torque[i],
+                );
+                w.serialize((
+                    (step, time, i),
+                    (x.x, x.y, x.z, v.x, v.y, v.z),
+                    (om.x, om.y, om.z, f.x, f.y, f.z, t.x, t.y, t.z),
+                ))
+                .map_err(io)
+            };
+            match &self.plan.particles {
+                ParticleSelection::None => {}
+                ParticleSelection::All => (0..p.len()).try_for_each(&mut row)?,
+                ParticleSelection::List(l) => l.iter().try_for_each(|&i| row(i as usize))?,
+            }
+            w.flush()?;
+        }
+        if let Some(w) = &mut self.walls {
+            for wall in &sim.walls {
+                let (x, f) = (wall.point, wall.force);
+                w.serialize((step, time, &wall.name, x.x, x.y, x.z, f.x, f.y, f.z))
+                    .map_err(io)?;
+            }
+            w.flush()?;
+        }
+        if let Some(w) = &mut self.energy {
+            let e = sim.energy();
+            w.serialize((step, time, e.kinetic, e.bond_strain, e.contact_strain, e.gravitational))
+                .map_err(io)?;
+            w.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Flushes every file.
+    pub fn flush(&mut self) -> std::io::Result<()> {
+        for w in [
+            &mut self.contacts,
+            &mut self.particles,
+            &mut self.walls,
+            &mut self.energy,
+        ]
+        .into_iter()
+        .flatten()
+        {
+            w.flush()?;
+        }
+        self.breaks.flush()?;
+        std::io::stdout().flush()
+    }
+}

@@ -33,7 +33,11 @@ impl Linear {
     #[inline]
     pub fn stiffness(&self, radius_a: f64, radius_b: f64) -> (f64, f64) {
         let r = radius_a.min(radius_b);
-        let length = if radius_a.is_finite() { radius_a + radius_b } else { radius_b };
+        let length = if radius_a.is_finite() {
+            radius_a + radius_b
+        } else {
+            radius_b
+        };
         let kn = self.modulus * std::f64::consts::PI * r * r / length;
         (kn, kn / self.stiffness_ratio)
     }

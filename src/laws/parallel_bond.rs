@@ -135,7 +135,8 @@ impl BondElastic {
         let twist_increment = kin.rotation_increment.dot(&n);
         let bend_increment = kin.rotation_increment - n * twist_increment;
         state.twist_moment -= ks * section.polar * twist_increment;
-        state.bending_moment = kin.frame.apply_tangential(state.bending_moment) - bend_increment * (kn * section.inertia);
+        state.bending_moment =
+            kin.frame.apply_tangential(state.bending_moment) - bend_increment * (kn * section.inertia);
         section
     }
 
@@ -145,7 +146,8 @@ impl BondElastic {
         let mean_normal = state.normal_force / section.area;
         BondStresses {
             sigma: mean_normal + beta_n * state.bending_moment.norm() * section.radius / section.inertia,
-            tau: state.shear_force.norm() / section.area + beta_s * state.twist_moment.abs() * section.radius / section.polar,
+            tau: state.shear_force.norm() / section.area
+                + beta_s * state.twist_moment.abs() * section.radius / section.polar,
             mean_normal,
         }
     }

@@ -1,0 +1,882 @@
+//! Validation of a parsed scene and assembly of the simulation. Every refusal
+//! names the field and the reason.
+
+use super::spec::*;
+use crate::Vec3;
+use crate::detect::{Bond, LawTable, NeighborList};
+use crate::engine::{MaterialPairs, Settings, Simulation};
+use crate::error::SceneError;
+use crate::integrate::{Integrator, LocalDamping};
+use crate::laws::parallel_bond::BondElastic;
+use crate::laws::{
+    BondModel, BondState, ContactModel, DingZhang, Linear, LinearState, NormalStressForShear, NormalUpdate,
+    ParallelBond,
+};
+use crate::model::{DofMask, Material, MotionSegment, Particles, Schedule, Wall};
+use rand::{RngExt, SeedableRng};
+use rand_distr::Distribution;
+use std::collections::HashMap;
+
+type R<T> = Result<T, SceneError>;
+
+/// Pairs recorded in `contacts.csv`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PairSelection {
+    /// None.
+    None,
+    /// Every bond (intact or broken).
+    Bonds,
+    /// Every bond and every touching contact, at each recorded step.
+    All,
+    /// These pairs.
+    List(Vec<(u32, u32)>),
+}
+
+/// Particles recorded in `particles.csv`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParticleSelection {
+    /// None.
+    None,
+    /// All.
+    All,
+    /// These ids.
+    List(Vec<u32>),
+}
+
+/// What to record and how often.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutputPlan {
+    /// Record every this many steps.
+    pub every: u64,
+    /// Pairs.
+    pub pairs: PairSelection,
+    /// Particles.
+    pub particles: ParticleSelection,
+    /// Whether to write `energy.csv`.
+    pub energy: bool,
+}
+
+/// A validated, assembled scene.
+#[derive(Debug)]
+pub struct Built {
+    /// The simulation at step 0, forces computed.
+    pub sim: Simulation,
+    /// Steps to run.
+    pub steps: u64,
+    /// The critical time-step estimate, s.
+    pub critical_dt: f64,
+    /// What to record.
+    pub output: OutputPlan,
+}
+
+fn finite(field: &str, v: f64) -> R<f64> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(SceneError::new(field, format!("must be a finite number, got {v}")))
+    }
+}
+fn positive(field: &str, v: f64) -> R<f64> {
+    finite(field, v)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(SceneError::new(field, format!("must be positive, got {v}")))
+    }
+}
+fn non_negative(field: &str, v: f64) -> R<f64> {
+    finite(field, v)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(SceneError::new(field, format!("must not be negative, got {v}")))
+    }
+}
+fn unit_interval(field: &str, v: f64) -> R<f64> {
+    finite(field, v)?;
+    if (0.0..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(SceneError::new(field, format!("must lie in [0, 1], got {v}")))
+    }
+}
+fn vec3(field: &str, v: [f64; 3]) -> R<Vec3> {
+    for (k, c) in v.iter().enumerate() {
+        finite(&format!("{field}[{k}]"), *c)?;
+    }
+    Ok(Vec3::from(v))
+}
+
+fn dofs(field: &str, spec: &DofSpec) -> R<DofMask> {
+    match spec {
+        DofSpec::Named(s) if s == "all" => Ok(DofMask::ALL),
+        DofSpec::Named(s) if s == "none" => Ok(DofMask::NONE),
+        DofSpec::Named(s) => Err(SceneError::new(
+            field,
+            format!("must be \"all\", \"none\" or a list of x, y, z, rx, ry, rz; got \"{s}\""),
+        )),
+        DofSpec::List(names) => names.iter().try_fold(DofMask::NONE, |m, n| {
+            DofMask::from_name(n).map(|d| m | d).ok_or_else(|| {
+                SceneError::new(
+                    field,
+                    format!("unknown degree of freedom \"{n}\" (expected x, y, z, rx, ry, rz)"),
+                )
+            })
+        }),
+    }
+}
+
+fn schedule(field: &str, segments: &[SegmentSpec]) -> R<Schedule> {
+    let mut end = 0.0;
+    let mut out = Vec::with_capacity(segments.len());
+    for (i, s) in segments.iter().enumerate() {
+        let f = format!("{field}[{i}]");
+        let duration = match s.duration {
+            Some(d) => positive(&format!("{f}.duration"), d)?,
+            None if i + 1 == segments.len() => f64::INFINITY,
+            None => {
+                return Err(SceneError::new(
+                    format!("{f}.duration"),
+                    "is required on every segment but the last",
+                ));
+            }
+        };
+        end += duration;
+        out.push(MotionSegment {
+            end_time: end,
+            velocity: vec3(&format!("{f}.velocity"), s.velocity)?,
+            angular_velocity: vec3(&format!("{f}.angular_velocity"), s.angular_velocity)?,
+        });
+    }
+    Ok(Schedule { segments: out })
+}
+
+fn strength(field: &str, s: &StrengthSpec) -> R<StrengthSpec> {
+    match s {
+        StrengthSpec::Value(v) => {
+            positive(field, *v)?;
+        }
+        StrengthSpec::Normal(n) => {
+            positive(&format!("{field}.mean"), n.mean)?;
+            non_negative(&format!("{field}.std"), n.std)?;
+        }
+    }
+    Ok(s.clone())
+}
+
+/// Draws one strength; normal draws are truncated to positive values by
+/// drawing again.
+fn draw(s: &StrengthSpec, rng: &mut rand_pcg::Pcg64) -> f64 {
+    match s {
+        StrengthSpec::Value(v) => *v,
+        StrengthSpec::Normal(n) if n.std == 0.0 => n.mean,
+        StrengthSpec::Normal(n) => {
+            let d = rand_distr::Normal::new(n.mean, n.std).expect("validated: std finite and >= 0");
+            loop {
+                let v: f64 = d.sample(rng);
+                if v > 0.0 {
+                    return v;
+                }
+            }
+        }
+    }
+}
+
+struct Materials {
+    index: HashMap<String, u16>,
+}
+
+impl Materials {
+    fn get(&self, field: &str, name: &str) -> R<u16> {
+        self.index.get(name).copied().ok_or_else(|| {
+            let mut known: Vec<_> = self.index.keys().cloned().collect();
+            known.sort();
+            SceneError::new(
+                field,
+                format!("unknown material \"{name}\" (known: {})", known.join(", ")),
+            )
+        })
+    }
+}
+
+/// Law table that pairs every material with every other, for the geometric
+/// searches done while building (overlaps, gap bonds).
+struct Everything;
+impl LawTable for Everything {
+    fn sphere_law(&self, _: u16, _: u16) -> Option<u16> {
+        Some(0)
+    }
+    fn wall_law(&self, _: u16, _: u16) -> Option<u16> {
+        None
+    }
+}
+
+fn lattice_sites(l: &LatticeSpec, s: f64) -> Vec<Vec3> {
+    let o = Vec3::from(l.origin);
+    let [nx, ny, nz] = l.count;
+    let mut out = Vec::new();
+    match l.kind {
+        LatticeKind::SimpleCubic => {
+            for k in 0..nz {
+                for j in 0..ny {
+                    for i in 0..nx {
+                        out.push(o + Vec3::new(i as f64, j as f64, k as f64) * s);
+                    }
+                }
+            }
+        }
+        LatticeKind::FaceCentredCubic => {
+            let a = s * std::f64::consts::SQRT_2;
+            let basis = [
+                Vec3::new(0.0, 0.0, 0.0),
+                Vec3::new(0.5, 0.5, 0.0),
+                Vec3::new(0.5, 0.0, 0.5),
+                Vec3::new(0.0, 0.5, 0.5),
+            ];
+            for k in 0..nz {
+                for j in 0..ny {
+                    for i in 0..nx {
+                        for b in &basis {
+                            out.push(o + (Vec3::new(i as f64, j as f64, k as f64) + b) * a);
+                        }
+                    }
+                }
+            }
+        }
+        LatticeKind::HexagonalClosePacked => {
+            let dy = s * 3f64.sqrt() / 2.0;
+            let dz = s * (2.0f64 / 3.0).sqrt();
+            for k in 0..nz {
+                let (ox, oy) = if k % 2 == 1 {
+                    (0.5 * s, s * 3f64.sqrt() / 6.0)
+                } else {
+                    (0.0, 0.0)
+                };
+                for j in 0..ny {
+                    let row = if j % 2 == 1 { 0.5 * s } else { 0.0 };
+                    for i in 0..nx {
+                        out.push(o + Vec3::new(i as f64 * s + row + ox, j as f64 * dy + oy, k as f64 * dz));
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+impl Scene {
+    /// Validates the scene and builds the simulation at step 0. With
+    /// `force_time_step`, a fixed time step above the critical estimate is
+    /// accepted (as `simulation.allow_supercritical` does).
+    pub fn build(&self, force_time_step: bool) -> R<Built> {
+        let sim_spec = &self.simulation;
+        // Run length.
+        let steps_or_duration = match (sim_spec.steps, sim_spec.duration) {
+            (Some(_), Some(_)) => {
+                return Err(SceneError::new(
+                    "simulation",
+                    "give either `steps` or `duration`, not both",
+                ));
+            }
+            (None, None) => {
+                return Err(SceneError::new(
+                    "simulation",
+                    "give the run length as `steps` or `duration`",
+                ));
+            }
+            (Some(n), None) => Ok(n),
+            (None, Some(d)) => Err(positive("simulation.duration", d)?),
+        };
+        let safety = positive("simulation.safety_factor", sim_spec.safety_factor)?;
+        if safety > 1.0 {
+            return Err(SceneError::new(
+                "simulation.safety_factor",
+                format!("must lie in (0, 1], got {safety}"),
+            ));
+        }
+        let damping = finite("simulation.local_damping", sim_spec.local_damping)?;
+        if !(0.0..1.0).contains(&damping) {
+            return Err(SceneError::new(
+                "simulation.local_damping",
+                format!("must lie in [0, 1), got {damping}"),
+            ));
+        }
+        let gravity = vec3("simulation.gravity", sim_spec.gravity)?;
+        let overlap_limit = non_negative("simulation.max_initial_overlap", sim_spec.max_initial_overlap)?;
+
+        // Materials.
+        if self.material.is_empty() {
+            return Err(SceneError::new("material", "at least one [[material]] is needed"));
+        }
+        let mut materials = Vec::new();
+        let mut index = HashMap::new();
+        for (i, m) in self.material.iter().enumerate() {
+            let f = format!("material[{i}]");
+            if index.insert(m.name.clone(), i as u16).is_some() {
+                return Err(SceneError::new(
+                    format!("{f}.name"),
+                    format!("material \"{}\" is defined twice", m.name),
+                ));
+            }
+            materials.push(Material {
+                name: m.name.clone(),
+                density: positive(&format!("{f}.density"), m.density)?,
+            });
+        }
+        let mats = Materials { index };
+
+        // Particles.
+        let mut particles = Particles::default();
+        for (i, p) in self.particle.iter().enumerate() {
+            let f = format!("particle[{i}]");
+            let mat = mats.get(&format!("{f}.material"), &p.material)?;
+            let r = positive(&format!("{f}.radius"), p.radius)?;
+            let id = particles.push_sphere(
+                vec3(&format!("{f}.position"), p.position)?,
+                r,
+                materials[mat as usize].density,
+                mat,
+            );
+            particles.velocity[id] = vec3(&format!("{f}.velocity"), p.velocity)?;
+            particles.angular_velocity[id] = vec3(&format!("{f}.angular_velocity"), p.angular_velocity)?;
+            if let Some(d) = &p.fixed {
+                particles.fixed[id] = dofs(&format!("{f}.fixed"), d)?;
+            }
+        }
+        let first_generated = particles.len();
+        let mut generated_by = Vec::new();
+        for (li, l) in self.lattice.iter().enumerate() {
+            let f = format!("lattice[{li}]");
+            let mat = mats.get(&format!("{f}.material"), &l.material)?;
+            let r = positive(&format!("{f}.radius"), l.radius)?;
+            vec3(&format!("{f}.origin"), l.origin)?;
+            let s = match l.spacing {
+                Some(s) => positive(&format!("{f}.spacing"), s)?,
+                None => 2.0 * r,
+            };
+            for (k, c) in l.count.iter().enumerate() {
+                if *c == 0 {
+                    return Err(SceneError::new(format!("{f}.count[{k}]"), "must be at least 1"));
+                }
+            }
+            let spread = finite(&format!("{f}.radius_spread"), l.radius_spread)?;
+            if !(0.0..1.0).contains(&spread) {
+                return Err(SceneError::new(
+                    format!("{f}.radius_spread"),
+                    format!("must lie in [0, 1), got {spread}"),
+                ));
+            }
+            let mut rng = rand_pcg::Pcg64::seed_from_u64(l.seed);
+            for x in lattice_sites(l, s) {
+                let ri = if spread > 0.0 {
+                    r * (1.0 - spread * rng.random::<f64>())
+                } else {
+                    r
+                };
+                particles.push_sphere(x, ri, materials[mat as usize].density, mat);
+                generated_by.push(li);
+            }
+        }
+        if particles.is_empty() {
+            return Err(SceneError::new(
+                "",
+                "the scene has no particles: add [[particle]] or [[lattice]] entries",
+            ));
+        }
+        // Overlaps between generated particles.
+        if particles.len() > first_generated {
+            let mut probe = NeighborList::new(0.0, particles.len(), &[]);
+            probe.rebuild(&particles, &[], &Everything);
+            for c in &probe.pairs {
+                let (a, b) = (c.a as usize, c.b as usize);
+                if b < first_generated {
+                    continue;
+                }
+                let overlap =
+                    particles.radius[a] + particles.radius[b] - (particles.position[b] - particles.position[a]).norm();
+                let limit = overlap_limit * particles.radius[a].min(particles.radius[b]);
+                if overlap > limit {
+                    let li = generated_by[b - first_generated];
+                    return Err(SceneError::new(
+                        format!("lattice[{li}]"),
+                        format!(
+                            "particles {a} and {b} overlap by {overlap:.3e} m, more than simulation.max_initial_overlap \
+                             ({overlap_limit} of the smaller radius = {limit:.3e} m); increase the spacing or the limit"
+                        ),
+                    ));
+                }
+            }
+        }
+
+        // Walls.
+        let mut walls = Vec::new();
+        for (i, w) in self.wall.iter().enumerate() {
+            let f = format!("wall[{i}]");
+            if self.wall[..i].iter().any(|o| o.name == w.name) {
+                return Err(SceneError::new(
+                    format!("{f}.name"),
+                    format!("wall \"{}\" is defined twice", w.name),
+                ));
+            }
+            let normal = vec3(&format!("{f}.normal"), w.normal)?;
+            if normal.norm() == 0.0 {
+                return Err(SceneError::new(format!("{f}.normal"), "must not be the zero vector"));
+            }
+            walls.push(Wall {
+                name: w.name.clone(),
+                point: vec3(&format!("{f}.point"), w.point)?,
+                normal: normal.normalize(),
+                material: mats.get(&format!("{f}.material"), &w.material)?,
+                schedule: schedule(&format!("{f}.motion"), &w.motion)?,
+                velocity: Vec3::zeros(),
+                force: Vec3::zeros(),
+            });
+        }
+
+        // Laws.
+        let n_mat = materials.len();
+        let mut table = MaterialPairs {
+            count: n_mat,
+            contact: vec![None; n_mat * n_mat],
+            bond: vec![None; n_mat * n_mat],
+        };
+        let mut contact_given = vec![false; n_mat * n_mat];
+        let mut contact_laws = Vec::new();
+        for (i, c) in self.contact_law.iter().enumerate() {
+            let f = format!("contact_law[{i}]");
+            let (pair, model) = match c {
+                ContactLawSpec::Linear {
+                    materials: m,
+                    modulus,
+                    stiffness_ratio,
+                    friction,
+                } => (
+                    m,
+                    Some(ContactModel::Linear(Linear {
+                        modulus: positive(&format!("{f}.modulus"), *modulus)?,
+                        stiffness_ratio: positive(&format!("{f}.stiffness_ratio"), *stiffness_ratio)?,
+                        friction: non_negative(&format!("{f}.friction"), *friction)?,
+                    })),
+                ),
+                ContactLawSpec::None { materials: m } => (m, None),
+            };
+            let a = mats.get(&format!("{f}.materials[0]"), &pair[0])? as usize;
+            let b = mats.get(&format!("{f}.materials[1]"), &pair[1])? as usize;
+            if contact_given[a * n_mat + b] {
+                return Err(SceneError::new(
+                    format!("{f}.materials"),
+                    format!(
+                        "a contact law between \"{}\" and \"{}\" is already given",
+                        pair[0], pair[1]
+                    ),
+                ));
+            }
+            contact_given[a * n_mat + b] = true;
+            contact_given[b * n_mat + a] = true;
+            if let Some(model) = model {
+                let id = contact_laws.len() as u16;
+                contact_laws.push(model);
+                table.contact[a * n_mat + b] = Some(id);
+                table.contact[b * n_mat + a] = Some(id);
+            }
+        }
+        // Every pair of materials that can meet must say how it interacts.
+        let mut used = vec![false; n_mat];
+        for &m in &particles.material {
+            used[m as usize] = true;
+        }
+        for a in 0..n_mat {
+            for b in a..n_mat {
+                let wall_meets = walls.iter().any(|w| w.material as usize == a) && used[b]
+                    || walls.iter().any(|w| w.material as usize == b) && used[a];
+                if (used[a] && used[b] || wall_meets) && !contact_given[a * n_mat + b] {
+                    return Err(SceneError::new(
+                        "contact_law",
+                        format!(
+                            "no contact law between materials \"{}\" and \"{}\", which can meet; add one (law = \"none\" to let them pass through each other)",
+                            materials[a].name, materials[b].name
+                        ),
+                    ));
+                }
+            }
+        }
+
+        let mut bond_laws = Vec::new();
+        let mut bond_strengths = Vec::new();
+        for (i, bl) in self.bond_law.iter().enumerate() {
+            let f = format!("bond_law[{i}]");
+            let elastic = |modulus: f64, ratio: f64, lambda: f64, update: NormalUpdateSpec| -> R<BondElastic> {
+                Ok(BondElastic {
+                    modulus: positive(&format!("{f}.modulus"), modulus)?,
+                    stiffness_ratio: positive(&format!("{f}.stiffness_ratio"), ratio)?,
+                    radius_multiplier: positive(&format!("{f}.radius_multiplier"), lambda)?,
+                    normal_update: match update {
+                        NormalUpdateSpec::Incremental => NormalUpdate::Incremental,
+                        NormalUpdateSpec::Absolute => NormalUpdate::Absolute,
+                    },
+                })
+            };
+            let (pair, model, strengths) = match bl {
+                BondLawSpec::ParallelBond {
+                    materials: m,
+                    modulus,
+                    stiffness_ratio,
+                    radius_multiplier,
+                    normal_update,
+                    tensile_strength,
+                    shear_strength,
+                } => (
+                    m,
+                    BondModel::ParallelBond(ParallelBond {
+                        elastic: elastic(*modulus, *stiffness_ratio, *radius_multiplier, *normal_update)?,
+                    }),
+                    (
+                        strength(&format!("{f}.tensile_strength"), tensile_strength)?,
+                        strength(&format!("{f}.shear_strength"), shear_strength)?,
+                    ),
+                ),
+                BondLawSpec::DingZhang {
+                    materials: m,
+                    modulus,
+                    stiffness_ratio,
+                    radius_multiplier,
+                    normal_update,
+                    tensile_strength,
+                    cohesion,
+                    friction_angle_deg,
+                    beta_n,
+                    beta_s,
+                    mohr_coulomb_stress,
+                    tension_cap,
+                } => {
+                    let phi = non_negative(&format!("{f}.friction_angle_deg"), *friction_angle_deg)?;
+                    if phi >= 90.0 {
+                        return Err(SceneError::new(
+                            format!("{f}.friction_angle_deg"),
+                            format!("must be below 90 degrees, got {phi}"),
+                        ));
+                    }
+                    (
+                        m,
+                        BondModel::DingZhang(DingZhang {
+                            elastic: elastic(*modulus, *stiffness_ratio, *radius_multiplier, *normal_update)?,
+                            beta_n: unit_interval(&format!("{f}.beta_n"), *beta_n)?,
+                            beta_s: unit_interval(&format!("{f}.beta_s"), *beta_s)?,
+                            tan_friction: phi.to_radians().tan(),
+                            normal_stress: match mohr_coulomb_stress {
+                                MohrCoulombStressSpec::Mean => NormalStressForShear::Mean,
+                                MohrCoulombStressSpec::Peripheral => NormalStressForShear::Peripheral,
+                            },
+                            tension_cap: *tension_cap,
+                        }),
+                        (
+                            strength(&format!("{f}.tensile_strength"), tensile_strength)?,
+                            strength(&format!("{f}.cohesion"), cohesion)?,
+                        ),
+                    )
+                }
+            };
+            let a = mats.get(&format!("{f}.materials[0]"), &pair[0])? as usize;
+            let b = mats.get(&format!("{f}.materials[1]"), &pair[1])? as usize;
+            if table.bond[a * n_mat + b].is_some() {
+                return Err(SceneError::new(
+                    format!("{f}.materials"),
+                    format!(
+                        "a bond law between \"{}\" and \"{}\" is already given",
+                        pair[0], pair[1]
+                    ),
+                ));
+            }
+            let id = bond_laws.len() as u16;
+            bond_laws.push(model);
+            bond_strengths.push(strengths);
+            table.bond[a * n_mat + b] = Some(id);
+            table.bond[b * n_mat + a] = Some(id);
+        }
+
+        // Bonds.
+        let n = particles.len();
+        let spec = &self.bonds;
+        let gap = non_negative("bonds.gap_tolerance", spec.gap_tolerance)?;
+        let mut bonded_pairs: Vec<(u32, u32)> = Vec::new();
+        match spec.create {
+            BondCreation::None => {
+                if !spec.pairs.is_empty() {
+                    return Err(SceneError::new(
+                        "bonds.pairs",
+                        "pairs are listed but bonds.create is not \"listed\"",
+                    ));
+                }
+            }
+            BondCreation::Gap => {
+                if bond_laws.is_empty() {
+                    return Err(SceneError::new(
+                        "bonds.create",
+                        "\"gap\" needs at least one [[bond_law]]",
+                    ));
+                }
+                let mut probe = NeighborList::new(gap, n, &[]);
+                probe.rebuild(&particles, &[], &Everything);
+                for c in &probe.pairs {
+                    let (a, b) = (c.a as usize, c.b as usize);
+                    let g = (particles.position[b] - particles.position[a]).norm()
+                        - particles.radius[a]
+                        - particles.radius[b];
+                    if g <= gap
+                        && table.bond[particles.material[a] as usize * n_mat + particles.material[b] as usize].is_some()
+                    {
+                        bonded_pairs.push((c.a, c.b));
+                    }
+                }
+            }
+            BondCreation::Listed => {
+                for (i, p) in spec.pairs.iter().enumerate() {
+                    let f = format!("bonds.pairs[{i}]");
+                    for id in p {
+                        if *id as usize >= n {
+                            return Err(SceneError::new(
+                                &f,
+                                format!("particle {id} does not exist (there are {n})"),
+                            ));
+                        }
+                    }
+                    if p[0] == p[1] {
+                        return Err(SceneError::new(&f, "a particle cannot be bonded to itself"));
+                    }
+                    let (a, b) = (p[0].min(p[1]), p[0].max(p[1]));
+                    let (ma, mb) = (
+                        particles.material[a as usize] as usize,
+                        particles.material[b as usize] as usize,
+                    );
+                    if table.bond[ma * n_mat + mb].is_none() {
+                        return Err(SceneError::new(
+                            &f,
+                            format!(
+                                "no bond law between materials \"{}\" and \"{}\"",
+                                materials[ma].name, materials[mb].name
+                            ),
+                        ));
+                    }
+                    if bonded_pairs.contains(&(a, b)) {
+                        return Err(SceneError::new(&f, format!("pair ({a}, {b}) is listed twice")));
+                    }
+                    bonded_pairs.push((a, b));
+                }
+                bonded_pairs.sort_unstable();
+            }
+        }
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(spec.seed);
+        let bonds: Vec<Bond> = bonded_pairs
+            .iter()
+            .map(|&(a, b)| {
+                let (ma, mb) = (particles.material[a as usize], particles.material[b as usize]);
+                let law = table.bond[ma as usize * n_mat + mb as usize].expect("checked above");
+                let (ts, ss) = &bond_strengths[law as usize];
+                let delta = particles.position[b as usize] - particles.position[a as usize];
+                let tensile = draw(ts, &mut rng);
+                let shear = draw(ss, &mut rng);
+                Bond {
+                    a,
+                    b,
+                    law,
+                    contact_law: table.sphere_law(ma, mb),
+                    intact: true,
+                    normal: delta.normalize(),
+                    bond: BondState::new(delta.norm(), tensile, shear),
+                    contact: LinearState::default(),
+                }
+            })
+            .collect();
+
+        // Prescribed motion.
+        let mut schedules = Vec::new();
+        for (i, m) in self.motion.iter().enumerate() {
+            let f = format!("motion[{i}]");
+            let mut ids: Vec<usize> = Vec::new();
+            for (k, &id) in m.particles.iter().enumerate() {
+                if id as usize >= n {
+                    return Err(SceneError::new(
+                        format!("{f}.particles[{k}]"),
+                        format!("particle {id} does not exist (there are {n})"),
+                    ));
+                }
+                ids.push(id as usize);
+            }
+            if let Some(b) = &m.select {
+                let lo = vec3(&format!("{f}.select.min"), b.min)?;
+                let hi = vec3(&format!("{f}.select.max"), b.max)?;
+                ids.extend((0..n).filter(|&j| {
+                    let x = particles.position[j];
+                    (0..3).all(|k| x[k] >= lo[k] && x[k] <= hi[k])
+                }));
+            }
+            if ids.is_empty() {
+                return Err(SceneError::new(
+                    &f,
+                    "selects no particle (give `particles` or a `select` box that holds some centres)",
+                ));
+            }
+            if m.segments.is_empty() {
+                return Err(SceneError::new(format!("{f}.segments"), "needs at least one segment"));
+            }
+            let mask = match &m.dofs {
+                Some(d) => dofs(&format!("{f}.dofs"), d)?,
+                None => DofMask::ALL,
+            };
+            let sched = schedule(&format!("{f}.segments"), &m.segments)?;
+            let sid = schedules.len() as u32;
+            schedules.push(sched);
+            for j in ids {
+                if particles.schedule[j].is_some() {
+                    return Err(SceneError::new(
+                        &f,
+                        format!("particle {j} is already driven by an earlier motion"),
+                    ));
+                }
+                particles.schedule[j] = Some(sid);
+                particles.fixed[j] = particles.fixed[j] | mask;
+            }
+        }
+
+        // Output.
+        let o = &self.output;
+        if o.every == 0 {
+            return Err(SceneError::new("output.every", "must be at least 1"));
+        }
+        let pairs = match &o.pairs {
+            PairsSpec::Named(s) => match s.as_str() {
+                "none" => PairSelection::None,
+                "bonds" => PairSelection::Bonds,
+                "all" => PairSelection::All,
+                _ => {
+                    return Err(SceneError::new(
+                        "output.pairs",
+                        format!("must be \"all\", \"bonds\", \"none\" or a list of pairs, got \"{s}\""),
+                    ));
+                }
+            },
+            PairsSpec::List(l) => {
+                let mut out = Vec::new();
+                for (i, p) in l.iter().enumerate() {
+                    for id in p {
+                        if *id as usize >= n {
+                            return Err(SceneError::new(
+                                format!("output.pairs[{i}]"),
+                                format!("particle {id} does not exist (there are {n})"),
+                            ));
+                        }
+                    }
+                    if p[0] == p[1] {
+                        return Err(SceneError::new(
+                            format!("output.pairs[{i}]"),
+                            "a pair needs two different particles",
+                        ));
+                    }
+                    out.push((p[0], p[1]));
+                }
+                PairSelection::List(out)
+            }
+        };
+        let recorded_particles = match &o.particles {
+            ParticlesSpec::Named(s) => match s.as_str() {
+                "none" => ParticleSelection::None,
+                "all" => ParticleSelection::All,
+                _ => {
+                    return Err(SceneError::new(
+                        "output.particles",
+                        format!("must be \"all\", \"none\" or a list of ids, got \"{s}\""),
+                    ));
+                }
+            },
+            ParticlesSpec::List(l) => {
+                for (i, id) in l.iter().enumerate() {
+                    if *id as usize >= n {
+                        return Err(SceneError::new(
+                            format!("output.particles[{i}]"),
+                            format!("particle {id} does not exist (there are {n})"),
+                        ));
+                    }
+                }
+                ParticleSelection::List(l.clone())
+            }
+        };
+
+        // Time step.
+        let min_radius = particles.radius.iter().cloned().fold(f64::INFINITY, f64::min);
+        let skin = match sim_spec.skin {
+            Some(s) => positive("simulation.skin", s)?,
+            None => 0.2 * min_radius,
+        };
+        let settings = Settings {
+            dt: 0.0,
+            integrator: match sim_spec.integrator {
+                IntegratorSpec::VelocityVerlet => Integrator::VelocityVerlet,
+                IntegratorSpec::Leapfrog => Integrator::LeapFrog,
+            },
+            damping: LocalDamping {
+                coefficient: damping,
+                damp_gravity: sim_spec.damp_gravity,
+            },
+            gravity,
+        };
+        let mut sim = Simulation::new(
+            particles,
+            walls,
+            materials,
+            contact_laws,
+            bond_laws,
+            table,
+            bonds,
+            schedules,
+            settings,
+            skin,
+        );
+        let critical = sim.critical_time_step();
+        let dt = match &sim_spec.time_step {
+            TimeStepSpec::Fixed(dt) => {
+                let dt = positive("simulation.time_step", *dt)?;
+                if dt > critical && !(sim_spec.allow_supercritical || force_time_step) {
+                    return Err(SceneError::new(
+                        "simulation.time_step",
+                        format!(
+                            "{dt:e} s is above the critical estimate {critical:e} s: lower it, use \"auto\", \
+                             or set simulation.allow_supercritical = true (or pass --force-dt)"
+                        ),
+                    ));
+                }
+                dt
+            }
+            TimeStepSpec::Named(s) if s == "auto" => {
+                if !critical.is_finite() {
+                    return Err(SceneError::new(
+                        "simulation.time_step",
+                        "\"auto\" needs something with stiffness (a contact law or a bond): give a time step in seconds",
+                    ));
+                }
+                safety * critical
+            }
+            TimeStepSpec::Named(s) => {
+                return Err(SceneError::new(
+                    "simulation.time_step",
+                    format!("must be a number of seconds or \"auto\", got \"{s}\""),
+                ));
+            }
+        };
+        sim.settings.dt = dt;
+        let steps = match steps_or_duration {
+            Ok(n) => n,
+            Err(d) => (d / dt).round().max(1.0) as u64,
+        };
+        Ok(Built {
+            sim,
+            steps,
+            critical_dt: critical,
+            output: OutputPlan {
+                every: o.every,
+                pairs,
+                particles: recorded_particles,
+                energy: o.energy,
+            },
+        })
+    }
+}

@@ -1,0 +1,458 @@
+//! The typed form of a scene file, one struct per table. Every struct refuses
+//! unknown keys.
+
+use serde::Deserialize;
+
+/// A whole scene.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Run length, time step, integrator, damping, gravity.
+    pub simulation: SimulationSpec,
+    /// Materials (mass properties), referred to by name.
+    #[serde(default)]
+    pub material: Vec<MaterialSpec>,
+    /// Particles listed one by one.
+    #[serde(default)]
+    pub particle: Vec<ParticleSpec>,
+    /// Particles generated on lattices.
+    #[serde(default)]
+    pub lattice: Vec<LatticeSpec>,
+    /// Rigid planar walls.
+    #[serde(default)]
+    pub wall: Vec<WallSpec>,
+    /// Frictional contact law for each pair of materials.
+    #[serde(default)]
+    pub contact_law: Vec<ContactLawSpec>,
+    /// Bond law for each pair of materials that bonds.
+    #[serde(default)]
+    pub bond_law: Vec<BondLawSpec>,
+    /// Which pairs are bonded.
+    #[serde(default)]
+    pub bonds: BondsSpec,
+    /// Prescribed motions of particles.
+    #[serde(default)]
+    pub motion: Vec<MotionSpec>,
+    /// What to record.
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+/// `[simulation]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSpec {
+    /// Number of steps (give this or `duration`).
+    pub steps: Option<u64>,
+    /// Simulated time, s (give this or `steps`).
+    pub duration: Option<f64>,
+    /// Time step, s, or "auto".
+    #[serde(default)]
+    pub time_step: TimeStepSpec,
+    /// Fraction of the critical estimate used by "auto".
+    #[serde(default = "default_safety")]
+    pub safety_factor: f64,
+    /// Accept a fixed time step above the critical estimate.
+    #[serde(default)]
+    pub allow_supercritical: bool,
+    /// "velocity_verlet" (default) or "leapfrog".
+    #[serde(default)]
+    pub integrator: IntegratorSpec,
+    /// Gravitational acceleration, m/s^2.
+    #[serde(default)]
+    pub gravity: [f64; 3],
+    /// Local damping coefficient in [0, 1).
+    #[serde(default)]
+    pub local_damping: f64,
+    /// Whether local damping acts on gravity too.
+    #[serde(default = "yes")]
+    pub damp_gravity: bool,
+    /// Neighbour-list skin, m (default: 0.2 times the smallest radius).
+    pub skin: Option<f64>,
+    /// Largest overlap allowed between generated particles, as a fraction of
+    /// the smaller radius.
+    #[serde(default = "default_overlap")]
+    pub max_initial_overlap: f64,
+}
+
+fn default_safety() -> f64 {
+    0.8
+}
+fn default_overlap() -> f64 {
+    1e-6
+}
+fn yes() -> bool {
+    true
+}
+fn one() -> f64 {
+    1.0
+}
+
+/// A time step: a number of seconds or "auto".
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum TimeStepSpec {
+    /// Fixed, s.
+    Fixed(f64),
+    /// "auto".
+    Named(String),
+}
+
+impl Default for TimeStepSpec {
+    fn default() -> Self {
+        TimeStepSpec::Named("auto".into())
+    }
+}
+
+/// Integrator names.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorSpec {
+    /// Velocity Verlet.
+    #[default]
+    VelocityVerlet,
+    /// Kick-drift leap-frog.
+    Leapfrog,
+}
+
+/// `[[material]]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// Name.
+    pub name: String,
+    /// Density, kg/m^3.
+    pub density: f64,
+}
+
+/// Degrees of freedom: "all", "none", or a list of "x", "y", "z", "rx", "ry", "rz".
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum DofSpec {
+    /// "all" or "none".
+    Named(String),
+    /// A list of names.
+    List(Vec<String>),
+}
+
+/// `[[particle]]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticleSpec {
+    /// Centre, m.
+    pub position: [f64; 3],
+    /// Radius, m.
+    pub radius: f64,
+    /// Material name.
+    pub material: String,
+    /// Initial velocity, m/s.
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// Initial angular velocity, rad/s.
+    #[serde(default)]
+    pub angular_velocity: [f64; 3],
+    /// Fixed degrees of freedom.
+    pub fixed: Option<DofSpec>,
+}
+
+/// Lattice kinds.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum LatticeKind {
+    /// Simple cubic: 6 neighbours.
+    SimpleCubic,
+    /// Face-centred cubic (cubic cells of four spheres): 12 neighbours.
+    FaceCentredCubic,
+    /// Hexagonal close packed (ABAB layers): 12 neighbours.
+    HexagonalClosePacked,
+}
+
+/// `[[lattice]]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LatticeSpec {
+    /// Lattice kind.
+    pub kind: LatticeKind,
+    /// Centre of the first sphere, m.
+    pub origin: [f64; 3],
+    /// Number of sites along x, y, z (for fcc: of cubic cells).
+    pub count: [u32; 3],
+    /// Sphere radius, m.
+    pub radius: f64,
+    /// Distance between nearest centres, m (default: twice the radius).
+    pub spacing: Option<f64>,
+    /// Material name.
+    pub material: String,
+    /// Radii drawn uniformly in [radius (1 - spread), radius].
+    #[serde(default)]
+    pub radius_spread: f64,
+    /// Seed of the radius draw.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// One segment of prescribed motion.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SegmentSpec {
+    /// Length of the segment, s (may be left out on the last: it then lasts forever).
+    pub duration: Option<f64>,
+    /// Velocity, m/s.
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// Angular velocity, rad/s.
+    #[serde(default)]
+    pub angular_velocity: [f64; 3],
+}
+
+/// `[[wall]]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallSpec {
+    /// Name, used in `walls.csv`.
+    pub name: String,
+    /// A point on the plane, m.
+    pub point: [f64; 3],
+    /// Normal, pointing to the particles' side (normalised on reading).
+    pub normal: [f64; 3],
+    /// Material name.
+    pub material: String,
+    /// Velocity history; the wall is still after it ends.
+    #[serde(default)]
+    pub motion: Vec<SegmentSpec>,
+}
+
+/// `[[contact_law]]`: the frictional contact between two materials.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(tag = "law", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ContactLawSpec {
+    /// The linear contact.
+    Linear {
+        /// The two materials (order does not matter).
+        materials: [String; 2],
+        /// Effective modulus E*, Pa.
+        modulus: f64,
+        /// k_n / k_s.
+        stiffness_ratio: f64,
+        /// Friction coefficient.
+        friction: f64,
+    },
+    /// No interaction: the materials pass through each other.
+    None {
+        /// The two materials.
+        materials: [String; 2],
+    },
+}
+
+/// A strength: a value, or a normal distribution drawn per bond.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum StrengthSpec {
+    /// The same for every bond, Pa.
+    Value(f64),
+    /// Drawn per bond, truncated to positive values.
+    Normal(NormalSpec),
+}
+
+/// A normal distribution.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct NormalSpec {
+    /// Mean, Pa.
+    pub mean: f64,
+    /// Standard deviation, Pa.
+    pub std: f64,
+}
+
+/// Normal-force update of a bond.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum NormalUpdateSpec {
+    /// Incremental (PFC).
+    #[default]
+    Incremental,
+    /// From the distance at bonding.
+    Absolute,
+}
+
+/// Which normal stress enters Mohr-Coulomb.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum MohrCoulombStressSpec {
+    /// Mean stress -F_n / A.
+    #[default]
+    Mean,
+    /// Peripheral stress including beta_n's bending term.
+    Peripheral,
+}
+
+/// `[[bond_law]]`: the bond between two materials.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(tag = "law", rename_all = "snake_case", deny_unknown_fields)]
+pub enum BondLawSpec {
+    /// Potyondy & Cundall (2004).
+    ParallelBond {
+        /// The two materials.
+        materials: [String; 2],
+        /// Bond modulus E_b, Pa.
+        modulus: f64,
+        /// k_n / k_s of the bond.
+        stiffness_ratio: f64,
+        /// lambda: R_b = lambda min(R_A, R_B).
+        #[serde(default = "one")]
+        radius_multiplier: f64,
+        /// Normal update.
+        #[serde(default)]
+        normal_update: NormalUpdateSpec,
+        /// sigma_c, Pa.
+        tensile_strength: StrengthSpec,
+        /// tau_c, Pa.
+        shear_strength: StrengthSpec,
+    },
+    /// Ding & Zhang (2014).
+    DingZhang {
+        /// The two materials.
+        materials: [String; 2],
+        /// Bond modulus E_b, Pa.
+        modulus: f64,
+        /// k_n / k_s of the bond.
+        stiffness_ratio: f64,
+        /// lambda.
+        #[serde(default = "one")]
+        radius_multiplier: f64,
+        /// Normal update.
+        #[serde(default)]
+        normal_update: NormalUpdateSpec,
+        /// sigma_t, Pa.
+        tensile_strength: StrengthSpec,
+        /// Cohesion c, Pa.
+        cohesion: StrengthSpec,
+        /// Bond friction angle, degrees, in [0, 90).
+        friction_angle_deg: f64,
+        /// Moment contribution to the normal stress, [0, 1].
+        beta_n: f64,
+        /// Moment contribution to the shear stress, [0, 1].
+        beta_s: f64,
+        /// Normal stress in Mohr-Coulomb.
+        #[serde(default)]
+        mohr_coulomb_stress: MohrCoulombStressSpec,
+        /// Cap the Mohr-Coulomb normal stress at -sigma_t.
+        #[serde(default = "yes")]
+        tension_cap: bool,
+    },
+}
+
+/// How bonds are made.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum BondCreation {
+    /// No bonds.
+    #[default]
+    None,
+    /// Every pair whose gap is at most `gap_tolerance` and whose materials have a bond law.
+    Gap,
+    /// The pairs listed in `pairs`.
+    Listed,
+}
+
+/// `[bonds]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BondsSpec {
+    /// How bonds are made.
+    #[serde(default)]
+    pub create: BondCreation,
+    /// Largest gap d - R_A - R_B that is bonded, m.
+    #[serde(default)]
+    pub gap_tolerance: f64,
+    /// Listed pairs of particle ids.
+    #[serde(default)]
+    pub pairs: Vec<[u32; 2]>,
+    /// Seed of the per-bond strength draws.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// A box of centres.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxSpec {
+    /// Lower corner, m.
+    pub min: [f64; 3],
+    /// Upper corner, m.
+    pub max: [f64; 3],
+}
+
+/// `[[motion]]`: prescribed velocity of some particles.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionSpec {
+    /// Particle ids.
+    #[serde(default)]
+    pub particles: Vec<u32>,
+    /// Or every particle whose centre lies in this box.
+    pub select: Option<BoxSpec>,
+    /// Driven degrees of freedom (default "all").
+    pub dofs: Option<DofSpec>,
+    /// Velocity history; still after it ends.
+    pub segments: Vec<SegmentSpec>,
+}
+
+/// Pairs to record: "all", "bonds", "none" or a list.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum PairsSpec {
+    /// "all", "bonds" or "none".
+    Named(String),
+    /// Pairs of ids.
+    List(Vec<[u32; 2]>),
+}
+
+/// Particles to record: "all", "none" or a list.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum ParticlesSpec {
+    /// "all" or "none".
+    Named(String),
+    /// Ids.
+    List(Vec<u32>),
+}
+
+/// `[output]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Record every this many steps (step 0 and the last step are always recorded).
+    #[serde(default = "default_every")]
+    pub every: u64,
+    /// Pairs for `contacts.csv`.
+    #[serde(default = "default_pairs")]
+    pub pairs: PairsSpec,
+    /// Particles for `particles.csv`.
+    #[serde(default = "default_particles")]
+    pub particles: ParticlesSpec,
+    /// Write `energy.csv`.
+    #[serde(default)]
+    pub energy: bool,
+}
+
+fn default_every() -> u64 {
+    100
+}
+fn default_pairs() -> PairsSpec {
+    PairsSpec::Named("none".into())
+}
+fn default_particles() -> ParticlesSpec {
+    ParticlesSpec::Named("none".into())
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self {
+            every: default_every(),
+            pairs: default_pairs(),
+            particles: default_particles(),
+            energy: false,
+        }
+    }
+}
