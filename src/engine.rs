@@ -483,9 +483,7 @@ impl Simulation {
             if t == 0.0 {
                 let r_i = p.radius[i];
                 let m = p.material[i];
-                let mut candidates: Vec<f64> = Vec::new();
                 if let Some(l) = self.pairs.sphere_law(m, m) {
-                    candidates.push(r_i);
                     let law = &self.contact_laws[l as usize];
                     t = t.max(law.normal_stiffness(r_i, r_i).max(law.shear_stiffness(r_i, r_i)));
                     r = r.max(law.shear_stiffness(r_i, r_i) * r_i * r_i);

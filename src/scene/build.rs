@@ -422,6 +422,12 @@ impl Scene {
             if normal.norm() == 0.0 {
                 return Err(SceneError::new(format!("{f}.normal"), "must not be the zero vector"));
             }
+            if !normal.norm().is_finite() {
+                return Err(SceneError::new(
+                    format!("{f}.normal"),
+                    "is too long to normalise (its length overflows); give a unit vector",
+                ));
+            }
             walls.push(Wall {
                 name: w.name.clone(),
                 point: vec3(&format!("{f}.point"), w.point)?,
@@ -599,15 +605,14 @@ impl Scene {
         let spec = &self.bonds;
         let gap = non_negative("bonds.gap_tolerance", spec.gap_tolerance)?;
         let mut bonded_pairs: Vec<(u32, u32)> = Vec::new();
+        if spec.create != BondCreation::Listed && !spec.pairs.is_empty() {
+            return Err(SceneError::new(
+                "bonds.pairs",
+                "pairs are listed but bonds.create is not \"listed\"",
+            ));
+        }
         match spec.create {
-            BondCreation::None => {
-                if !spec.pairs.is_empty() {
-                    return Err(SceneError::new(
-                        "bonds.pairs",
-                        "pairs are listed but bonds.create is not \"listed\"",
-                    ));
-                }
-            }
+            BondCreation::None => {}
             BondCreation::Gap => {
                 if bond_laws.is_empty() {
                     return Err(SceneError::new(

@@ -1,0 +1,146 @@
+//! The broad phase: the skin must never change results. A run that rebuilds
+//! its neighbour list at every step and one that rebuilds only when
+//! something may have moved beyond the skin must give identical histories,
+//! and a pair that stays within reach keeps its history across rebuilds.
+
+use bondlab::scene::Scene;
+
+/// A cloud of spheres thrown at each other and at a floor, with friction,
+/// so contacts form, slide, and break off while the list is rebuilt.
+fn cloud(skin: f64) -> String {
+    format!(
+        r#"
+[simulation]
+steps = 3000
+time_step = 1e-6
+skin = {skin:e}
+gravity = [0.0, 0.0, -9.81]
+
+[[material]]
+name = "m"
+density = 2500.0
+
+[[lattice]]
+kind = "simple_cubic"
+origin = [0.0, 0.0, 1.2e-3]
+count = [4, 4, 3]
+radius = 1e-3
+spacing = 2.02e-3
+radius_spread = 0.05
+seed = 3
+material = "m"
+
+[[wall]]
+name = "floor"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "m"
+motion = [{{ velocity = [0.0, 0.0, 0.05] }}]
+
+[[contact_law]]
+law = "linear"
+materials = ["m", "m"]
+modulus = 1e8
+stiffness_ratio = 2.0
+friction = 0.4
+
+[[motion]]
+particles = [5]
+segments = [{{ velocity = [1.0, 0.3, 0.0], angular_velocity = [0.0, 40.0, 0.0] }}]
+
+[[motion]]
+particles = [10]
+segments = [{{ velocity = [-0.8, 0.0, 0.3], angular_velocity = [30.0, 0.0, 0.0] }}]
+"#
+    )
+}
+
+fn run(skin: f64) -> (Vec<Vec<[f64; 3]>>, Vec<[f64; 3]>, u64, usize) {
+    let mut b = Scene::parse(&cloud(skin)).unwrap().build(false).unwrap();
+    let mut positions = Vec::new();
+    let mut touched = std::collections::BTreeSet::new();
+    for step in 0..b.steps {
+        b.sim.advance().unwrap();
+        for c in &b.sim.neighbors.pairs {
+            if b.sim.pair_kinematics(c.a as usize, c.b as usize).touching() {
+                touched.insert((c.a, c.b));
+            }
+        }
+        if step % 100 == 0 {
+            positions.push(b.sim.particles.position.iter().map(|x| [x.x, x.y, x.z]).collect());
+        }
+    }
+    let forces = b.sim.particles.force.iter().map(|f| [f.x, f.y, f.z]).collect();
+    (positions, forces, b.sim.neighbors.rebuilds, touched.len())
+}
+
+#[test]
+fn skin_size_does_not_change_trajectories_or_forces() {
+    // Rebuilding at every step (a skin far below one step's motion) against
+    // rebuilding rarely (a skin of a quarter radius): the contact loop visits
+    // the same touching pairs in the same order, so the results must agree
+    // bit for bit.
+    let (pos_every, f_every, rebuilds_every, contacts) = run(1e-15);
+    let (pos_rare, f_rare, rebuilds_rare, _) = run(2.5e-4);
+    assert!(contacts >= 10, "the scene must make many contacts, made {contacts}");
+    assert!(rebuilds_every > 2900, "tiny skin rebuilt only {rebuilds_every} times");
+    assert!(
+        rebuilds_rare < rebuilds_every / 10,
+        "a quarter-radius skin should rebuild rarely, rebuilt {rebuilds_rare} times"
+    );
+    assert_eq!(pos_every, pos_rare);
+    assert_eq!(f_every, f_rare);
+}
+
+#[test]
+fn bonded_pairs_are_kept_out_of_the_neighbour_list() {
+    let text = r#"
+[simulation]
+steps = 10
+time_step = 1e-8
+
+[[material]]
+name = "m"
+density = 2500.0
+
+[[lattice]]
+kind = "face_centred_cubic"
+origin = [0.0, 0.0, 0.0]
+count = [2, 2, 2]
+radius = 1e-3
+material = "m"
+
+[[contact_law]]
+law = "linear"
+materials = ["m", "m"]
+modulus = 1e9
+stiffness_ratio = 2.0
+friction = 0.5
+
+[[bond_law]]
+law = "parallel_bond"
+materials = ["m", "m"]
+modulus = 1e9
+stiffness_ratio = 2.0
+tensile_strength = 1e6
+shear_strength = 1e6
+
+[bonds]
+create = "gap"
+gap_tolerance = 1e-9
+"#;
+    let mut b = Scene::parse(text).unwrap().build(false).unwrap();
+    b.sim.advance().unwrap();
+    // An fcc block of 2 x 2 x 2 cells: 32 spheres, each touching up to 12.
+    assert_eq!(b.sim.particles.len(), 32);
+    assert!(b.sim.bonds.len() > 32, "expected many bonds, got {}", b.sim.bonds.len());
+    for c in &b.sim.neighbors.pairs {
+        assert!(
+            !b.sim.bonds.iter().any(|x| x.a == c.a && x.b == c.b),
+            "bonded pair ({}, {}) is also a contact candidate",
+            c.a,
+            c.b
+        );
+    }
+}
+
