@@ -103,6 +103,7 @@ pub const UNITS: &[(&str, &str, &str, &str)] = &[
         "Pa",
         "strength crossed: tensile strength, or shear strength at the current normal stress",
     ),
+    ("energy.csv", "step,time", "1,s", "as above"),
     (
         "energy.csv",
         "kinetic",

@@ -34,8 +34,9 @@ pub struct RunReport {
     pub integrator: &'static str,
     /// Time step, s.
     pub dt: f64,
-    /// Critical time-step estimate at step 0, s.
-    pub critical_dt: f64,
+    /// Critical time-step estimate at step 0, s; null when no free particle
+    /// has any stiffness (nothing limits the step).
+    pub critical_dt: Option<f64>,
     /// Steps asked for.
     pub steps_requested: u64,
     /// Steps done.
@@ -83,7 +84,7 @@ fn report(built: &Built, label: &str, steps: u64, wall: Duration, error: Option<
         error: error.map(|e| e.to_string()),
         integrator: sim.settings.integrator.name(),
         dt: sim.settings.dt,
-        critical_dt: built.critical_dt,
+        critical_dt: built.critical_dt.is_finite().then_some(built.critical_dt),
         steps_requested: built.steps,
         steps_done: steps,
         time: sim.time,

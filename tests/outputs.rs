@@ -1,0 +1,192 @@
+//! The files `bondlab run` writes: their columns, the companion `units.csv`
+//! that explains every column, `run.json`, and the pair states as a bond
+//! goes from bonded to broken.
+
+use std::collections::HashSet;
+use std::path::Path;
+use std::process::Command;
+
+const PULL: &str = r#"
+[simulation]
+steps = 400
+time_step = 1e-7
+
+[[material]]
+name = "m"
+density = 2000.0
+
+[[particle]]
+position = [0.0, 0.0, 0.0]
+radius = 1e-3
+material = "m"
+
+[[particle]]
+position = [1.8e-3, 0.0, 0.0]
+radius = 0.8e-3
+material = "m"
+
+[[wall]]
+name = "floor"
+point = [0.0, 0.0, -1.0e-3]
+normal = [0.0, 0.0, 1.0]
+material = "m"
+
+[[contact_law]]
+law = "linear"
+materials = ["m", "m"]
+modulus = 1e9
+stiffness_ratio = 2.0
+friction = 0.5
+
+[[bond_law]]
+law = "ding_zhang"
+materials = ["m", "m"]
+modulus = 1e9
+stiffness_ratio = 2.0
+tensile_strength = 1e6
+cohesion = 5e6
+friction_angle_deg = 20.0
+beta_n = 0.3
+beta_s = 0.3
+
+[bonds]
+create = "listed"
+pairs = [[0, 1]]
+
+[[motion]]
+particles = [0]
+segments = [{ velocity = [0.0, 0.0, 0.0] }]
+
+[[motion]]
+particles = [1]
+segments = [{ velocity = [0.5, 0.0, 0.0] }]
+
+[output]
+every = 10
+pairs = [[0, 1], [1, 0]]
+particles = "all"
+energy = true
+"#;
+
+fn run(dir: &Path) {
+    let scene = dir.join("pull.toml");
+    std::fs::write(&scene, PULL).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_bondlab"))
+        .args(["run", scene.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+fn header(path: &Path) -> Vec<String> {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    r.headers().unwrap().iter().map(str::to_string).collect()
+}
+
+#[test]
+fn every_column_of_every_file_is_explained_in_units_csv() {
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path());
+    let out = tmp.path().join("out");
+    let mut explained: HashSet<(String, String)> = HashSet::new();
+    let mut r = csv::Reader::from_path(out.join("units.csv")).unwrap();
+    for row in r.records() {
+        let row = row.unwrap();
+        for col in row[1].split(',') {
+            explained.insert((row[0].to_string(), col.to_string()));
+        }
+        assert!(!row[2].is_empty() && !row[3].is_empty(), "unit and meaning must be given: {row:?}");
+    }
+    for file in ["contacts.csv", "particles.csv", "walls.csv", "breaks.csv", "energy.csv"] {
+        for col in header(&out.join(file)) {
+            assert!(explained.contains(&(file.to_string(), col.clone())), "{file}: column {col} not in units.csv");
+        }
+    }
+    let contacts = header(&out.join("contacts.csv"));
+    let required = "step,time,id_a,id_b,state,fx,fy,fz,mx,my,mz,fn,fs,mt,mb";
+    assert_eq!(contacts[..15].join(","), required);
+}
+
+#[test]
+fn a_pulled_bond_is_reported_bonded_then_broken_with_tension_negative() {
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path());
+    let out = tmp.path().join("out");
+    let mut r = csv::Reader::from_path(out.join("contacts.csv")).unwrap();
+    let mut states = Vec::new();
+    let mut rows = 0;
+    for row in r.records() {
+        let row = row.unwrap();
+        rows += 1;
+        let (a, b, state, fx, fn_) = (
+            row[2].to_string(),
+            row[3].to_string(),
+            row[4].to_string(),
+            row[5].parse::<f64>().unwrap(),
+            row[11].parse::<f64>().unwrap(),
+        );
+        if state == "bonded" && fn_ != 0.0 {
+            // Particle 1 is pulled along +x: the bond pulls it back (fx < 0
+            // on particle 1) and is in tension (fn < 0); seen from the pair
+            // (1, 0) the force on particle 0 is the reaction.
+            assert!(fn_ < 0.0);
+            if a == "0" && b == "1" {
+                assert!(fx < 0.0);
+            } else {
+                assert!(fx > 0.0);
+            }
+        }
+        if a == "0" {
+            states.push(state);
+        }
+    }
+    // Steps 0, 10, ..., 400 for each of the two listed pairs.
+    assert_eq!(rows, 2 * 41);
+    let first_broken = states.iter().position(|s| s == "broken").expect("the bond must break");
+    assert!(first_broken > 1);
+    assert!(states[..first_broken].iter().all(|s| s == "bonded"));
+    assert!(states[first_broken..].iter().all(|s| s == "broken"));
+    let mut breaks = csv::Reader::from_path(out.join("breaks.csv")).unwrap();
+    let rows: Vec<_> = breaks.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 1);
+    assert_eq!(&rows[0][4], "ding_zhang");
+    assert_eq!(&rows[0][5], "tension");
+    let sigma: f64 = rows[0][6].parse().unwrap();
+    let strength: f64 = rows[0][8].parse().unwrap();
+    assert!(sigma >= strength && strength == 1e6);
+}
+
+#[test]
+fn run_json_states_the_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path());
+    let text = std::fs::read_to_string(tmp.path().join("out/run.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["status"], "completed");
+    assert_eq!(v["steps_done"], 400);
+    assert_eq!(v["dt"], 1e-7);
+    assert_eq!(v["particles"], 2);
+    assert_eq!(v["walls"], 1);
+    assert_eq!(v["bonds"], 1);
+    assert_eq!(v["bonds_broken"], 1);
+    assert_eq!(v["version"], env!("CARGO_PKG_VERSION"));
+    // Both particles are driven, so nothing limits the time step.
+    assert!(v["critical_dt"].is_null());
+    assert!(v["wall_time_s"].as_f64().unwrap() >= 0.0);
+}
+
+#[test]
+fn the_demo_runs_and_says_where_its_outputs_went() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("demo");
+    let out = Command::new(env!("CARGO_BIN_EXE_bondlab"))
+        .args(["demo", "--quiet", "--out", dir.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains(dir.to_str().unwrap()), "{stdout}");
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    // The column is pulled to failure: bonds break.
+    assert!(v["bonds_broken"].as_u64().unwrap() > 0);
+}
