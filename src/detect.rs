@@ -169,15 +169,16 @@ impl NeighborList {
             for i in 0..particles.len() {
                 let r = particles.radius[i];
                 let dist = (particles.position[i] - wall.point).dot(&wall.normal);
-                if dist < r + self.skin && dist > -r {
-                    if let Some(law) = laws.wall_law(wall.material, particles.material[i]) {
-                        self.wall_pairs.push(WallPair {
-                            wall: w as u32,
-                            particle: i as u32,
-                            law,
-                            state: LinearState::default(),
-                        });
-                    }
+                if dist >= r + self.skin || dist <= -r {
+                    continue;
+                }
+                if let Some(law) = laws.wall_law(wall.material, particles.material[i]) {
+                    self.wall_pairs.push(WallPair {
+                        wall: w as u32,
+                        particle: i as u32,
+                        law,
+                        state: LinearState::default(),
+                    });
                 }
             }
         }

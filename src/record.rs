@@ -218,7 +218,7 @@ impl Recorder {
 
     /// Whether step `step` of a run of `last` steps is recorded.
     pub fn is_record_step(&self, step: u64, last: u64) -> bool {
-        step % self.plan.every == 0 || step == last
+        step.is_multiple_of(self.plan.every) || step == last
     }
 
     /// Writes the breaks that happened since the last call, and forgets them.

@@ -55,7 +55,16 @@ segments = [{{ velocity = [-0.8, 0.0, 0.3], angular_velocity = [30.0, 0.0, 0.0] 
     )
 }
 
-fn run(skin: f64) -> (Vec<Vec<[f64; 3]>>, Vec<[f64; 3]>, u64, usize) {
+/// What a run leaves: sampled positions, final forces, rebuild count and the
+/// number of distinct pairs that touched.
+struct Outcome {
+    positions: Vec<Vec<[f64; 3]>>,
+    forces: Vec<[f64; 3]>,
+    rebuilds: u64,
+    pairs_touched: usize,
+}
+
+fn run(skin: f64) -> Outcome {
     let mut b = Scene::parse(&cloud(skin)).unwrap().build(false).unwrap();
     let mut positions = Vec::new();
     let mut touched = std::collections::BTreeSet::new();
@@ -71,7 +80,12 @@ fn run(skin: f64) -> (Vec<Vec<[f64; 3]>>, Vec<[f64; 3]>, u64, usize) {
         }
     }
     let forces = b.sim.particles.force.iter().map(|f| [f.x, f.y, f.z]).collect();
-    (positions, forces, b.sim.neighbors.rebuilds, touched.len())
+    Outcome {
+        positions,
+        forces,
+        rebuilds: b.sim.neighbors.rebuilds,
+        pairs_touched: touched.len(),
+    }
 }
 
 #[test]
@@ -80,16 +94,17 @@ fn skin_size_does_not_change_trajectories_or_forces() {
     // rebuilding rarely (a skin of a quarter radius): the contact loop visits
     // the same touching pairs in the same order, so the results must agree
     // bit for bit.
-    let (pos_every, f_every, rebuilds_every, contacts) = run(1e-15);
-    let (pos_rare, f_rare, rebuilds_rare, _) = run(2.5e-4);
+    let every = run(1e-15);
+    let rare = run(2.5e-4);
+    let (contacts, rebuilds_every, rebuilds_rare) = (every.pairs_touched, every.rebuilds, rare.rebuilds);
     assert!(contacts >= 10, "the scene must make many contacts, made {contacts}");
     assert!(rebuilds_every > 2900, "tiny skin rebuilt only {rebuilds_every} times");
     assert!(
         rebuilds_rare < rebuilds_every / 10,
         "a quarter-radius skin should rebuild rarely, rebuilt {rebuilds_rare} times"
     );
-    assert_eq!(pos_every, pos_rare);
-    assert_eq!(f_every, f_rare);
+    assert_eq!(every.positions, rare.positions);
+    assert_eq!(every.forces, rare.forces);
 }
 
 #[test]
@@ -143,4 +158,3 @@ gap_tolerance = 1e-9
         );
     }
 }
-

@@ -72,7 +72,12 @@ fn run(dir: &Path) {
     let scene = dir.join("pull.toml");
     std::fs::write(&scene, PULL).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_bondlab"))
-        .args(["run", scene.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()])
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            dir.join("out").to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -95,11 +100,17 @@ fn every_column_of_every_file_is_explained_in_units_csv() {
         for col in row[1].split(',') {
             explained.insert((row[0].to_string(), col.to_string()));
         }
-        assert!(!row[2].is_empty() && !row[3].is_empty(), "unit and meaning must be given: {row:?}");
+        assert!(
+            !row[2].is_empty() && !row[3].is_empty(),
+            "unit and meaning must be given: {row:?}"
+        );
     }
     for file in ["contacts.csv", "particles.csv", "walls.csv", "breaks.csv", "energy.csv"] {
         for col in header(&out.join(file)) {
-            assert!(explained.contains(&(file.to_string(), col.clone())), "{file}: column {col} not in units.csv");
+            assert!(
+                explained.contains(&(file.to_string(), col.clone())),
+                "{file}: column {col} not in units.csv"
+            );
         }
     }
     let contacts = header(&out.join("contacts.csv"));
