@@ -155,6 +155,9 @@ impl Simulation {
         settings: Settings,
         skin: f64,
     ) -> Self {
+        let mut bonds = bonds;
+        // Sorted by pair, so a pair's bond is found by binary search.
+        bonds.sort_unstable_by_key(|x| ((x.a as u64) << 32) | x.b as u64);
         let neighbors = NeighborList::new(skin, particles.len(), &bonds);
         Self {
             particles,
@@ -326,7 +329,13 @@ impl Simulation {
     pub fn pair_report(&self, a: usize, b: usize) -> (PairStatus, Response) {
         let (lo, hi) = if a < b { (a, b) } else { (b, a) };
         let k = self.pair_kinematics(lo, hi);
-        let mut out = if let Some(bond) = self.bonds.iter().find(|x| x.a as usize == lo && x.b as usize == hi) {
+        let key = ((lo as u64) << 32) | hi as u64;
+        let bond = self
+            .bonds
+            .binary_search_by_key(&key, |x| ((x.a as u64) << 32) | x.b as u64)
+            .ok()
+            .map(|i| &self.bonds[i]);
+        let mut out = if let Some(bond) = bond {
             let mut r = Response::default();
             if bond.intact {
                 r = self.bond_laws[bond.law as usize].report(&k, &bond.bond);
@@ -341,7 +350,6 @@ impl Simulation {
             };
             (status, r)
         } else {
-            let key = ((lo as u64) << 32) | hi as u64;
             let found = self
                 .neighbors
                 .pairs
