@@ -428,6 +428,16 @@ impl Scene {
                     "is too long to normalise (its length overflows); give a unit vector",
                 ));
             }
+            if let Some(k) = w
+                .motion
+                .iter()
+                .position(|s| s.angular_velocity.iter().any(|&a| a != 0.0 && a.is_finite()))
+            {
+                return Err(SceneError::new(
+                    format!("{f}.motion[{k}].angular_velocity"),
+                    "walls only translate: a wall's angular velocity must be zero",
+                ));
+            }
             walls.push(Wall {
                 name: w.name.clone(),
                 point: vec3(&format!("{f}.point"), w.point)?,
@@ -715,6 +725,9 @@ impl Scene {
                     (0..3).all(|k| x[k] >= lo[k] && x[k] <= hi[k])
                 }));
             }
+            // A particle both listed and in the box (or listed twice) is driven once.
+            ids.sort_unstable();
+            ids.dedup();
             if ids.is_empty() {
                 return Err(SceneError::new(
                     &f,
@@ -845,7 +858,7 @@ impl Scene {
                         "simulation.time_step",
                         format!(
                             "{dt:e} s is above the critical estimate {critical:e} s: lower it, use \"auto\", \
-                             or set simulation.allow_supercritical = true (or pass --force-dt)"
+                             or set simulation.allow_supercritical = true (or pass --force-dt to `bondlab run`)"
                         ),
                     ));
                 }
