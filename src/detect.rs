@@ -205,16 +205,18 @@ impl NeighborList {
         let extent = hi - lo;
         let mut h = 2.0 * rmax + self.skin;
         // Keep the grid no larger than a few cells per particle, whatever the
-        // spread of the particles.
+        // spread of the particles. An extent that overflows (centres near
+        // +-1e308) gets a single cell: slow but correct.
         let max_cells = (4 * n + 64) as f64;
-        loop {
-            let cells: f64 = (0..3).map(|k| (extent[k] / h).floor() + 1.0).product();
-            if cells <= max_cells {
-                break;
+        let dims = if extent.iter().all(|e| e.is_finite()) {
+            while (0..3).map(|k| (extent[k] / h).floor() + 1.0).product::<f64>() > max_cells {
+                h *= 1.5;
             }
-            h *= 1.5;
-        }
-        let dims = [0, 1, 2].map(|k| ((extent[k] / h).floor() as usize) + 1);
+            [0, 1, 2].map(|k| ((extent[k] / h).floor() as usize) + 1)
+        } else {
+            h = f64::INFINITY;
+            [1, 1, 1]
+        };
         let cell_count = dims[0] * dims[1] * dims[2];
         let cell_coord = |x: &Vec3| [0, 1, 2].map(|k| (((x[k] - lo[k]) / h) as usize).min(dims[k] - 1));
 
@@ -272,7 +274,8 @@ impl NeighborList {
                                 continue;
                             }
                             let reach = ri + particles.radius[j] + self.skin;
-                            if (particles.position[j] - xi).norm_squared() >= reach * reach {
+                            // Touching exactly (gap zero) counts as within reach.
+                            if (particles.position[j] - xi).norm_squared() > reach * reach {
                                 continue;
                             }
                             if self.bonded(i as u32, j as u32) {
@@ -342,7 +345,7 @@ mod tests {
         for i in 0..p.len() {
             for j in i + 1..p.len() {
                 let reach = p.radius[i] + p.radius[j] + 0.005;
-                if (p.position[j] - p.position[i]).norm_squared() < reach * reach {
+                if (p.position[j] - p.position[i]).norm_squared() <= reach * reach {
                     brute.push((i as u32, j as u32));
                 }
             }

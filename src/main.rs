@@ -37,6 +37,9 @@ enum Command {
     Check {
         /// The scene file (TOML).
         scene: PathBuf,
+        /// Accept a fixed time step above the critical estimate.
+        #[arg(long)]
+        force_dt: bool,
     },
     /// Run the embedded default scene: a small bonded column pulled to failure.
     Demo {
@@ -75,9 +78,9 @@ fn main() -> ExitCode {
                 &scene.display().to_string(),
             )
         }
-        Command::Check { scene } => {
+        Command::Check { scene, force_dt } => {
             let label = scene.display().to_string();
-            match Scene::read(&scene).and_then(|s| s.build(false)) {
+            match Scene::read(&scene).and_then(|s| s.build(force_dt)) {
                 Ok(b) => {
                     println!(
                         "{label}: valid; {} particles, {} walls, {} bonds, dt = {:e} s (critical estimate {:e} s), {} steps",

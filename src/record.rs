@@ -11,6 +11,17 @@ use std::path::Path;
 
 type Csv = csv::Writer<BufWriter<File>>;
 
+/// Every file a run may write into its output directory.
+pub const OUTPUT_FILES: &[&str] = &[
+    "contacts.csv",
+    "particles.csv",
+    "walls.csv",
+    "breaks.csv",
+    "energy.csv",
+    "units.csv",
+    "run.json",
+];
+
 /// Columns of each file: (file, column, unit, meaning).
 pub const UNITS: &[(&str, &str, &str, &str)] = &[
     ("contacts.csv", "step", "1", "time step index"),
@@ -108,7 +119,7 @@ pub const UNITS: &[(&str, &str, &str, &str)] = &[
         "energy.csv",
         "kinetic",
         "J",
-        "translational + rotational kinetic energy of free particles",
+        "translational + rotational kinetic energy of every particle that moves (free or driven)",
     ),
     ("energy.csv", "bond_strain", "J", "strain energy in intact bonds"),
     (
@@ -142,7 +153,15 @@ fn io(e: csv::Error) -> std::io::Error {
 
 impl Recorder {
     /// Creates the output files in `dir` (which must exist) and writes headers.
+    /// Outputs of an earlier run in `dir` are removed first, so that no stale
+    /// file from another scene is left beside the new ones.
     pub fn create(dir: &Path, plan: &OutputPlan, sim: &Simulation) -> std::io::Result<Self> {
+        for name in OUTPUT_FILES {
+            match std::fs::remove_file(dir.join(name)) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
+                _ => {}
+            }
+        }
         let mut units = csv::Writer::from_path(dir.join("units.csv")).map_err(io)?;
         units.write_record(["file", "column", "unit", "meaning"]).map_err(io)?;
         for row in UNITS {

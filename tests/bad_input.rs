@@ -790,3 +790,58 @@ fn every_fixture_passes_check() {
     }
     assert!(checked >= 6, "expected the fixtures, found {checked}");
 }
+
+#[test]
+fn a_lone_sphere_of_a_material_needs_no_contact_law_with_itself() {
+    let text = r#"
+[simulation]
+steps = 10
+time_step = 1e-6
+
+[[material]]
+name = "rock"
+density = 2600.0
+
+[[material]]
+name = "steel"
+density = 7800.0
+
+[[particle]]
+position = [0.0, 0.0, 0.0]
+radius = 1e-3
+material = "steel"
+
+[[particle]]
+position = [3e-3, 0.0, 0.0]
+radius = 1e-3
+material = "rock"
+
+[[particle]]
+position = [6e-3, 0.0, 0.0]
+radius = 1e-3
+material = "rock"
+
+[[contact_law]]
+law = "linear"
+materials = ["rock", "steel"]
+modulus = 1e9
+stiffness_ratio = 2.0
+friction = 0.5
+
+[[contact_law]]
+law = "linear"
+materials = ["rock", "rock"]
+modulus = 1e9
+stiffness_ratio = 2.0
+friction = 0.5
+"#;
+    assert!(bondlab::scene::Scene::parse(text).unwrap().build(false).is_ok());
+    // A second steel sphere could meet the first: then the law is needed.
+    let two_steel = text.replacen("material = \"rock\"", "material = \"steel\"", 1);
+    let err = bondlab::scene::Scene::parse(&two_steel)
+        .unwrap()
+        .build(false)
+        .unwrap_err();
+    assert_eq!(err.field, "contact_law");
+    assert!(err.reason.contains("\"steel\" and \"steel\""), "{}", err.reason);
+}

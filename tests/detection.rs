@@ -158,3 +158,43 @@ gap_tolerance = 1e-9
         );
     }
 }
+
+#[test]
+fn centres_near_the_largest_finite_coordinates_do_not_hang_the_grid() {
+    // The extent 2e308 overflows to infinity; the grid falls back to a
+    // single cell instead of enlarging its cells forever.
+    let text = r#"
+[simulation]
+steps = 1
+time_step = 1e-6
+
+[[material]]
+name = "m"
+density = 1000.0
+
+[[particle]]
+position = [-1e308, 0.0, 0.0]
+radius = 1e-3
+material = "m"
+
+[[particle]]
+position = [1e308, 0.0, 0.0]
+radius = 1e-3
+material = "m"
+
+[[particle]]
+position = [1e308, 1.5e-3, 0.0]
+radius = 1e-3
+material = "m"
+
+[[contact_law]]
+law = "linear"
+materials = ["m", "m"]
+modulus = 1e9
+stiffness_ratio = 2.0
+friction = 0.5
+"#;
+    let b = Scene::parse(text).unwrap().build(false).unwrap();
+    let pairs: Vec<_> = b.sim.neighbors.pairs.iter().map(|c| (c.a, c.b)).collect();
+    assert_eq!(pairs, vec![(1, 2)]);
+}

@@ -201,3 +201,48 @@ fn the_demo_runs_and_says_where_its_outputs_went() {
     // The column is pulled to failure: bonds break.
     assert!(v["bonds_broken"].as_u64().unwrap() > 0);
 }
+
+#[test]
+fn a_new_run_leaves_no_stale_file_of_an_earlier_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path());
+    let out = tmp.path().join("out");
+    assert!(out.join("walls.csv").exists() && out.join("energy.csv").exists());
+    // The same scene without its wall and without energy output.
+    let scene = tmp.path().join("bare.toml");
+    let bare = PULL
+        .replace(
+            "[[wall]]\nname = \"floor\"\npoint = [0.0, 0.0, -1.0e-3]\nnormal = [0.0, 0.0, 1.0]\nmaterial = \"m\"\n",
+            "",
+        )
+        .replace("energy = true", "energy = false");
+    assert_ne!(bare, PULL);
+    std::fs::write(&scene, bare).unwrap();
+    let status = Command::new(env!("CARGO_BIN_EXE_bondlab"))
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    assert!(!out.join("walls.csv").exists(), "stale walls.csv left behind");
+    assert!(!out.join("energy.csv").exists(), "stale energy.csv left behind");
+    assert!(out.join("contacts.csv").exists() && out.join("run.json").exists());
+}
+
+#[test]
+fn gap_bonding_with_zero_tolerance_bonds_exactly_touching_spheres() {
+    let text = PULL
+        .replace(
+            "create = \"listed\"\npairs = [[0, 1]]",
+            "create = \"gap\"\ngap_tolerance = 0.0",
+        )
+        .replace("steps = 400", "steps = 1");
+    let b = bondlab::scene::Scene::parse(&text).unwrap().build(false).unwrap();
+    // Radii 1.0 mm and 0.8 mm at centres 1.8 mm apart touch exactly.
+    assert_eq!(b.sim.bonds.len(), 1);
+}

@@ -9,7 +9,10 @@ fn long_scene(dir: &std::path::Path) -> std::path::PathBuf {
     let text = bondlab::scene::DEFAULT_SCENE
         .replace("duration = 1.0e-3", "duration = 1.2e-2")
         .replace("every = 20", "every = 5000");
-    assert!(text.contains("duration = 1.2e-2"), "the default scene changed: update this test");
+    assert!(
+        text.contains("duration = 1.2e-2"),
+        "the default scene changed: update this test"
+    );
     let path = dir.join("long.toml");
     std::fs::write(&path, text).unwrap();
     path
@@ -18,7 +21,10 @@ fn long_scene(dir: &std::path::Path) -> std::path::PathBuf {
 /// Runs `bondlab run` under a pseudo-terminal; returns what the terminal showed.
 fn on_terminal(args: &str) -> String {
     let cmd = format!("{} {args}", env!("CARGO_BIN_EXE_bondlab"));
-    let out = Command::new("script").args(["-qec", &cmd, "/dev/null"]).output().unwrap();
+    let out = Command::new("script")
+        .args(["-qec", &cmd, "/dev/null"])
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
@@ -40,7 +46,12 @@ fn the_progress_bar_never_reaches_standard_output() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = long_scene(tmp.path());
     let out = Command::new(env!("CARGO_BIN_EXE_bondlab"))
-        .args(["run", scene.to_str().unwrap(), "--out", tmp.path().join("o").to_str().unwrap()])
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            tmp.path().join("o").to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     assert!(out.status.success());

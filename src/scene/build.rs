@@ -497,15 +497,21 @@ impl Scene {
             }
         }
         // Every pair of materials that can meet must say how it interacts.
-        let mut used = vec![false; n_mat];
+        let mut count = vec![0usize; n_mat];
         for &m in &particles.material {
-            used[m as usize] = true;
+            count[m as usize] += 1;
         }
         for a in 0..n_mat {
             for b in a..n_mat {
-                let wall_meets = walls.iter().any(|w| w.material as usize == a) && used[b]
-                    || walls.iter().any(|w| w.material as usize == b) && used[a];
-                if (used[a] && used[b] || wall_meets) && !contact_given[a * n_mat + b] {
+                let wall_meets = walls.iter().any(|w| w.material as usize == a) && count[b] > 0
+                    || walls.iter().any(|w| w.material as usize == b) && count[a] > 0;
+                // A lone sphere of a material cannot meet another of its kind.
+                let spheres_meet = if a == b {
+                    count[a] > 1
+                } else {
+                    count[a] > 0 && count[b] > 0
+                };
+                if (spheres_meet || wall_meets) && !contact_given[a * n_mat + b] {
                     return Err(SceneError::new(
                         "contact_law",
                         format!(
@@ -858,7 +864,7 @@ impl Scene {
                         "simulation.time_step",
                         format!(
                             "{dt:e} s is above the critical estimate {critical:e} s: lower it, use \"auto\", \
-                             or set simulation.allow_supercritical = true (or pass --force-dt to `bondlab run`)"
+                             or set simulation.allow_supercritical = true (or pass --force-dt)"
                         ),
                     ));
                 }
