@@ -9,11 +9,13 @@
 //!   leap-frog compared naively.
 //! - A free bonded pair oscillating in all four modes for a million steps:
 //!   the energy error of velocity Verlet is bounded by the scheme's modified
-//!   energy, scales as dt^2 and does not drift.
-//! - Stability: the oscillator is stable at the critical estimate, and the
-//!   true limit dt = 2 sqrt(m/k) is bracketed.
-//! - Local damping: decay of an oscillation, the equilibrium on a wall, and
-//!   free fall with and without damped gravity.
+//!   energy and scales as dt^2; the mean error does not drift beyond a small
+//!   geometric effect of the incremental bond law (strain^2 * dt).
+//! - Stability: the critical estimate is PFC's formula, the oscillator is
+//!   stable at it, and the true limit dt = 2 sqrt(m/k) is bracketed.
+//! - Local damping: the decay of an oscillation per cycle, the equilibrium
+//!   on a wall (exact with damped gravity; a chattering band that closes at
+//!   first order in dt without), and free fall at (1 - alpha) g or g.
 //!
 //! Run `cargo test --release --test integrators -- --nocapture` to see the
 //! measured orders and energy errors.
@@ -88,7 +90,7 @@ name = "rock"
 density = {DENSITY:?}
 
 [[particle]]
-position = [0.1, -0.2, 0.3]
+position = {x0}
 radius = {RADIUS:?}
 material = "rock"
 velocity = {v0}
@@ -99,6 +101,7 @@ materials = ["rock", "rock"]
 "#,
         dt = t(dt),
         g = t3(gravity),
+        x0 = t3(X0),
         v0 = t3(v0),
         damping = t(damping),
     )
@@ -317,15 +320,16 @@ impl Exact {
     }
 }
 
-/// Largest errors of the stretch and of the stored velocity over the
-/// `samples` evenly spaced times of a run of `periods` periods with
-/// `per_period` steps a period. The velocity is compared with the exact one
-/// at the time `t_n + velocity_lag * dt`.
+/// Largest absolute errors of a run: stretch (m) and velocity (m/s).
 struct Errors {
     u: f64,
     v: f64,
 }
 
+/// Largest errors of the stretch and of the stored velocity over the
+/// `samples_per_period` evenly spaced times a period of a run of `periods`
+/// periods with `per_period` steps a period. The velocity is compared with
+/// the exact one at the time `t_n + velocity_lag * dt`.
 #[allow(clippy::too_many_arguments)]
 fn oscillator_errors(
     integrator: &str,
@@ -362,12 +366,13 @@ fn oscillator_errors(
     e
 }
 
-/// Observed orders log2(e(dt) / e(dt/2)) of a sequence of errors at halving dt.
+/// A list of numbers in scientific notation, for printing.
 fn sci(v: &[f64]) -> String {
     let parts: Vec<String> = v.iter().map(|x| format!("{x:.3e}")).collect();
     format!("[{}]", parts.join(", "))
 }
 
+/// Observed orders log2(e(dt) / e(dt/2)) of a sequence of errors at halving dt.
 fn orders(errors: &[f64]) -> Vec<f64> {
     errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect()
 }
@@ -695,18 +700,20 @@ fn velocity_verlet_energy_error_is_bounded_second_order_and_does_not_drift_over_
 
 /// Runs the oscillator without gravity from the rest length with velocity
 /// v0 for `steps` steps, or until the stretch exceeds `give_up` m; returns
-/// the largest |stretch|.
-fn oscillator_amplitude(integrator: &str, dt: f64, steps: u64, v0: f64, give_up: f64) -> f64 {
+/// the largest |stretch| and the largest energy over the initial one.
+fn oscillator_amplitude(integrator: &str, dt: f64, steps: u64, v0: f64, give_up: f64) -> (f64, f64) {
     let (mut sim, _) = build(&oscillator_scene(integrator, dt, steps, v0, 0.0, 0.0, true));
-    let mut max_u = 0.0f64;
+    let e0 = sim.energy().total();
+    let (mut max_u, mut max_e) = (0.0f64, 0.0f64);
     for _ in 0..steps {
         advance(&mut sim);
         max_u = max_u.max((sim.particles.position[1].x - 2.0 * RADIUS).abs());
+        max_e = max_e.max(sim.energy().total() / e0);
         if max_u > give_up {
             break;
         }
     }
-    max_u
+    (max_u, max_e)
 }
 
 /// PFC's estimate for the held-sphere oscillator, from the engine's own
@@ -748,17 +755,16 @@ fn critical_estimate_is_the_pfc_formula_and_lies_below_the_true_limit() {
 fn oscillator_is_stable_at_the_estimate_and_the_true_limit_is_two_over_omega() {
     let o = Oscillator::new();
     let v0 = 1.0e-6 * o.omega;
-    let (sim, _) = build(&oscillator_scene("velocity_verlet", 1e-9, 1, v0, 0.0, 0.0, false));
-    let mut sim = sim;
+    let (mut sim, _) = build(&oscillator_scene("velocity_verlet", 1e-9, 1, v0, 0.0, 0.0, false));
     let estimate = sim.critical_time_step();
     let limit = 2.0 / o.omega;
     let bound = |dt: f64| v0 / (o.omega * (1.0 - (o.omega * dt).powi(2) / 4.0).sqrt());
     let steps = 20_000;
     for integrator in ["velocity_verlet", "leapfrog"] {
         for (label, dt) in [("estimate", estimate), ("0.999 limit", 0.999 * limit)] {
-            let a = oscillator_amplitude(integrator, dt, steps, v0, 1.0);
+            let (a, e) = oscillator_amplitude(integrator, dt, steps, v0, 1.0);
             println!(
-                "{integrator} at the {label} (w dt = {:.4}): max stretch {a:.4e} m, bound {:.4e} m",
+                "{integrator} at the {label} (w dt = {:.4}): max stretch {a:.4e} m (bound {:.4e} m), max E/E0 {e:.4}",
                 o.omega * dt,
                 bound(dt)
             );
@@ -766,13 +772,18 @@ fn oscillator_is_stable_at_the_estimate_and_the_true_limit_is_two_over_omega() {
             // the round-off of positions (1e-19 m) and of the incremental
             // bond force over the run, relative to a 1e-6 m amplitude.
             assert!(a <= bound(dt) * (1.0 + 1e-9), "{integrator} unstable at the {label}");
+            if integrator == "velocity_verlet" {
+                // The energy starts at rest length (E0 = H~) and is bounded by
+                // the modified energy, with the same round-off allowance.
+                let r = verlet_energy_bound(o.omega, dt);
+                assert!(e - 1.0 <= r * (1.0 + 1e-9), "energy {e} E0 beyond {} E0", 1.0 + r);
+            }
         }
-        let a = oscillator_amplitude(integrator, 1.001 * limit, steps, v0, 1e6 * bound(0.999 * limit));
-        println!("{integrator} at 1.001 limit: max stretch {a:.4e} m");
-        assert!(
-            a > 1e6 * bound(0.999 * limit),
-            "{integrator} should blow up past 2 / omega"
-        );
+        let give_up = 1e6 * bound(0.999 * limit);
+        let (a, e) = oscillator_amplitude(integrator, 1.001 * limit, steps, v0, give_up);
+        println!("{integrator} at 1.001 limit: max stretch {a:.4e} m, max E/E0 {e:.3e}");
+        // A millionfold amplitude of the stable bound is a 1e12-fold energy.
+        assert!(a > give_up && e > 1e12, "{integrator} should blow up past 2 / omega");
     }
 }
 

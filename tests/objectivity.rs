@@ -6,13 +6,18 @@
 //!     and orientation of the second is the rotation of the first's.
 //! (b) A preloaded bonded pair turned as a rigid body: |Fn|, |Fs|, |Mt|,
 //!     |Mb| stay constant to round-off and the vectors turn with the pair.
+//!     Moving the centres on exact chords instead stretches an incremental
+//!     bond at first order in dt, by an amount predicted exactly.
 //! (c) The same for a linear frictional contact under compression with a
 //!     shear history, with equal and unequal radii.
 //!
 //! Every law here is incremental in the contact frame, so what a rigid
 //! rotation does to it depends on the discrete motion fed to it; the
-//! comments of `end_point_velocities` and `chord_velocities` explain the two
+//! comments of `end_point_velocity` and `chord_velocity` explain the two
 //! prescribed motions used and why.
+//!
+//! Run `cargo test --release --test objectivity -- --nocapture` to see the
+//! measured deviations.
 
 use bondlab::engine::Simulation;
 use bondlab::laws::Response;
@@ -26,7 +31,8 @@ const BOND_MODULUS: f64 = 1.0e9;
 /// Effective modulus E* of the linear contact, Pa.
 const CONTACT_MODULUS: f64 = 1.0e9;
 const DENSITY: f64 = 2650.0;
-/// Time step, s: about w dt = 0.05 for the stiffest mode of these pairs.
+/// Time step, s: w dt ~ 0.05 for the normal modes of these pairs (the build
+/// checks it is below the critical estimate).
 const DT: f64 = 1.0e-7;
 /// Steps per loading segment.
 const SEGMENT_STEPS: u64 = 40;
@@ -262,7 +268,7 @@ fn rotating_a_loaded_bonded_pair_rotates_its_forces_moments_and_motion() {
     let total = LOADING_STEPS + free_steps;
     let mut worst = [0.0f64; 5]; // force, moment, scalars, position, velocity
     let mut worst_angle = 0.0f64;
-    let (mut f_scale, mut m_scale) = (0.0f64, 0.0f64);
+    let (mut f_scale, mut m_scale, mut x_scale, mut v_scale) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for n in 1..=total {
         advance(&mut one);
         advance(&mut two);
@@ -290,6 +296,8 @@ fn rotating_a_loaded_bonded_pair_rotates_its_forces_moments_and_motion() {
         for i in 0..2 {
             let p = &one.particles;
             let p2 = &two.particles;
+            x_scale = x_scale.max(p.position[i].norm());
+            v_scale = v_scale.max(p.velocity[i].norm());
             worst[3] = worst[3].max((p2.position[i] - q * p.position[i]).norm());
             worst[4] = worst[4].max((p2.velocity[i] - q * p.velocity[i]).norm());
             worst_angle = worst_angle.max(p2.orientation[i].angle_to(&(q * p.orientation[i])));
@@ -311,14 +319,10 @@ fn rotating_a_loaded_bonded_pair_rotates_its_forces_moments_and_motion() {
         rel_f <= tol && rel_m <= tol && worst[2] <= tol,
         "forces/moments not objective: {worst:?}"
     );
-    // Positions (~2e-3 m) and velocities (~0.03 m/s) accumulate ~eps of
-    // themselves a step; the orientation a few eps a step.
-    assert!(
-        worst[3] <= 10.0 * total as f64 * EPS * 2e-3,
-        "positions differ by {} m",
-        worst[3]
-    );
-    assert!(worst[4] <= tol * 0.03, "velocities differ by {} m/s", worst[4]);
+    // Positions and velocities accumulate a few eps of themselves a step, the
+    // orientation a few eps (rad) a step: the same 10 N eps, times their scale.
+    assert!(worst[3] <= tol * x_scale, "positions differ by {} m", worst[3]);
+    assert!(worst[4] <= tol * v_scale, "velocities differ by {} m/s", worst[4]);
     assert!(
         worst_angle <= 10.0 * total as f64 * EPS,
         "orientations differ by {worst_angle} rad"
@@ -362,7 +366,8 @@ fn end_point_velocity(x: Vec3, c: Vec3, omega: Vec3, dt: f64) -> Vec3 {
 /// spheres spin at omega. For a centre at y = x - c, with y' = R_e(beta) y,
 /// the velocity is (y' - y) / dt = omega x y' + (1 - cos beta) / dt * y'_perp
 /// (y'_perp: the part normal to e), so for a pair whose line of centres d'
-/// is normal to the axis, vc = (1 - cos beta) / dt * d': purely normal. The
+/// is normal to the axis, vc = (1 - cos beta) / dt * d': purely normal (for
+/// a spin about the line of centres, y' = y is along the axis and v = 0). The
 /// shear increment is zero and the normal force (from the distance) does not
 /// change; an incremental normal force would grow (first order in dt).
 fn chord_velocity(x: Vec3, c: Vec3, omega: Vec3, dt: f64) -> Vec3 {
@@ -471,7 +476,9 @@ fn rigid_rotation(
         drive_one_step(&mut sim, v, omega);
         let m = magnitudes(&report(&sim));
         for k in 0..4 {
-            change[k] = change[k].max((m[k] - m0[k]).abs() / m0[k]);
+            // A contact carries no moments: their change is absolute (zero).
+            let scale = if m0[k] > 0.0 { m0[k] } else { 1.0 };
+            change[k] = change[k].max((m[k] - m0[k]).abs() / scale);
         }
     }
     Rotation {
@@ -483,6 +490,13 @@ fn rigid_rotation(
         distance_before,
         axis: e,
         angle: steps as f64 * phi,
+    }
+}
+
+/// Asserts each relative change of a magnitude is within its tolerance.
+fn assert_within(changes: &[f64], tols: &[f64], what: &str) {
+    for (k, (c, tol)) in changes.iter().zip(tols).enumerate() {
+        assert!(c <= tol, "{what}: magnitude {k} changed by {c:e} (tolerance {tol:e})");
     }
 }
 
@@ -545,13 +559,7 @@ fn rigid_rotation_of_a_preloaded_bond_creates_no_force_and_turns_its_vectors() {
             sci(&r.change),
             sci(&tols)
         );
-        for k in 0..4 {
-            assert!(
-                r.change[k] <= tols[k],
-                "{kind:?}: magnitude {k} changed by {:e}",
-                r.change[k]
-            );
-        }
+        assert_within(&r.change, &tols, &format!("bond, {kind:?}"));
         // For the vectors: the tolerance of the force or moment they carry.
         let tol = tols.iter().cloned().fold(0.0, f64::max);
         match kind {
@@ -690,14 +698,8 @@ fn rigid_rotation_along_exact_chords_stretches_an_incremental_bond_at_first_orde
             (gain / expected - 1.0).abs() <= 1e-8,
             "gain {gain:e} N, predicted {expected:e} N"
         );
-        for k in 1..4 {
-            let tol = rotation_tolerance(steps, ra + rb, loads[k]);
-            assert!(
-                r.change[k] <= tol,
-                "magnitude {k} changed by {:e} (tolerance {tol:e})",
-                r.change[k]
-            );
-        }
+        let tols = loads.map(|load| rotation_tolerance(steps, ra + rb, load));
+        assert_within(&r.change[1..], &tols[1..], "incremental bond (|Fs|, |Mt|, |Mb|)");
         gains.push(gain);
 
         // The absolute update reads the distance, which the chords keep.
@@ -715,13 +717,7 @@ fn rigid_rotation_along_exact_chords_stretches_an_incremental_bond_at_first_orde
             sci(&r.change),
             sci(&tols)
         );
-        for k in 0..4 {
-            assert!(
-                r.change[k] <= tols[k],
-                "absolute update: magnitude {k} changed by {:e}",
-                r.change[k]
-            );
-        }
+        assert_within(&r.change, &tols, "absolute bond");
     }
     let ratio = gains[1] / gains[0];
     println!("incremental bond on exact chords: gain at phi / 2 over gain at phi = {ratio:.6}");
@@ -800,13 +796,7 @@ fn rigid_rotation_of_a_loaded_linear_contact_creates_no_force_with_equal_and_une
                 sci(&r.change[..2]),
                 sci(&tols)
             );
-            for k in 0..2 {
-                assert!(
-                    r.change[k] <= tols[k],
-                    "{kind:?}: magnitude {k} changed by {:e}",
-                    r.change[k]
-                );
-            }
+            assert_within(&r.change[..2], &tols, &format!("contact, {kind:?}"));
             let tol = tols[0].max(tols[1]);
             let turn = match kind {
                 Axis::Tumble => {
