@@ -5,7 +5,7 @@
 use crate::Vec3;
 use crate::detect::{Bond, LawTable, NeighborList};
 use crate::error::RunError;
-use crate::geometry::{self, BodyState, PairKinematics};
+use crate::geometry::{self, BodyState, IncrementGeometry, PairKinematics};
 use crate::integrate::{self, Integrator, LocalDamping};
 use crate::laws::{BondModel, ContactModel, FailureMode, Response};
 use crate::model::{DofMask, Material, Particles, Schedule, Wall};
@@ -21,6 +21,8 @@ pub struct Settings {
     pub damping: LocalDamping,
     /// Gravitational acceleration, m/s^2.
     pub gravity: Vec3,
+    /// Where the increments of a step are measured.
+    pub increments: IncrementGeometry,
 }
 
 /// A bond break, as written to `breaks.csv`.
@@ -243,6 +245,7 @@ impl Simulation {
     /// With `advance` false, histories are not advanced.
     fn compute_forces(&mut self, advance: bool) {
         let dt = self.settings.dt;
+        let scheme = self.settings.increments;
         let g = self.settings.gravity;
         let p = &mut self.particles;
         for i in 0..p.len() {
@@ -255,7 +258,7 @@ impl Simulation {
 
         for c in &mut self.neighbors.pairs {
             let (a, b) = (c.a as usize, c.b as usize);
-            let k = geometry::sphere_sphere(&body(p, a), &body(p, b), Some(c.normal), dt, advance);
+            let k = geometry::sphere_sphere_with(scheme, &body(p, a), &body(p, b), Some(c.normal), dt, advance);
             let r = self.contact_laws[c.law as usize].apply(&k, &mut c.state);
             c.normal = k.normal;
             if r.force_on_b != Vec3::zeros() {
@@ -265,7 +268,7 @@ impl Simulation {
 
         for bond in &mut self.bonds {
             let (a, b) = (bond.a as usize, bond.b as usize);
-            let k = geometry::sphere_sphere(&body(p, a), &body(p, b), Some(bond.normal), dt, advance);
+            let k = geometry::sphere_sphere_with(scheme, &body(p, a), &body(p, b), Some(bond.normal), dt, advance);
             bond.normal = k.normal;
             let mut r = Response::default();
             if bond.intact {
@@ -297,7 +300,8 @@ impl Simulation {
         for c in &mut self.neighbors.wall_pairs {
             let wall = &mut self.walls[c.wall as usize];
             let i = c.particle as usize;
-            let k = geometry::wall_sphere(
+            let k = geometry::wall_sphere_with(
+                scheme,
                 wall.point,
                 wall.normal,
                 wall.velocity,

@@ -131,6 +131,23 @@ pub struct BodyState {
     pub radius: f64,
 }
 
+/// Where the increments of a step are measured.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum IncrementGeometry {
+    /// In the end-of-step geometry (normal and branch vectors at the current
+    /// positions), as PFC, LIGGGHTS and LAMMPS do. First order: moving a
+    /// pair on exact chords of a rigid rotation stretches an incremental
+    /// bond by about kn A d phi/2 per radian turned.
+    #[default]
+    Current,
+    /// In the mid-step geometry: the centre line at x - v dt/2, its normal
+    /// and branch vectors, with the shear and bending increments then carried
+    /// into the current contact plane by the second half of the frame
+    /// rotation. A rigid rotation on exact chords then gives an exactly zero
+    /// normal increment and a shear increment of third order per step.
+    Midstep,
+}
+
 /// Kinematics of two spheres. `old_normal` is the normal stored at the
 /// previous step (`None` for a new pair). With `advance` false the increments
 /// are zero (used at set-up, before anything has moved).
@@ -211,6 +228,93 @@ fn fill_increments(k: &mut PairKinematics, vc: Vec3, wa: Vec3, wb: Vec3, old_nor
     k.rotation_increment = (wb - wa) * k.dt;
     if let Some(old) = old_normal {
         let twist = 0.5 * (wa + wb).dot(&n) * k.dt;
+        k.frame = FrameTransport::new(old, n, twist);
+    }
+}
+
+/// [`sphere_sphere`] with the increments measured as `scheme` says.
+#[inline]
+pub fn sphere_sphere_with(
+    scheme: IncrementGeometry,
+    a: &BodyState,
+    b: &BodyState,
+    old_normal: Option<Vec3>,
+    dt: f64,
+    advance: bool,
+) -> PairKinematics {
+    match scheme {
+        IncrementGeometry::Current => sphere_sphere(a, b, old_normal, dt, advance),
+        IncrementGeometry::Midstep => {
+            let mut k = sphere_sphere(a, b, old_normal, dt, false);
+            if advance {
+                // Positions moved by v dt this step, so the centre line at the
+                // middle of the step is exactly the current one less half of it.
+                let r_mid = (b.position - a.position) - (b.velocity - a.velocity) * (0.5 * dt);
+                let d_mid = r_mid.norm();
+                let n_mid = if d_mid > 0.0 { r_mid / d_mid } else { k.normal };
+                let branch_a = n_mid * (a.radius - 0.5 * (a.radius + b.radius - d_mid));
+                let branch_b = branch_a - r_mid;
+                let vc = (b.velocity + b.angular_velocity.cross(&branch_b))
+                    - (a.velocity + a.angular_velocity.cross(&branch_a));
+                fill_midstep_increments(&mut k, vc, a.angular_velocity, b.angular_velocity, n_mid, old_normal);
+            }
+            k
+        }
+    }
+}
+
+/// [`wall_sphere`] with the increments measured as `scheme` says.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn wall_sphere_with(
+    scheme: IncrementGeometry,
+    point: Vec3,
+    wall_normal: Vec3,
+    wall_velocity: Vec3,
+    b: &BodyState,
+    old_normal: Option<Vec3>,
+    dt: f64,
+    advance: bool,
+) -> PairKinematics {
+    match scheme {
+        IncrementGeometry::Current => wall_sphere(point, wall_normal, wall_velocity, b, old_normal, dt, advance),
+        IncrementGeometry::Midstep => {
+            let mut k = wall_sphere(point, wall_normal, wall_velocity, b, old_normal, dt, false);
+            if advance {
+                let dist_mid = k.distance - (b.velocity - wall_velocity).dot(&wall_normal) * (0.5 * dt);
+                let branch_b = -wall_normal * (0.5 * (b.radius + dist_mid));
+                let vc = b.velocity + b.angular_velocity.cross(&branch_b) - wall_velocity;
+                fill_midstep_increments(&mut k, vc, Vec3::zeros(), b.angular_velocity, wall_normal, old_normal);
+            }
+            k
+        }
+    }
+}
+
+/// Increments split in the mid-step frame `n_mid`, then carried into the
+/// current contact plane by the rotation from `n_mid` to the current normal
+/// (with half the step's twist).
+#[inline]
+fn fill_midstep_increments(
+    k: &mut PairKinematics,
+    vc: Vec3,
+    wa: Vec3,
+    wb: Vec3,
+    n_mid: Vec3,
+    old_normal: Option<Vec3>,
+) {
+    let n = k.normal;
+    let twist = 0.5 * (wa + wb).dot(&n_mid) * k.dt;
+    let second_half = FrameTransport::new(n_mid, n, 0.5 * twist);
+    let du = vc * k.dt;
+    k.normal_increment = du.dot(&n_mid);
+    k.shear_increment = second_half.apply_tangential(du - n_mid * k.normal_increment);
+    let dtheta = (wb - wa) * k.dt;
+    let dtheta_t = dtheta.dot(&n_mid);
+    // Laws split the rotation increment along the current normal: build it
+    // so that split gives the mid-step twist and the carried bending part.
+    k.rotation_increment = n * dtheta_t + second_half.apply_tangential(dtheta - n_mid * dtheta_t);
+    if let Some(old) = old_normal {
         k.frame = FrameTransport::new(old, n, twist);
     }
 }

@@ -694,6 +694,55 @@ fn velocity_verlet_energy_error_is_bounded_second_order_and_does_not_drift_over_
     );
 }
 
+/// The geometric drift above comes from measuring the increments in the
+/// end-of-step geometry. Measured in the mid-step geometry
+/// (`increment_geometry = "midstep"`, time-symmetric to second order) the
+/// same million steps drift far less: at least 20 times less is asserted
+/// (about 230 times was measured when this test was written), while the
+/// bounded oscillating error, which belongs to the integrator, is unchanged.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "2e6 steps: run with --release")]
+fn midstep_increments_remove_most_of_the_geometric_energy_drift() {
+    let steps = 1_000_000;
+    let auto = "\"auto\"\nsafety_factor = 0.1";
+    let (current, dt) = free_pair_energy(auto, steps, 1.0);
+    let (sim, _) = build(&free_pair_scene(auto, 1, 1.0));
+    assert_eq!(sim.settings.dt, dt);
+    let midstep_scene = free_pair_scene(auto, steps, 1.0).replacen(
+        "[simulation]\n",
+        "[simulation]\nincrement_geometry = \"midstep\"\n",
+        1,
+    );
+    let (mut sim, _) = build(&midstep_scene);
+    let e0 = sim.energy().total();
+    let tenth = steps / 10;
+    let (mut first, mut last, mut max_error) = (0.0, 0.0, 0.0f64);
+    for n in 1..=steps {
+        advance(&mut sim);
+        let rel = (sim.energy().total() - e0) / e0;
+        max_error = max_error.max(rel.abs());
+        if n <= tenth {
+            first += rel / tenth as f64;
+        } else if n > steps - tenth {
+            last += rel / tenth as f64;
+        }
+    }
+    let drift_current = current.tenths[9] - current.tenths[0];
+    let drift_midstep = last - first;
+    let bound = verlet_energy_bound(free_pair_max_omega(), dt);
+    println!(
+        "free bonded pair, 1e6 steps: drift current {drift_current:.3e}, midstep {drift_midstep:.3e} \
+         (ratio {:.0}); max error current {:.3e}, midstep {max_error:.3e} (bound {bound:.3e})",
+        drift_current.abs() / drift_midstep.abs(),
+        current.max_error
+    );
+    assert!(max_error <= 1.01 * bound);
+    assert!(
+        drift_midstep.abs() * 20.0 <= drift_current.abs(),
+        "midstep drift {drift_midstep:e} vs current {drift_current:e}"
+    );
+}
+
 // ---------------------------------------------------------------------------
 // Stability and the critical time step
 // ---------------------------------------------------------------------------

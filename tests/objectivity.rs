@@ -729,6 +729,52 @@ fn rigid_rotation_along_exact_chords_stretches_an_incremental_bond_at_first_orde
     );
 }
 
+/// The same scene with the increments measured in the mid-step geometry.
+fn build_midstep(bodies: &[Body; 2], law: Law) -> Simulation {
+    let text =
+        pair_scene(bodies, law).replacen("[simulation]\n", "[simulation]\nincrement_geometry = \"midstep\"\n", 1);
+    assert!(text.contains("midstep"));
+    Scene::parse(&text).unwrap().build(false).unwrap().sim
+}
+
+/// With `increment_geometry = "midstep"` the exact chords of a rigid rotation
+/// give a normal increment of exactly zero in exact arithmetic (the chord is
+/// normal to the mid-step centre line, and so is omega x r_mid), so an
+/// incremental bond keeps its tension; the shear increment is third order a
+/// step, so what the rotation adds to |Fs| falls four-fold when the step is
+/// halved for the same angle (second order), where the end-of-step geometry
+/// gains tension at first order (the test above).
+#[test]
+fn midstep_increments_keep_an_incremental_bond_unstretched_on_exact_chords() {
+    let (ra, rb) = (1.0e-3, 0.8e-3);
+    let mut shear_changes = Vec::new();
+    for refine in [1u64, 2] {
+        let (steps, phi) = (refine * ROTATION_STEPS, PHI / refine as f64);
+        for kind in [Axis::Tumble, Axis::Oblique] {
+            let sim = build_midstep(&bonded_pair(ra, rb), Law::Bond("incremental"));
+            let r = rigid_rotation(sim, LOADING_STEPS, kind, steps, phi, chord_velocity);
+            let loads = bond_loads(&r.before, ra, rb);
+            let tol_n = rotation_tolerance(steps, ra + rb, loads[0]);
+            println!(
+                "midstep, incremental bond on exact chords, {kind:?}, phi = {phi:.1e}: \
+                 relative change of |Fn|, |Fs|, |Mt|, |Mb| = {} (|Fn| tolerance {tol_n:.1e})",
+                sci(&r.change)
+            );
+            // |Fn| keeps to round-off (the current geometry gains ~30 times
+            // the preload on this path).
+            assert!(r.change[0] <= tol_n, "{kind:?}: |Fn| changed by {:e}", r.change[0]);
+            if let Axis::Tumble = kind {
+                shear_changes.push(r.change[1]);
+            }
+        }
+    }
+    let ratio = shear_changes[1] / shear_changes[0];
+    println!("midstep: change of |Fs| at phi / 2 over that at phi = {ratio:.4}");
+    // Second order: the same angle at half the step changes |Fs| a quarter as
+    // much; 0.02 leaves room for the next term of the series in phi.
+    assert!((ratio - 0.25).abs() < 0.02, "ratio {ratio}, second order would be 0.25");
+}
+
 // ---------------------------------------------------------------------------
 // (c) The linear frictional contact
 // ---------------------------------------------------------------------------

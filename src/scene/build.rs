@@ -6,6 +6,7 @@ use crate::Vec3;
 use crate::detect::{Bond, LawTable, NeighborList};
 use crate::engine::{MaterialPairs, Settings, Simulation};
 use crate::error::SceneError;
+use crate::geometry::IncrementGeometry;
 use crate::integrate::{Integrator, LocalDamping};
 use crate::laws::parallel_bond::BondElastic;
 use crate::laws::{
@@ -842,6 +843,10 @@ impl Scene {
                 damp_gravity: sim_spec.damp_gravity,
             },
             gravity,
+            increments: match sim_spec.increment_geometry {
+                IncrementGeometrySpec::Current => IncrementGeometry::Current,
+                IncrementGeometrySpec::Midstep => IncrementGeometry::Midstep,
+            },
         };
         let mut sim = Simulation::new(
             particles,

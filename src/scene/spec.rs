@@ -67,6 +67,9 @@ pub struct SimulationSpec {
     /// Whether local damping acts on gravity too.
     #[serde(default = "yes")]
     pub damp_gravity: bool,
+    /// Where the increments of a step are measured: "current" (default) or "midstep".
+    #[serde(default)]
+    pub increment_geometry: IncrementGeometrySpec,
     /// Neighbour-list skin, m (default: 0.2 times the smallest radius).
     pub skin: Option<f64>,
     /// Largest overlap allowed between generated particles, as a fraction of
@@ -113,6 +116,17 @@ pub enum IntegratorSpec {
     VelocityVerlet,
     /// Kick-drift leap-frog.
     Leapfrog,
+}
+
+/// Names of [`crate::geometry::IncrementGeometry`].
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum IncrementGeometrySpec {
+    /// End-of-step geometry (PFC, LIGGGHTS, LAMMPS).
+    #[default]
+    Current,
+    /// Mid-step geometry.
+    Midstep,
 }
 
 /// `[[material]]`.
