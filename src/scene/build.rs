@@ -108,6 +108,29 @@ fn vec3(field: &str, v: [f64; 3]) -> R<Vec3> {
     Ok(Vec3::from(v))
 }
 
+/// Checks that `id` names one of the `n` particles.
+fn particle_id(field: &str, id: u32, n: usize) -> R<usize> {
+    if (id as usize) < n {
+        Ok(id as usize)
+    } else {
+        Err(SceneError::new(
+            field,
+            format!("particle {id} does not exist (there are {n})"),
+        ))
+    }
+}
+
+/// Checks a pair of particle ids: both exist and they differ.
+fn particle_pair(field: &str, pair: [u32; 2], n: usize, same: &str) -> R<(u32, u32)> {
+    for id in pair {
+        particle_id(field, id, n)?;
+    }
+    if pair[0] == pair[1] {
+        return Err(SceneError::new(field, same));
+    }
+    Ok((pair[0], pair[1]))
+}
+
 fn dofs(field: &str, spec: &DofSpec) -> R<DofMask> {
     match spec {
         DofSpec::Named(s) if s == "all" => Ok(DofMask::ALL),
@@ -654,18 +677,8 @@ impl Scene {
             BondCreation::Listed => {
                 for (i, p) in spec.pairs.iter().enumerate() {
                     let f = format!("bonds.pairs[{i}]");
-                    for id in p {
-                        if *id as usize >= n {
-                            return Err(SceneError::new(
-                                &f,
-                                format!("particle {id} does not exist (there are {n})"),
-                            ));
-                        }
-                    }
-                    if p[0] == p[1] {
-                        return Err(SceneError::new(&f, "a particle cannot be bonded to itself"));
-                    }
-                    let (a, b) = (p[0].min(p[1]), p[0].max(p[1]));
+                    let (p0, p1) = particle_pair(&f, *p, n, "a particle cannot be bonded to itself")?;
+                    let (a, b) = (p0.min(p1), p0.max(p1));
                     let (ma, mb) = (
                         particles.material[a as usize] as usize,
                         particles.material[b as usize] as usize,
@@ -716,13 +729,7 @@ impl Scene {
             let f = format!("motion[{i}]");
             let mut ids: Vec<usize> = Vec::new();
             for (k, &id) in m.particles.iter().enumerate() {
-                if id as usize >= n {
-                    return Err(SceneError::new(
-                        format!("{f}.particles[{k}]"),
-                        format!("particle {id} does not exist (there are {n})"),
-                    ));
-                }
-                ids.push(id as usize);
+                ids.push(particle_id(&format!("{f}.particles[{k}]"), id, n)?);
             }
             if let Some(b) = &m.select {
                 let lo = vec3(&format!("{f}.select.min"), b.min)?;
@@ -783,21 +790,8 @@ impl Scene {
             PairsSpec::List(l) => {
                 let mut out = Vec::new();
                 for (i, p) in l.iter().enumerate() {
-                    for id in p {
-                        if *id as usize >= n {
-                            return Err(SceneError::new(
-                                format!("output.pairs[{i}]"),
-                                format!("particle {id} does not exist (there are {n})"),
-                            ));
-                        }
-                    }
-                    if p[0] == p[1] {
-                        return Err(SceneError::new(
-                            format!("output.pairs[{i}]"),
-                            "a pair needs two different particles",
-                        ));
-                    }
-                    out.push((p[0], p[1]));
+                    let f = format!("output.pairs[{i}]");
+                    out.push(particle_pair(&f, *p, n, "a pair needs two different particles")?);
                 }
                 PairSelection::List(out)
             }
@@ -815,12 +809,7 @@ impl Scene {
             },
             ParticlesSpec::List(l) => {
                 for (i, id) in l.iter().enumerate() {
-                    if *id as usize >= n {
-                        return Err(SceneError::new(
-                            format!("output.particles[{i}]"),
-                            format!("particle {id} does not exist (there are {n})"),
-                        ));
-                    }
+                    particle_id(&format!("output.particles[{i}]"), *id, n)?;
                 }
                 ParticleSelection::List(l.clone())
             }

@@ -300,7 +300,9 @@ pub enum MohrCoulombStressSpec {
     Peripheral,
 }
 
-/// `[[bond_law]]`: the bond between two materials.
+/// `[[bond_law]]`: the bond between two materials. The elastic keys are
+/// repeated in each variant rather than flattened into a shared struct,
+/// because serde cannot refuse unknown keys through `flatten`.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(tag = "law", rename_all = "snake_case", deny_unknown_fields)]
 pub enum BondLawSpec {
