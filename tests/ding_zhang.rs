@@ -23,88 +23,18 @@
 //! sigma >= sigma_t, checked first; shear failure at tau >= c + s_n tan(phi)
 //! with s_n = -F_n/A ("mean") or s_n = -sigma ("peripheral").
 
+mod common;
+
 use bondlab::Vec3;
 use bondlab::engine::{BreakEvent, PairStatus, Simulation};
 use bondlab::geometry::{BodyState, sphere_sphere};
 use bondlab::laws::parallel_bond::BondElastic;
 use bondlab::laws::{BondState, DingZhang, FailureMode, Law, NormalStressForShear, NormalUpdate};
-use bondlab::scene::Scene;
-use std::f64::consts::PI;
-
-const EPS: f64 = f64::EPSILON;
-
-/// A single product such as k_n u, evaluated by the engine and by the test in
-/// possibly different orders: at most ~6 roundings of eps/2 on each side.
-const PRODUCT_TOL: f64 = 8.0 * EPS;
-
-/// The Coulomb cap rescales F_s by limit/|F_s| (one division, one product per
-/// component) and the report takes the norm again (three products, two sums,
-/// a square root): at most ~4 eps relative between |F_s| and mu F_n.
-const CAP_TOL: f64 = 4.0 * EPS;
-/// Reference radius, 2^-10 m (about 1 mm).
-const R0: f64 = 0.0009765625;
-/// (R_A, R_B): equal radii, then B smaller, then A smaller.
-const RADII: [(f64, f64); 3] = [(R0, R0), (R0, 0.625 * R0), (0.625 * R0, R0)];
-/// Time step, 2^-23 s.
-const DT: f64 = 1.0 / 8_388_608.0;
-/// Normal driving speed, 2^-4 m/s.
-const V: f64 = 0.0625;
-/// Normal displacement per step, V DT = 2^-27 m.
-const STEP: f64 = V * DT;
-/// Equal spin of both spheres for shear, rad/s.
-const OMEGA: f64 = 128.0;
-/// Scale of the opposite spins for bending, rad/s (omega_B = S r_a / R0).
-const S_BEND: f64 = 64.0;
-/// Spins about the normal for twist, rad/s.
-const T_B: f64 = 512.0;
-const T_A: f64 = 256.0;
-const ZERO: [f64; 3] = [0.0; 3];
-/// A strength that is never reached.
-const NEVER: f64 = 1.0e30;
-
-const E_B: f64 = 1.0e10;
-const KAPPA_B: f64 = 2.5;
-const LAMBDA: f64 = 0.75;
-const E_C: f64 = 1.0e10;
-const KAPPA_C: f64 = 2.5;
-const MU: f64 = 0.5;
-
-#[derive(Clone, Copy)]
-struct Seg {
-    steps: u64,
-    v: [f64; 3],
-    w: [f64; 3],
-}
-
-fn seg(steps: u64, v: [f64; 3], w: [f64; 3]) -> Seg {
-    Seg { steps, v, w }
-}
-
-/// A TOML float that parses back to exactly `x` (Rust's shortest round-trip form).
-fn num(x: f64) -> String {
-    format!("{x:e}")
-}
-
-fn vec3(v: [f64; 3]) -> String {
-    format!("[{}, {}, {}]", num(v[0]), num(v[1]), num(v[2]))
-}
-
-/// The motion as TOML; segments of zero steps are left out (a duration must be positive).
-fn segments(segs: &[Seg]) -> String {
-    let items: Vec<String> = segs
-        .iter()
-        .filter(|s| s.steps > 0)
-        .map(|s| {
-            format!(
-                "{{ duration = {}, velocity = {}, angular_velocity = {} }}",
-                num(s.steps as f64 * DT),
-                vec3(s.v),
-                vec3(s.w)
-            )
-        })
-        .collect();
-    format!("[{}]", items.join(", "))
-}
+use common::{
+    CAP_TOL, DT, E_B, EPS, KAPPA_B, LAMBDA, MARGIN, MU, NEVER, OMEGA, PRODUCT_TOL, R0, RADII, S_BEND, STEP, Seg,
+    Stresses, T_A, T_B, V, ZERO, assert_break_record, assert_broken, bend_spins, close, contact_law_toml,
+    contact_stiffness, driven_pair, expected_break, num, parallel_bond_toml, props, run_to_break, seg, still, sum_tol,
+};
 
 /// Parameters of a Ding & Zhang bond in a scene.
 #[derive(Clone, Copy)]
@@ -147,185 +77,10 @@ impl Dz {
     }
 }
 
-/// The parallel bond with the same elastic constants.
-fn parallel_bond_toml(tensile: f64, shear: f64) -> String {
-    format!(
-        "law = \"parallel_bond\"\nmaterials = [\"rock\", \"rock\"]\nmodulus = {}\nstiffness_ratio = {}\n\
-         radius_multiplier = {}\ntensile_strength = {}\nshear_strength = {}",
-        num(E_B),
-        num(KAPPA_B),
-        num(LAMBDA),
-        num(tensile),
-        num(shear)
-    )
-}
-
 /// Two touching spheres bonded by `bond_law` (the body of a `[[bond_law]]`
 /// table), with the linear contact in parallel if `contact`.
 fn bonded_pair(ra: f64, rb: f64, bond_law: &str, contact: bool, a: &[Seg], b: &[Seg]) -> Simulation {
-    let steps: u64 = b.iter().map(|s| s.steps).sum();
-    let contact = if contact {
-        format!(
-            "law = \"linear\"\nmaterials = [\"rock\", \"rock\"]\nmodulus = {}\nstiffness_ratio = {}\nfriction = {}",
-            num(E_C),
-            num(KAPPA_C),
-            num(MU)
-        )
-    } else {
-        "law = \"none\"\nmaterials = [\"rock\", \"rock\"]".to_string()
-    };
-    let text = format!(
-        r#"
-[simulation]
-steps = {steps}
-time_step = {dt}
-
-[[material]]
-name = "rock"
-density = 2650.0
-
-[[particle]]
-position = [0.0, 0.0, 0.0]
-radius = {ra}
-material = "rock"
-
-[[particle]]
-position = [{d}, 0.0, 0.0]
-radius = {rb}
-material = "rock"
-
-[[contact_law]]
-{contact}
-
-[[bond_law]]
-{bond_law}
-
-[bonds]
-create = "listed"
-pairs = [[0, 1]]
-
-[[motion]]
-particles = [0]
-segments = {sa}
-
-[[motion]]
-particles = [1]
-segments = {sb}
-"#,
-        dt = num(DT),
-        ra = num(ra),
-        rb = num(rb),
-        d = num(ra + rb),
-        sa = segments(a),
-        sb = segments(b),
-    );
-    Scene::parse(&text)
-        .and_then(|s| s.build(false))
-        .unwrap_or_else(|e| panic!("{e}\n{text}"))
-        .sim
-}
-
-fn still(steps: u64) -> Vec<Seg> {
-    vec![seg(steps, ZERO, ZERO)]
-}
-
-/// The bond constants of the spec (R_b = lambda min R, kn_b = E_b / (R_A + R_B)).
-struct Props {
-    kn: f64,
-    ks: f64,
-    rb: f64,
-    area: f64,
-    inertia: f64,
-    polar: f64,
-}
-
-fn props(ra: f64, rb: f64) -> Props {
-    let r = LAMBDA * ra.min(rb);
-    let kn = E_B / (ra + rb);
-    Props {
-        kn,
-        ks: kn / KAPPA_B,
-        rb: r,
-        area: PI * r.powi(2),
-        inertia: PI * r.powi(4) / 4.0,
-        polar: PI * r.powi(4) / 2.0,
-    }
-}
-
-#[track_caller]
-fn close(actual: f64, expected: f64, tol: f64, what: &str) {
-    assert!(
-        (actual - expected).abs() <= tol,
-        "{what}: got {actual:e}, expected {expected:e} (difference {:e}, tolerance {tol:e})",
-        (actual - expected).abs()
-    );
-}
-
-/// Relative tolerance of a sum of `k` increments computed incrementally by
-/// the engine: k additions round by at most eps/2 of the running sum each,
-/// and each increment (section and stiffness constants, ~8 roundings, times
-/// an exact displacement or rotation) is within ~8 eps of ours: (k + 16) eps.
-fn sum_tol(k: u64) -> f64 {
-    (k as f64 + 16.0) * EPS
-}
-
-/// Closed-form stresses of the bond at a step, as the law compares them.
-#[derive(Clone, Copy, Debug)]
-struct Stresses {
-    /// Normal stress with the beta_n term, tension positive.
-    sigma: f64,
-    /// Shear stress with the beta_s term.
-    tau: f64,
-    /// Mohr-Coulomb shear strength at this step.
-    strength: f64,
-}
-
-/// Relative distance from a strength that the closed-form stress must keep
-/// at every step: the engine's stresses are within sum_tol (< 1e-12 here) of
-/// ours, so a crossing at least 1e-6 inside a step cannot be moved to the
-/// neighbouring step by round-off. Parameters that put a crossing closer make
-/// the test fail loudly here instead of flakily.
-const MARGIN: f64 = 1e-6;
-
-/// The first step at which the closed-form stresses reach a strength, and the
-/// mode (tension is checked first, as the spec says).
-fn expected_break(last: u64, tensile: f64, at: impl Fn(u64) -> Stresses) -> (u64, FailureMode, Stresses) {
-    for k in 1..=last {
-        let s = at(k);
-        let t = s.sigma / tensile;
-        assert!(
-            (t - 1.0).abs() > MARGIN,
-            "step {k}: tension crossing within {MARGIN} of a step"
-        );
-        if t >= 1.0 {
-            return (k, FailureMode::Tension, s);
-        }
-        assert!(
-            s.strength > 0.0,
-            "step {k}: the test path makes the shear strength vanish"
-        );
-        let r = s.tau / s.strength;
-        assert!(
-            (r - 1.0).abs() > MARGIN,
-            "step {k}: shear crossing within {MARGIN} of a step"
-        );
-        if r >= 1.0 {
-            return (k, FailureMode::Shear, s);
-        }
-    }
-    panic!("no break predicted within {last} steps");
-}
-
-/// Advances until the first break (at most `last` steps); returns its step.
-fn run_to_break(sim: &mut Simulation, last: u64) -> u64 {
-    for _ in 0..last {
-        sim.advance().unwrap();
-        if !sim.breaks.is_empty() {
-            return sim.step;
-        }
-        assert!(sim.bonds[0].intact, "bond broken without a break record");
-    }
-    panic!("no break within {last} steps");
+    driven_pair(ra, rb, &contact_law_toml(contact), Some(bond_law), a, b)
 }
 
 /// Checks the break record against the closed form at the break step: step,
@@ -335,11 +90,7 @@ fn run_to_break(sim: &mut Simulation, last: u64) -> u64 {
 /// zero stress is checked too.
 #[track_caller]
 fn assert_break(e: &BreakEvent, step: u64, mode: FailureMode, s: Stresses, tensile: f64, tol: f64) {
-    assert_eq!(e.step, step, "break step");
-    assert_eq!(e.time, step as f64 * DT, "break time");
-    assert_eq!((e.a, e.b), (0, 1), "break pair");
-    assert_eq!(e.law, "ding_zhang");
-    assert_eq!(e.mode, mode, "break mode");
+    assert_break_record(e, step, "ding_zhang", mode);
     let scale = s.sigma.abs().max(s.tau).max(s.strength.abs());
     close(e.sigma, s.sigma, tol * scale, "sigma at break");
     close(e.tau, s.tau, tol * scale, "tau at break");
@@ -347,28 +98,6 @@ fn assert_break(e: &BreakEvent, step: u64, mode: FailureMode, s: Stresses, tensi
         FailureMode::Tension => assert_eq!(e.strength, tensile, "tensile strength crossed"),
         FailureMode::Shear => close(e.strength, s.strength, tol * scale, "Mohr-Coulomb strength crossed"),
     }
-}
-
-/// After a break: the bond record is cleared and the pair reports `broken`.
-#[track_caller]
-fn assert_broken(sim: &Simulation) {
-    let bond = &sim.bonds[0];
-    assert!(!bond.intact);
-    assert_eq!(bond.bond.normal_force, 0.0);
-    assert_eq!(bond.bond.shear_force, Vec3::zeros());
-    assert_eq!(bond.bond.twist_moment, 0.0);
-    assert_eq!(bond.bond.bending_moment, Vec3::zeros());
-    assert_eq!(sim.pair_report(0, 1).0, PairStatus::Broken);
-    assert_eq!(sim.broken_bonds, 1);
-    assert_eq!(sim.breaks.len(), 1, "a broken bond must not break again");
-}
-
-/// Motions for bending: opposite spins about z with zero contact slip at zero gap.
-fn bend_spins(ra: f64, rb: f64, steps: u64) -> (Seg, Seg) {
-    (
-        seg(steps, ZERO, [0.0, 0.0, -S_BEND * rb / R0]),
-        seg(steps, ZERO, [0.0, 0.0, S_BEND * ra / R0]),
-    )
 }
 
 // ---------------------------------------------------------------- failure
@@ -712,7 +441,10 @@ fn with_unit_betas_zero_friction_and_cohesion_equal_shear_strength_it_is_the_par
                         cap,
                     };
                     let mut s_dz = bonded_pair(ra, rb, &dz.toml(), true, &a, &b);
-                    let mut s_pb = bonded_pair(ra, rb, &parallel_bond_toml(tensile, shear), true, &a, &b);
+                    // The parallel bond with the same elastic constants; its
+                    // normal update is the default, like the Ding & Zhang bond's.
+                    let pb = parallel_bond_toml(tensile, shear, "incremental");
+                    let mut s_pb = bonded_pair(ra, rb, &pb, true, &a, &b);
                     for k in 1..=n {
                         s_dz.advance().unwrap();
                         s_pb.advance().unwrap();
@@ -767,8 +499,7 @@ fn with_unit_betas_zero_friction_and_cohesion_equal_shear_strength_it_is_the_par
 fn after_a_shear_break_under_compression_only_friction_remains_at_the_coulomb_cap() {
     for (ra, rb) in RADII {
         let p = props(ra, rb);
-        let kc = E_C * PI * ra.min(rb).powi(2) / (ra + rb);
-        let ksc = kc / KAPPA_C;
+        let (kc, ksc) = contact_stiffness(ra, rb);
         let (n_comp, n_shear, n_open) = (120u64, 400u64, 150u64);
         let dz = MC;
         let [mut a, mut b] = bend_compress_shear_motion(ra, rb, 0, n_comp, n_shear);

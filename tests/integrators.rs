@@ -412,18 +412,37 @@ fn convergence_load(o: &Oscillator) -> (f64, f64) {
     (u_eq * o.k / o.m, 1.0e-6 * o.omega)
 }
 
+/// Relative errors of convergence runs (gravity and initial velocity from
+/// [`convergence_load`], [`PERIODS`] periods sampled [`SAMPLES`] times each)
+/// at each number of steps a period in `resolutions`: the stretch errors over
+/// the amplitude and the velocity errors over amplitude * omega, against the
+/// exact motion `exact(dt)` of each run, with the velocity compared at
+/// `t_n + velocity_lag * dt`. Also returns the amplitude of the last run.
+fn relative_errors(
+    integrator: &str,
+    resolutions: &[u64],
+    exact: impl Fn(f64) -> Exact,
+    velocity_lag: f64,
+) -> (Vec<f64>, Vec<f64>, f64) {
+    let o = Oscillator::new();
+    let (g, v0) = convergence_load(&o);
+    let (mut eu, mut ev) = (Vec::new(), Vec::new());
+    let mut amplitude = 0.0;
+    for &n in resolutions {
+        let exact = exact(o.period() / n as f64);
+        amplitude = (exact.c.powi(2) + exact.s.powi(2)).sqrt();
+        let e = oscillator_errors(integrator, n, PERIODS, SAMPLES, g, v0, &exact, velocity_lag);
+        eu.push(e.u / amplitude);
+        ev.push(e.v / (amplitude * o.omega));
+    }
+    (eu, ev, amplitude)
+}
+
 #[test]
 fn velocity_verlet_oscillator_converges_at_second_order_in_positions_and_velocities() {
     let o = Oscillator::new();
     let (g, v0) = convergence_load(&o);
-    let exact = Exact::through(&o, g, v0, 0.0);
-    let amplitude = (exact.c.powi(2) + exact.s.powi(2)).sqrt();
-    let (mut eu, mut ev) = (Vec::new(), Vec::new());
-    for &n in &RESOLUTIONS {
-        let e = oscillator_errors("velocity_verlet", n, PERIODS, SAMPLES, g, v0, &exact, 0.0);
-        eu.push(e.u / amplitude);
-        ev.push(e.v / (amplitude * o.omega));
-    }
+    let (eu, ev, _) = relative_errors("velocity_verlet", &RESOLUTIONS, |_| Exact::through(&o, g, v0, 0.0), 0.0);
     let (pu, pv) = (orders(&eu), orders(&ev));
     println!("velocity Verlet: relative errors u {}, v {}", sci(&eu), sci(&ev));
     println!("velocity Verlet: measured orders u {pu:.3?}, v {pv:.3?}");
@@ -443,16 +462,8 @@ fn velocity_verlet_oscillator_converges_at_second_order_in_positions_and_velocit
 fn leapfrog_oscillator_converges_at_second_order_when_compared_at_half_steps() {
     let o = Oscillator::new();
     let (g, v0) = convergence_load(&o);
-    let (mut eu, mut ev) = (Vec::new(), Vec::new());
-    let mut amplitude = 0.0;
-    for &n in &RESOLUTIONS {
-        let dt = o.period() / n as f64;
-        let exact = Exact::through(&o, g, v0, -0.5 * dt);
-        amplitude = (exact.c.powi(2) + exact.s.powi(2)).sqrt();
-        let e = oscillator_errors("leapfrog", n, PERIODS, SAMPLES, g, v0, &exact, -0.5);
-        eu.push(e.u / amplitude);
-        ev.push(e.v / (amplitude * o.omega));
-    }
+    let exact = |dt: f64| Exact::through(&o, g, v0, -0.5 * dt);
+    let (eu, ev, amplitude) = relative_errors("leapfrog", &RESOLUTIONS, exact, -0.5);
     let (pu, pv) = (orders(&eu), orders(&ev));
     println!(
         "leap-frog at half steps: relative errors u {}, v {} (amplitude {amplitude:.3e} m)",
@@ -478,14 +489,7 @@ fn leapfrog_oscillator_converges_at_second_order_when_compared_at_half_steps() {
 fn leapfrog_oscillator_compared_naively_converges_at_first_order_only() {
     let o = Oscillator::new();
     let (g, v0) = convergence_load(&o);
-    let exact = Exact::through(&o, g, v0, 0.0);
-    let amplitude = (exact.c.powi(2) + exact.s.powi(2)).sqrt();
-    let (mut eu, mut ev) = (Vec::new(), Vec::new());
-    for &n in &NAIVE_RESOLUTIONS {
-        let e = oscillator_errors("leapfrog", n, PERIODS, SAMPLES, g, v0, &exact, 0.0);
-        eu.push(e.u / amplitude);
-        ev.push(e.v / (amplitude * o.omega));
-    }
+    let (eu, ev, _) = relative_errors("leapfrog", &NAIVE_RESOLUTIONS, |_| Exact::through(&o, g, v0, 0.0), 0.0);
     let (pu, pv) = (orders(&eu), orders(&ev));
     println!("leap-frog naive: relative errors u {}, v {}", sci(&eu), sci(&ev));
     println!("leap-frog naive: measured orders u {pu:.3?}, v {pv:.3?}");

@@ -19,169 +19,26 @@
 //! The contact stiffness is the "deformability" form of the spec:
 //! k_n = E* pi min(R_A, R_B)^2 / (R_A + R_B), k_s = k_n / kappa*.
 
+mod common;
+
 use bondlab::Vec3;
 use bondlab::engine::{PairStatus, Simulation};
 use bondlab::geometry::{BodyState, sphere_sphere};
 use bondlab::laws::{Law, Linear, LinearState};
-use bondlab::scene::Scene;
-use std::f64::consts::PI;
+use common::{
+    CAP_TOL, DT, E_C, EPS, KAPPA_C, MARGIN, MU, PRODUCT_TOL, RADII, STEP, Seg, V, ZERO, close, contact_law_toml,
+    contact_stiffness, driven_pair, out_and_back, seg, still, sum_tol,
+};
 
-const EPS: f64 = f64::EPSILON;
-/// Reference radius, 2^-10 m (about 1 mm).
-const R0: f64 = 0.0009765625;
-/// (R_A, R_B): equal radii, then B smaller, then A smaller.
-const RADII: [(f64, f64); 3] = [(R0, R0), (R0, 0.625 * R0), (0.625 * R0, R0)];
-/// Time step, 2^-23 s.
-const DT: f64 = 1.0 / 8_388_608.0;
-/// Normal driving speed, 2^-4 m/s.
-const V: f64 = 0.0625;
-/// Normal displacement per step, V DT = 2^-27 m (about 7.5 nm).
-const STEP: f64 = V * DT;
-/// Spin used to shear the contact, rad/s (a power of two).
+/// Spin used to shear the contact, rad/s (a power of two; slower than the
+/// bond tests' `common::OMEGA`).
 const OMEGA: f64 = 32.0;
-const ZERO: [f64; 3] = [0.0; 3];
-
-/// Contact modulus E*, Pa; stiffness ratio kappa*; friction coefficient mu.
-const E_C: f64 = 1.0e10;
-const KAPPA_C: f64 = 2.5;
-const MU: f64 = 0.5;
-
-/// One segment of prescribed motion, `steps` steps long.
-#[derive(Clone, Copy)]
-struct Seg {
-    steps: u64,
-    v: [f64; 3],
-    w: [f64; 3],
-}
-
-fn seg(steps: u64, v: [f64; 3], w: [f64; 3]) -> Seg {
-    Seg { steps, v, w }
-}
-
-/// A TOML float that parses back to exactly `x` (Rust's shortest round-trip form).
-fn num(x: f64) -> String {
-    format!("{x:e}")
-}
-
-fn vec3(v: [f64; 3]) -> String {
-    format!("[{}, {}, {}]", num(v[0]), num(v[1]), num(v[2]))
-}
-
-fn segments(segs: &[Seg]) -> String {
-    let items: Vec<String> = segs
-        .iter()
-        .map(|s| {
-            format!(
-                "{{ duration = {}, velocity = {}, angular_velocity = {} }}",
-                num(s.steps as f64 * DT),
-                vec3(s.v),
-                vec3(s.w)
-            )
-        })
-        .collect();
-    format!("[{}]", items.join(", "))
-}
 
 /// Two touching spheres (gap exactly zero) with the linear contact, driven by
 /// the segments `a` and `b`.
 fn two_spheres(ra: f64, rb: f64, a: &[Seg], b: &[Seg]) -> Simulation {
-    let steps: u64 = b.iter().map(|s| s.steps).sum();
-    let text = format!(
-        r#"
-[simulation]
-steps = {steps}
-time_step = {dt}
-
-[[material]]
-name = "rock"
-density = 2650.0
-
-[[particle]]
-position = [0.0, 0.0, 0.0]
-radius = {ra}
-material = "rock"
-
-[[particle]]
-position = [{d}, 0.0, 0.0]
-radius = {rb}
-material = "rock"
-
-[[contact_law]]
-law = "linear"
-materials = ["rock", "rock"]
-modulus = {e}
-stiffness_ratio = {kappa}
-friction = {mu}
-
-[[motion]]
-particles = [0]
-segments = {sa}
-
-[[motion]]
-particles = [1]
-segments = {sb}
-"#,
-        dt = num(DT),
-        ra = num(ra),
-        rb = num(rb),
-        d = num(ra + rb),
-        e = num(E_C),
-        kappa = num(KAPPA_C),
-        mu = num(MU),
-        sa = segments(a),
-        sb = segments(b),
-    );
-    Scene::parse(&text)
-        .and_then(|s| s.build(false))
-        .unwrap_or_else(|e| panic!("{e}\n{text}"))
-        .sim
+    driven_pair(ra, rb, &contact_law_toml(true), None, a, b)
 }
-
-/// A still sphere for `steps` steps.
-fn still(steps: u64) -> Vec<Seg> {
-    vec![seg(steps, ZERO, ZERO)]
-}
-
-/// (k_n, k_s) of the spec's deformability form, N/m.
-fn contact_stiffness(ra: f64, rb: f64) -> (f64, f64) {
-    let r = ra.min(rb);
-    let kn = E_C * PI * r * r / (ra + rb);
-    (kn, kn / KAPPA_C)
-}
-
-/// Asserts |actual - expected| <= tol.
-#[track_caller]
-fn close(actual: f64, expected: f64, tol: f64, what: &str) {
-    assert!(
-        (actual - expected).abs() <= tol,
-        "{what}: got {actual:e}, expected {expected:e} (difference {:e}, tolerance {tol:e})",
-        (actual - expected).abs()
-    );
-}
-
-/// Relative tolerance of a sum of `k` increments of the same sign computed
-/// incrementally by the engine: each addition rounds by at most eps/2 of the
-/// running sum, so k additions are within k eps/2; the increment itself is a
-/// product of the stiffness (E pi r^2 / L / kappa: 5 roundings, computed here
-/// in a possibly different order) and the exact displacement, so it differs
-/// from ours by at most ~6 eps. (k + 16) eps covers both with margin.
-fn sum_tol(k: u64) -> f64 {
-    (k as f64 + 16.0) * EPS
-}
-
-/// A single product k_n u evaluated by the engine and by the test in
-/// possibly different orders: at most ~6 roundings of eps/2 each side.
-const PRODUCT_TOL: f64 = 8.0 * EPS;
-
-/// The Coulomb cap rescales F_s by limit/|F_s| (one division, one product per
-/// component) and the report takes the norm again (three products, two sums,
-/// a square root): at most ~4 eps relative between |F_s| and mu F_n.
-const CAP_TOL: f64 = 4.0 * EPS;
-
-/// Safety distance of a predicted slip from a step boundary: the engine's
-/// shear is within sum_tol (< 1e-13 here) of ours, so a crossing at least
-/// 1e-6 inside a step cannot move to the neighbouring step by round-off.
-const MARGIN: f64 = 1e-6;
 
 /// First j >= 1 with j * per_step > limit, checked to lie well inside a step.
 fn first_step_exceeding(per_step: f64, limit: f64) -> u64 {
@@ -205,11 +62,7 @@ fn normal_force_is_kn_times_overlap_on_load_and_unload_and_never_tensile() {
         for k in 1..=n_load + n_unload {
             sim.advance().unwrap();
             // Overlap in steps of V DT: up to n_load, then back down and apart.
-            let units = if k <= n_load {
-                k as i64
-            } else {
-                2 * n_load as i64 - k as i64
-            };
+            let units = out_and_back(k, n_load);
             let (status, r) = sim.pair_report(0, 1);
             let f_b = sim.particles.force[1];
             // Newton's third law on the particles, exactly (one force, two signs).

@@ -27,86 +27,16 @@
 //! I_b = pi R_b^4 / 4, J_b = pi R_b^4 / 2, kn_b = E_b / (R_A + R_B),
 //! ks_b = kn_b / kappa_b. lambda = 0.75 here so that the multiplier is tested.
 
+mod common;
+
 use bondlab::Vec3;
 use bondlab::engine::{BreakEvent, PairStatus, Simulation};
 use bondlab::laws::FailureMode;
-use bondlab::scene::Scene;
-use std::f64::consts::PI;
-
-const EPS: f64 = f64::EPSILON;
-
-/// A single product such as k_n u, evaluated by the engine and by the test in
-/// possibly different orders: at most ~6 roundings of eps/2 on each side.
-const PRODUCT_TOL: f64 = 8.0 * EPS;
-
-/// The Coulomb cap rescales F_s by limit/|F_s| (one division, one product per
-/// component) and the report takes the norm again (three products, two sums,
-/// a square root): at most ~4 eps relative between |F_s| and mu F_n.
-const CAP_TOL: f64 = 4.0 * EPS;
-/// Reference radius, 2^-10 m (about 1 mm).
-const R0: f64 = 0.0009765625;
-/// (R_A, R_B): equal radii, then B smaller, then A smaller.
-const RADII: [(f64, f64); 3] = [(R0, R0), (R0, 0.625 * R0), (0.625 * R0, R0)];
-/// Time step, 2^-23 s.
-const DT: f64 = 1.0 / 8_388_608.0;
-/// Normal driving speed, 2^-4 m/s.
-const V: f64 = 0.0625;
-/// Normal displacement per step, V DT = 2^-27 m.
-const STEP: f64 = V * DT;
-/// Equal spin of both spheres for shear, rad/s.
-const OMEGA: f64 = 128.0;
-/// Scale of the opposite spins for bending, rad/s (omega_B = S r_a / R0).
-const S_BEND: f64 = 64.0;
-/// Spins about the normal for twist, rad/s (B forward, A backward).
-const T_B: f64 = 512.0;
-const T_A: f64 = 256.0;
-const ZERO: [f64; 3] = [0.0; 3];
-/// A strength that is never reached.
-const NEVER: f64 = 1.0e30;
-
-/// Bond modulus E_b, Pa; kappa_b; lambda.
-const E_B: f64 = 1.0e10;
-const KAPPA_B: f64 = 2.5;
-const LAMBDA: f64 = 0.75;
-/// Linear contact in parallel: E*, kappa*, mu.
-const E_C: f64 = 1.0e10;
-const KAPPA_C: f64 = 2.5;
-const MU: f64 = 0.5;
-
-#[derive(Clone, Copy)]
-struct Seg {
-    steps: u64,
-    v: [f64; 3],
-    w: [f64; 3],
-}
-
-fn seg(steps: u64, v: [f64; 3], w: [f64; 3]) -> Seg {
-    Seg { steps, v, w }
-}
-
-/// A TOML float that parses back to exactly `x` (Rust's shortest round-trip form).
-fn num(x: f64) -> String {
-    format!("{x:e}")
-}
-
-fn vec3(v: [f64; 3]) -> String {
-    format!("[{}, {}, {}]", num(v[0]), num(v[1]), num(v[2]))
-}
-
-fn segments(segs: &[Seg]) -> String {
-    let items: Vec<String> = segs
-        .iter()
-        .map(|s| {
-            format!(
-                "{{ duration = {}, velocity = {}, angular_velocity = {} }}",
-                num(s.steps as f64 * DT),
-                vec3(s.v),
-                vec3(s.w)
-            )
-        })
-        .collect();
-    format!("[{}]", items.join(", "))
-}
+use common::{
+    CAP_TOL, DT, EPS, MARGIN, MU, NEVER, OMEGA, PRODUCT_TOL, R0, RADII, S_BEND, STEP, Seg, Stresses, T_A, T_B, V, ZERO,
+    assert_break_record, assert_broken, bend_spins, close, close_vec, contact_law_toml, contact_stiffness, driven_pair,
+    expected_break, out_and_back, parallel_bond_toml, props, run_to_break, seg, still, sum_tol,
+};
 
 /// Options of the scene.
 struct Opts {
@@ -126,137 +56,8 @@ const ELASTIC: Opts = Opts {
 
 /// Two touching spheres bonded by a parallel bond, driven by `a` and `b`.
 fn bonded_pair(ra: f64, rb: f64, o: &Opts, a: &[Seg], b: &[Seg]) -> Simulation {
-    let steps: u64 = b.iter().map(|s| s.steps).sum();
-    let contact = if o.contact {
-        format!(
-            "law = \"linear\"\nmaterials = [\"rock\", \"rock\"]\nmodulus = {}\nstiffness_ratio = {}\nfriction = {}",
-            num(E_C),
-            num(KAPPA_C),
-            num(MU)
-        )
-    } else {
-        "law = \"none\"\nmaterials = [\"rock\", \"rock\"]".to_string()
-    };
-    let text = format!(
-        r#"
-[simulation]
-steps = {steps}
-time_step = {dt}
-
-[[material]]
-name = "rock"
-density = 2650.0
-
-[[particle]]
-position = [0.0, 0.0, 0.0]
-radius = {ra}
-material = "rock"
-
-[[particle]]
-position = [{d}, 0.0, 0.0]
-radius = {rb}
-material = "rock"
-
-[[contact_law]]
-{contact}
-
-[[bond_law]]
-law = "parallel_bond"
-materials = ["rock", "rock"]
-modulus = {e}
-stiffness_ratio = {kappa}
-radius_multiplier = {lambda}
-normal_update = "{update}"
-tensile_strength = {st}
-shear_strength = {ss}
-
-[bonds]
-create = "listed"
-pairs = [[0, 1]]
-
-[[motion]]
-particles = [0]
-segments = {sa}
-
-[[motion]]
-particles = [1]
-segments = {sb}
-"#,
-        dt = num(DT),
-        ra = num(ra),
-        rb = num(rb),
-        d = num(ra + rb),
-        e = num(E_B),
-        kappa = num(KAPPA_B),
-        lambda = num(LAMBDA),
-        update = o.normal_update,
-        st = num(o.tensile),
-        ss = num(o.shear),
-        sa = segments(a),
-        sb = segments(b),
-    );
-    Scene::parse(&text)
-        .and_then(|s| s.build(false))
-        .unwrap_or_else(|e| panic!("{e}\n{text}"))
-        .sim
-}
-
-fn still(steps: u64) -> Vec<Seg> {
-    vec![seg(steps, ZERO, ZERO)]
-}
-
-/// The bond constants of the spec.
-struct Props {
-    kn: f64,
-    ks: f64,
-    rb: f64,
-    area: f64,
-    inertia: f64,
-    polar: f64,
-}
-
-fn props(ra: f64, rb: f64) -> Props {
-    let r = LAMBDA * ra.min(rb);
-    let kn = E_B / (ra + rb);
-    Props {
-        kn,
-        ks: kn / KAPPA_B,
-        rb: r,
-        area: PI * r.powi(2),
-        inertia: PI * r.powi(4) / 4.0,
-        polar: PI * r.powi(4) / 2.0,
-    }
-}
-
-/// Normal stiffness of the linear contact in parallel, N/m.
-fn contact_kn(ra: f64, rb: f64) -> f64 {
-    E_C * PI * ra.min(rb).powi(2) / (ra + rb)
-}
-
-#[track_caller]
-fn close(actual: f64, expected: f64, tol: f64, what: &str) {
-    assert!(
-        (actual - expected).abs() <= tol,
-        "{what}: got {actual:e}, expected {expected:e} (difference {:e}, tolerance {tol:e})",
-        (actual - expected).abs()
-    );
-}
-
-#[track_caller]
-fn close_vec(actual: Vec3, expected: Vec3, tol: f64, what: &str) {
-    for i in 0..3 {
-        close(actual[i], expected[i], tol, &format!("{what}[{i}]"));
-    }
-}
-
-/// Relative tolerance of a sum of `k` increments computed incrementally by
-/// the engine: k additions round by at most eps/2 of the running sum each
-/// (k eps/2), and each increment is a product of section and stiffness
-/// constants (pi, powers of R_b, E_b / L / kappa: up to ~8 roundings, in an
-/// order that may differ from ours) with an exact displacement or rotation,
-/// so within ~8 eps of ours. (k + 16) eps covers both.
-fn sum_tol(k: u64) -> f64 {
-    (k as f64 + 16.0) * EPS
+    let bond_law = parallel_bond_toml(o.tensile, o.shear, o.normal_update);
+    driven_pair(ra, rb, &contact_law_toml(o.contact), Some(&bond_law), a, b)
 }
 
 /// Relative tolerance of a stored vector carried through `j` twisting steps
@@ -267,84 +68,15 @@ fn rot_tol(k: u64, j: u64) -> f64 {
     sum_tol(k) + 5.0 * j as f64 * EPS
 }
 
-/// Closed-form stresses at a step, as the law compares them.
-#[derive(Clone, Copy, Debug)]
-struct Stresses {
-    sigma: f64,
-    tau: f64,
-}
-
-/// Relative distance from a strength that the closed-form stress must keep
-/// at every step: the engine's stresses are within sum_tol (< 1e-12 here) of
-/// ours, so a crossing at least 1e-6 inside a step cannot be moved to the
-/// neighbouring step by round-off. Parameters that put a crossing closer make
-/// the test fail loudly here instead of flakily.
-const MARGIN: f64 = 1e-6;
-
-/// The first step at which the closed-form stresses reach a strength, and the
-/// mode (tension is checked first, as the spec says).
-fn expected_break(last: u64, tensile: f64, shear: f64, at: impl Fn(u64) -> Stresses) -> (u64, FailureMode) {
-    for k in 1..=last {
-        let s = at(k);
-        let t = s.sigma / tensile;
-        assert!(
-            (t - 1.0).abs() > MARGIN,
-            "step {k}: tension crossing within {MARGIN} of a step"
-        );
-        if t >= 1.0 {
-            return (k, FailureMode::Tension);
-        }
-        let r = s.tau / shear;
-        assert!(
-            (r - 1.0).abs() > MARGIN,
-            "step {k}: shear crossing within {MARGIN} of a step"
-        );
-        if r >= 1.0 {
-            return (k, FailureMode::Shear);
-        }
-    }
-    panic!("no break predicted within {last} steps");
-}
-
-/// Advances until the first break (at most `last` steps); returns its step.
-fn run_to_break(sim: &mut Simulation, last: u64) -> u64 {
-    for _ in 0..last {
-        sim.advance().unwrap();
-        if !sim.breaks.is_empty() {
-            return sim.step;
-        }
-        assert!(sim.bonds[0].intact, "bond broken without a break record");
-    }
-    panic!("no break within {last} steps");
-}
-
 /// Checks the break record: step, time, pair, law, mode, stresses, strength.
 /// `tol` is relative to `scale` (the strength), so that a zero stress is
 /// checked too.
 #[track_caller]
 fn assert_break(e: &BreakEvent, step: u64, mode: FailureMode, sigma: f64, tau: f64, strength: f64, tol: f64) {
-    assert_eq!(e.step, step, "break step");
-    assert_eq!(e.time, step as f64 * DT, "break time");
-    assert_eq!((e.a, e.b), (0, 1), "break pair");
-    assert_eq!(e.law, "parallel_bond");
-    assert_eq!(e.mode, mode, "break mode");
+    assert_break_record(e, step, "parallel_bond", mode);
     close(e.sigma, sigma, tol * strength, "sigma at break");
     close(e.tau, tau, tol * strength, "tau at break");
     assert_eq!(e.strength, strength, "strength crossed");
-}
-
-/// After a break: the bond record is cleared and the pair reports `broken`.
-#[track_caller]
-fn assert_broken(sim: &Simulation) {
-    let bond = &sim.bonds[0];
-    assert!(!bond.intact);
-    assert_eq!(bond.bond.normal_force, 0.0);
-    assert_eq!(bond.bond.shear_force, Vec3::zeros());
-    assert_eq!(bond.bond.twist_moment, 0.0);
-    assert_eq!(bond.bond.bending_moment, Vec3::zeros());
-    assert_eq!(sim.pair_report(0, 1).0, PairStatus::Broken);
-    assert_eq!(sim.broken_bonds, 1);
-    assert_eq!(sim.breaks.len(), 1, "a broken bond must not break again");
 }
 
 // ---------------------------------------------------------------- elastic law
@@ -353,7 +85,7 @@ fn assert_broken(sim: &Simulation) {
 fn bond_normal_force_is_kn_ab_times_opening_on_load_and_unload_in_parallel_with_contact() {
     for (ra, rb) in RADII {
         let p = props(ra, rb);
-        let kc = contact_kn(ra, rb);
+        let (kc, _) = contact_stiffness(ra, rb);
         // Open by 100 steps, close to 150 steps of overlap, back to touching.
         let (n1, n2, n3) = (100u64, 250u64, 150u64);
         let b = [
@@ -447,12 +179,7 @@ fn bond_shear_force_is_ks_ab_times_shear_displacement_and_is_not_capped() {
         let f_max = per_step * n1 as f64;
         for k in 1..=n1 + n2 {
             sim.advance().unwrap();
-            let units = if k <= n1 {
-                k as f64
-            } else {
-                (2 * n1 as i64 - k as i64) as f64
-            };
-            let fs = per_step * units;
+            let fs = per_step * out_and_back(k, n1) as f64;
             let tol = sum_tol(k) * f_max;
             let bond = &sim.bonds[0].bond;
             close_vec(bond.shear_force, Vec3::new(0.0, fs, 0.0), tol, "bond F_s");
@@ -493,12 +220,7 @@ fn bond_bending_moment_is_kn_ib_times_relative_rotation_with_no_contact_slip() {
         let m_max = p.kn * p.inertia * dtheta * n1 as f64;
         for k in 1..=n1 + n2 {
             sim.advance().unwrap();
-            let theta = dtheta
-                * if k <= n1 {
-                    k as f64
-                } else {
-                    (2 * n1 as i64 - k as i64) as f64
-                };
+            let theta = dtheta * out_and_back(k, n1) as f64;
             let mb = p.kn * p.inertia * theta;
             let tol = sum_tol(k) * m_max;
             let bond = &sim.bonds[0].bond;
@@ -536,12 +258,7 @@ fn bond_twisting_moment_is_ks_jb_times_relative_twist() {
         let m_max = p.ks * p.polar * dtheta * n1 as f64;
         for k in 1..=n1 + n2 {
             sim.advance().unwrap();
-            let theta = dtheta
-                * if k <= n1 {
-                    k as f64
-                } else {
-                    (2 * n1 as i64 - k as i64) as f64
-                };
+            let theta = dtheta * out_and_back(k, n1) as f64;
             let mt = p.ks * p.polar * theta;
             let tol = sum_tol(k) * m_max;
             let bond = &sim.bonds[0].bond;
@@ -692,6 +409,45 @@ fn simultaneous_stretch_shear_bend_and_twist_match_the_closed_form_sums() {
 
 // ---------------------------------------------------------------- failure
 
+/// Runs `sim`, a bond with the strengths of `o`, to its first break within
+/// `last` steps and checks it against the closed-form stresses
+/// `at(k) = (sigma, tau)`: the predicted mode, which must be `mode`, the
+/// predicted step, the break record (stresses within sum_tol of the strength
+/// crossed) and the cleared bond.
+#[track_caller]
+fn assert_breaks_as_predicted(
+    sim: &mut Simulation,
+    o: &Opts,
+    last: u64,
+    mode: FailureMode,
+    at: impl Fn(u64) -> (f64, f64),
+) {
+    let (k_break, predicted, s) = expected_break(last, o.tensile, |k| {
+        let (sigma, tau) = at(k);
+        Stresses {
+            sigma,
+            tau,
+            strength: o.shear,
+        }
+    });
+    assert_eq!(predicted, mode);
+    assert_eq!(run_to_break(sim, last), k_break, "break step");
+    let strength = match mode {
+        FailureMode::Tension => o.tensile,
+        FailureMode::Shear => o.shear,
+    };
+    assert_break(
+        &sim.breaks[0],
+        k_break,
+        mode,
+        s.sigma,
+        s.tau,
+        strength,
+        sum_tol(k_break),
+    );
+    assert_broken(sim);
+}
+
 #[test]
 fn pure_tension_breaks_when_fn_over_ab_reaches_the_tensile_strength() {
     let sigma_c = 6.0e6;
@@ -705,23 +461,7 @@ fn pure_tension_breaks_when_fn_over_ab_reaches_the_tensile_strength() {
         let n = 400u64;
         let mut sim = bonded_pair(ra, rb, &o, &still(n), &[seg(n, [V, 0.0, 0.0], ZERO)]);
         let sigma = |k: u64| p.kn * k as f64 * STEP; // F_n / A_b
-        let (k_break, mode) = expected_break(n, sigma_c, NEVER, |k| Stresses {
-            sigma: sigma(k),
-            tau: 0.0,
-        });
-        assert_eq!(mode, FailureMode::Tension);
-        let step = run_to_break(&mut sim, n);
-        assert_eq!(step, k_break, "break step");
-        assert_break(
-            &sim.breaks[0],
-            k_break,
-            FailureMode::Tension,
-            sigma(k_break),
-            0.0,
-            sigma_c,
-            sum_tol(k_break),
-        );
-        assert_broken(&sim);
+        assert_breaks_as_predicted(&mut sim, &o, n, FailureMode::Tension, |k| (sigma(k), 0.0));
         // The bond is gone: pulling on, nothing holds B back.
         for _ in 0..10 {
             sim.advance().unwrap();
@@ -743,28 +483,12 @@ fn pure_bending_breaks_when_m_rb_over_ib_reaches_the_tensile_strength() {
     for (ra, rb) in RADII {
         let p = props(ra, rb);
         let n = 400u64;
-        let a = [seg(n, ZERO, [0.0, 0.0, -S_BEND * rb / R0])];
-        let b = [seg(n, ZERO, [0.0, 0.0, S_BEND * ra / R0])];
-        let mut sim = bonded_pair(ra, rb, &o, &a, &b);
+        let (a, b) = bend_spins(ra, rb, n);
+        let mut sim = bonded_pair(ra, rb, &o, &[a], &[b]);
         let dtheta = S_BEND * (ra + rb) / R0 * DT;
         // Peripheral stress |M_b| R_b / I_b with M_b = kn I_b theta.
         let sigma = |k: u64| p.kn * p.inertia * dtheta * k as f64 * p.rb / p.inertia;
-        let (k_break, mode) = expected_break(n, sigma_c, 1.0e6, |k| Stresses {
-            sigma: sigma(k),
-            tau: 0.0,
-        });
-        assert_eq!(mode, FailureMode::Tension);
-        assert_eq!(run_to_break(&mut sim, n), k_break, "break step");
-        assert_break(
-            &sim.breaks[0],
-            k_break,
-            FailureMode::Tension,
-            sigma(k_break),
-            0.0,
-            sigma_c,
-            sum_tol(k_break),
-        );
-        assert_broken(&sim);
+        assert_breaks_as_predicted(&mut sim, &o, n, FailureMode::Tension, |k| (sigma(k), 0.0));
     }
 }
 
@@ -783,22 +507,7 @@ fn pure_shear_breaks_when_fs_over_ab_reaches_the_shear_strength() {
         let spins = [seg(n, ZERO, [0.0, 0.0, OMEGA])];
         let mut sim = bonded_pair(ra, rb, &o, &spins, &spins);
         let tau = |k: u64| p.ks * OMEGA * (ra + rb) * DT * k as f64; // |F_s| / A_b
-        let (k_break, mode) = expected_break(n, 1.0e6, tau_c, |k| Stresses {
-            sigma: 0.0,
-            tau: tau(k),
-        });
-        assert_eq!(mode, FailureMode::Shear);
-        assert_eq!(run_to_break(&mut sim, n), k_break, "break step");
-        assert_break(
-            &sim.breaks[0],
-            k_break,
-            FailureMode::Shear,
-            0.0,
-            tau(k_break),
-            tau_c,
-            sum_tol(k_break),
-        );
-        assert_broken(&sim);
+        assert_breaks_as_predicted(&mut sim, &o, n, FailureMode::Shear, |k| (0.0, tau(k)));
     }
 }
 
@@ -819,22 +528,7 @@ fn pure_twist_breaks_in_shear_when_mt_rb_over_jb_reaches_the_shear_strength() {
         let mut sim = bonded_pair(ra, rb, &o, &a, &b);
         // |M_t| R_b / J_b with M_t = ks J_b theta_t.
         let tau = |k: u64| p.ks * p.polar * (T_A + T_B) * DT * k as f64 * p.rb / p.polar;
-        let (k_break, mode) = expected_break(n, 1.0e6, tau_c, |k| Stresses {
-            sigma: 0.0,
-            tau: tau(k),
-        });
-        assert_eq!(mode, FailureMode::Shear);
-        assert_eq!(run_to_break(&mut sim, n), k_break, "break step");
-        assert_break(
-            &sim.breaks[0],
-            k_break,
-            FailureMode::Shear,
-            0.0,
-            tau(k_break),
-            tau_c,
-            sum_tol(k_break),
-        );
-        assert_broken(&sim);
+        assert_breaks_as_predicted(&mut sim, &o, n, FailureMode::Shear, |k| (0.0, tau(k)));
     }
 }
 
@@ -847,11 +541,11 @@ fn after_a_tension_break_only_the_frictional_contact_acts() {
     };
     for (ra, rb) in RADII {
         let p = props(ra, rb);
-        let kc = contact_kn(ra, rb);
-        let ksc = kc / KAPPA_C;
-        let (k_break, _) = expected_break(400, sigma_c, NEVER, |k| Stresses {
+        let (kc, ksc) = contact_stiffness(ra, rb);
+        let (k_break, _, _) = expected_break(400, sigma_c, |k| Stresses {
             sigma: p.kn * k as f64 * STEP,
             tau: 0.0,
+            strength: NEVER,
         });
         // Pull 20 steps beyond the break, push back to 60 steps of overlap,
         // slide by equal spins, then pull apart again.
