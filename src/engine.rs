@@ -3,12 +3,13 @@
 //! simulation, passed explicitly, with no global state.
 
 use crate::Vec3;
-use crate::detect::{Bond, LawTable, NeighborList};
+use crate::detect::{Bond, ContactPair, LawTable, NeighborList};
 use crate::error::RunError;
 use crate::geometry::{self, BodyState, IncrementGeometry, PairKinematics};
 use crate::integrate::{self, Integrator, LocalDamping};
-use crate::laws::{BondModel, ContactModel, FailureMode, Response};
+use crate::laws::{BondModel, ContactModel, Failure, FailureMode, Response};
 use crate::model::{DofMask, Material, Particles, Schedule, Wall};
+use rayon::prelude::*;
 
 /// Settings of the time integration.
 #[derive(Clone, Debug)]
@@ -120,6 +121,11 @@ pub struct Simulation {
     /// Total number of breaks.
     pub broken_bonds: usize,
     ready: bool,
+    /// What the contact pairs that carry a force add at the current step,
+    /// in list order, one list per chunk of pairs.
+    contact_loads: Vec<Vec<PairLoad>>,
+    /// What each bond adds at the current step, likewise.
+    bond_loads: Vec<BondChunk>,
 }
 
 #[inline]
@@ -132,13 +138,156 @@ fn body(p: &Particles, i: usize) -> BodyState {
     }
 }
 
+/// What one pair adds to its two particles `a` and `b`: the force on B
+/// (A gets minus it) and the torque about each centre.
+#[derive(Clone, Copy, Debug)]
+struct PairLoad {
+    a: u32,
+    b: u32,
+    force_on_b: Vec3,
+    torque_a: Vec3,
+    torque_b: Vec3,
+}
+
+impl PairLoad {
+    #[inline]
+    fn new(a: u32, b: u32, k: &PairKinematics, r: &Response) -> Self {
+        let f = r.force_on_b;
+        Self {
+            a,
+            b,
+            force_on_b: f,
+            torque_a: -r.moment_on_b - k.branch_a.cross(&f),
+            torque_b: r.moment_on_b + k.branch_b.cross(&f),
+        }
+    }
+
+    #[inline]
+    fn scatter(&self, p: &mut Particles) {
+        let (a, b) = (self.a as usize, self.b as usize);
+        p.force[b] += self.force_on_b;
+        p.force[a] -= self.force_on_b;
+        p.torque[b] += self.torque_b;
+        p.torque[a] += self.torque_a;
+    }
+}
+
+/// Pairs handed to one task of the parallel force loops.
+const CHUNK: usize = 1024;
+
+/// What one chunk of bonds produced at a step: its loads in list order and
+/// the failures (index in the bond list, failure).
+#[derive(Debug, Default)]
+struct BondChunk {
+    loads: Vec<PairLoad>,
+    failures: Vec<(usize, Failure)>,
+}
+
+/// Per-chunk scratch space, emptied at the start of each step and reused,
+/// so the force loops do not allocate once warmed up.
+trait ChunkScratch: Default + Send {
+    fn clear(&mut self);
+}
+
+impl ChunkScratch for Vec<PairLoad> {
+    fn clear(&mut self) {
+        Vec::clear(self);
+    }
+}
+
+impl ChunkScratch for BondChunk {
+    fn clear(&mut self) {
+        self.loads.clear();
+        self.failures.clear();
+    }
+}
+
+/// Runs `f(start, items, scratch)` on the chunks of `items`, in parallel when
+/// there is more than one, with one emptied `scratch` per chunk for what `f`
+/// produces. Each item is computed on its own, so the results are the same
+/// whatever the number of threads.
+fn for_each_chunk<T: Send, S: ChunkScratch>(
+    items: &mut [T],
+    scratch: &mut Vec<S>,
+    f: impl Fn(usize, &mut [T], &mut S) + Sync,
+) {
+    let chunks = items.len().div_ceil(CHUNK);
+    if scratch.len() < chunks {
+        scratch.resize_with(chunks, S::default);
+    }
+    scratch.truncate(chunks);
+    for s in scratch.iter_mut() {
+        s.clear();
+    }
+    if chunks <= 1 {
+        if let Some(s) = scratch.first_mut() {
+            f(0, items, s);
+        }
+        return;
+    }
+    items
+        .par_chunks_mut(CHUNK)
+        .zip(scratch.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (items, s))| f(i * CHUNK, items, s));
+}
+
+/// Kinematics, law and load of one candidate contact; no load when the law
+/// returns no force.
 #[inline]
-fn scatter(p: &mut Particles, a: usize, b: usize, k: &PairKinematics, r: &Response) {
-    let f = r.force_on_b;
-    p.force[b] += f;
-    p.force[a] -= f;
-    p.torque[b] += r.moment_on_b + k.branch_b.cross(&f);
-    p.torque[a] += -r.moment_on_b - k.branch_a.cross(&f);
+fn contact_load(
+    c: &mut ContactPair,
+    p: &Particles,
+    laws: &[ContactModel],
+    scheme: IncrementGeometry,
+    dt: f64,
+    advance: bool,
+) -> Option<PairLoad> {
+    let law = &laws[c.law as usize];
+    let (body_a, body_b) = (body(p, c.a as usize), body(p, c.b as usize));
+    // The same kinematics as `sphere_sphere_with`, but the increments and
+    // frame (a sine and cosine per pair) only where the law reads them.
+    let mut k = geometry::sphere_sphere_at_rest(&body_a, &body_b, dt);
+    if advance && (k.touching() || law.reads_increments_apart()) {
+        geometry::sphere_sphere_increments_with(scheme, &mut k, &body_a, &body_b, Some(c.normal));
+    }
+    let r = law.apply(&k, &mut c.state);
+    c.normal = k.normal;
+    (r.force_on_b != Vec3::zeros()).then(|| PairLoad::new(c.a, c.b, &k, &r))
+}
+
+/// Kinematics, laws and load of one bond (and its parallel contact), with
+/// the failure if the bond breaks at this step.
+#[inline]
+fn bond_load(
+    bond: &mut Bond,
+    p: &Particles,
+    bond_laws: &[BondModel],
+    contact_laws: &[ContactModel],
+    scheme: IncrementGeometry,
+    dt: f64,
+    advance: bool,
+) -> (PairLoad, Option<Failure>) {
+    let (a, b) = (bond.a as usize, bond.b as usize);
+    let k = geometry::sphere_sphere_with(scheme, &body(p, a), &body(p, b), Some(bond.normal), dt, advance);
+    bond.normal = k.normal;
+    let mut r = Response::default();
+    let mut failure = None;
+    if bond.intact {
+        r = bond_laws[bond.law as usize].apply(&k, &mut bond.bond);
+        if r.failure.is_some() {
+            bond.intact = false;
+            failure = r.failure;
+        }
+    }
+    if let Some(cl) = bond.contact_law {
+        let rc = contact_laws[cl as usize].apply(&k, &mut bond.contact);
+        // Only the summed force and moment are scattered: the same sums as
+        // `Response::parallel`, without its diagnostics.
+        r.force_on_b += rc.force_on_b;
+        r.moment_on_b += rc.moment_on_b;
+    }
+    (PairLoad::new(bond.a, bond.b, &k, &r), failure)
 }
 
 impl Simulation {
@@ -177,6 +326,8 @@ impl Simulation {
             breaks: Vec::new(),
             broken_bonds: 0,
             ready: false,
+            contact_loads: Vec::new(),
+            bond_loads: Vec::new(),
         }
     }
 
@@ -256,45 +407,48 @@ impl Simulation {
             w.force = Vec3::zeros();
         }
 
-        for c in &mut self.neighbors.pairs {
-            let (a, b) = (c.a as usize, c.b as usize);
-            let k = geometry::sphere_sphere_with(scheme, &body(p, a), &body(p, b), Some(c.normal), dt, advance);
-            let r = self.contact_laws[c.law as usize].apply(&k, &mut c.state);
-            c.normal = k.normal;
-            if r.force_on_b != Vec3::zeros() {
-                scatter(p, a, b, &k, &r);
-            }
-        }
-
-        for bond in &mut self.bonds {
-            let (a, b) = (bond.a as usize, bond.b as usize);
-            let k = geometry::sphere_sphere_with(scheme, &body(p, a), &body(p, b), Some(bond.normal), dt, advance);
-            bond.normal = k.normal;
-            let mut r = Response::default();
-            if bond.intact {
-                let law = &self.bond_laws[bond.law as usize];
-                r = law.apply(&k, &mut bond.bond);
-                if let Some(f) = r.failure {
-                    bond.intact = false;
-                    self.broken_bonds += 1;
-                    self.breaks.push(BreakEvent {
-                        step: self.step,
-                        time: self.time,
-                        a: bond.a,
-                        b: bond.b,
-                        law: law.name(),
-                        mode: f.mode,
-                        sigma: f.sigma,
-                        tau: f.tau,
-                        strength: f.strength,
-                    });
+        // Every pair's load is computed on its own (in parallel), then the
+        // loads are added to the particles in list order, contacts first and
+        // bonds next, so the sums are the same whatever the thread count.
+        let shared = &*p;
+        let laws = &self.contact_laws;
+        for_each_chunk(&mut self.neighbors.pairs, &mut self.contact_loads, |_, pairs, loads| {
+            loads.extend(
+                pairs
+                    .iter_mut()
+                    .filter_map(|c| contact_load(c, shared, laws, scheme, dt, advance)),
+            );
+        });
+        let bond_laws = &self.bond_laws;
+        for_each_chunk(&mut self.bonds, &mut self.bond_loads, |start, bonds, chunk| {
+            for (j, bond) in bonds.iter_mut().enumerate() {
+                let (load, failure) = bond_load(bond, shared, bond_laws, laws, scheme, dt, advance);
+                chunk.loads.push(load);
+                if let Some(f) = failure {
+                    chunk.failures.push((start + j, f));
                 }
             }
-            if let Some(cl) = bond.contact_law {
-                let rc = self.contact_laws[cl as usize].apply(&k, &mut bond.contact);
-                r = r.parallel(rc, k.normal);
-            }
-            scatter(p, a, b, &k, &r);
+        });
+        for load in self.contact_loads.iter().flatten() {
+            load.scatter(p);
+        }
+        for load in self.bond_loads.iter().flat_map(|c| &c.loads) {
+            load.scatter(p);
+        }
+        for &(i, f) in self.bond_loads.iter().flat_map(|c| &c.failures) {
+            let bond = &self.bonds[i];
+            self.broken_bonds += 1;
+            self.breaks.push(BreakEvent {
+                step: self.step,
+                time: self.time,
+                a: bond.a,
+                b: bond.b,
+                law: self.bond_laws[bond.law as usize].name(),
+                mode: f.mode,
+                sigma: f.sigma,
+                tau: f.tau,
+                strength: f.strength,
+            });
         }
 
         for c in &mut self.neighbors.wall_pairs {

@@ -153,6 +153,18 @@ pub enum IncrementGeometry {
 /// are zero (used at set-up, before anything has moved).
 #[inline]
 pub fn sphere_sphere(a: &BodyState, b: &BodyState, old_normal: Option<Vec3>, dt: f64, advance: bool) -> PairKinematics {
+    let mut k = sphere_sphere_at_rest(a, b, dt);
+    if advance {
+        sphere_sphere_increments(&mut k, a, b, old_normal);
+    }
+    k
+}
+
+/// The part of [`sphere_sphere`] that needs no motion: normal, distance,
+/// overlap and branch vectors, with zero increments and an identity frame
+/// (what [`sphere_sphere`] gives with `advance` false).
+#[inline]
+pub fn sphere_sphere_at_rest(a: &BodyState, b: &BodyState, dt: f64) -> PairKinematics {
     let delta = b.position - a.position;
     let distance = delta.norm();
     let normal = if distance > 0.0 { delta / distance } else { Vec3::z() };
@@ -161,7 +173,7 @@ pub fn sphere_sphere(a: &BodyState, b: &BodyState, old_normal: Option<Vec3>, dt:
     let reach_a = a.radius - 0.5 * overlap;
     let branch_a = normal * reach_a;
     let branch_b = branch_a - delta;
-    let mut k = PairKinematics {
+    PairKinematics {
         normal,
         distance,
         overlap,
@@ -174,13 +186,17 @@ pub fn sphere_sphere(a: &BodyState, b: &BodyState, old_normal: Option<Vec3>, dt:
         rotation_increment: Vec3::zeros(),
         frame: FrameTransport::identity(normal),
         dt,
-    };
-    if advance {
-        let vc =
-            (b.velocity + b.angular_velocity.cross(&branch_b)) - (a.velocity + a.angular_velocity.cross(&branch_a));
-        fill_increments(&mut k, vc, a.angular_velocity, b.angular_velocity, old_normal);
     }
-    k
+}
+
+/// Completes kinematics from [`sphere_sphere_at_rest`] with the increments
+/// over the step and the frame transport from `old_normal`: together they
+/// are [`sphere_sphere`] with `advance` true.
+#[inline]
+pub fn sphere_sphere_increments(k: &mut PairKinematics, a: &BodyState, b: &BodyState, old_normal: Option<Vec3>) {
+    let vc =
+        (b.velocity + b.angular_velocity.cross(&k.branch_b)) - (a.velocity + a.angular_velocity.cross(&k.branch_a));
+    fill_increments(k, vc, a.angular_velocity, b.angular_velocity, old_normal);
 }
 
 /// Kinematics of a wall (body A: point on the plane, unit normal, velocity)
@@ -242,23 +258,37 @@ pub fn sphere_sphere_with(
     dt: f64,
     advance: bool,
 ) -> PairKinematics {
+    let mut k = sphere_sphere_at_rest(a, b, dt);
+    if advance {
+        sphere_sphere_increments_with(scheme, &mut k, a, b, old_normal);
+    }
+    k
+}
+
+/// [`sphere_sphere_increments`] with the increments measured as `scheme`
+/// says: after [`sphere_sphere_at_rest`], the same as [`sphere_sphere_with`]
+/// with `advance` true.
+#[inline(always)]
+pub fn sphere_sphere_increments_with(
+    scheme: IncrementGeometry,
+    k: &mut PairKinematics,
+    a: &BodyState,
+    b: &BodyState,
+    old_normal: Option<Vec3>,
+) {
     match scheme {
-        IncrementGeometry::Current => sphere_sphere(a, b, old_normal, dt, advance),
+        IncrementGeometry::Current => sphere_sphere_increments(k, a, b, old_normal),
         IncrementGeometry::Midstep => {
-            let mut k = sphere_sphere(a, b, old_normal, dt, false);
-            if advance {
-                // Positions moved by v dt this step, so the centre line at the
-                // middle of the step is exactly the current one less half of it.
-                let r_mid = (b.position - a.position) - (b.velocity - a.velocity) * (0.5 * dt);
-                let d_mid = r_mid.norm();
-                let n_mid = if d_mid > 0.0 { r_mid / d_mid } else { k.normal };
-                let branch_a = n_mid * (a.radius - 0.5 * (a.radius + b.radius - d_mid));
-                let branch_b = branch_a - r_mid;
-                let vc = (b.velocity + b.angular_velocity.cross(&branch_b))
-                    - (a.velocity + a.angular_velocity.cross(&branch_a));
-                fill_midstep_increments(&mut k, vc, a.angular_velocity, b.angular_velocity, n_mid, old_normal);
-            }
-            k
+            // Positions moved by v dt this step, so the centre line at the
+            // middle of the step is exactly the current one less half of it.
+            let r_mid = (b.position - a.position) - (b.velocity - a.velocity) * (0.5 * k.dt);
+            let d_mid = r_mid.norm();
+            let n_mid = if d_mid > 0.0 { r_mid / d_mid } else { k.normal };
+            let branch_a = n_mid * (a.radius - 0.5 * (a.radius + b.radius - d_mid));
+            let branch_b = branch_a - r_mid;
+            let vc =
+                (b.velocity + b.angular_velocity.cross(&branch_b)) - (a.velocity + a.angular_velocity.cross(&branch_a));
+            fill_midstep_increments(k, vc, a.angular_velocity, b.angular_velocity, n_mid, old_normal);
         }
     }
 }

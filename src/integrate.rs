@@ -4,6 +4,29 @@
 
 use crate::model::{Particles, Schedule};
 use crate::{Quat, Vec3};
+use rayon::prelude::*;
+
+/// Particles handed to one task of the parallel particle loops.
+const CHUNK: usize = 2048;
+
+/// Runs `f(start, a, b)` on matching chunks of `a` and `b` (in parallel when
+/// there is more than one chunk) and returns the chunks' results in order.
+/// Every particle is updated on its own, so the results are the same
+/// whatever the number of threads.
+fn for_chunks<A: Send, B: Send, R: Send>(
+    a: &mut [A],
+    b: &mut [B],
+    f: impl Fn(usize, &mut [A], &mut [B]) -> R + Sync,
+) -> Vec<R> {
+    if a.len() <= CHUNK {
+        return vec![f(0, a, b)];
+    }
+    a.par_chunks_mut(CHUNK)
+        .zip(b.par_chunks_mut(CHUNK))
+        .enumerate()
+        .map(|(i, (a, b))| f(i * CHUNK, a, b))
+        .collect()
+}
 
 /// The time integrator of a scene.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -59,45 +82,57 @@ pub fn kick(
     estimate_offset: f64,
 ) {
     let alpha = damping.coefficient;
-    for i in 0..particles.len() {
-        let fixed = particles.fixed[i];
-        if fixed == crate::model::DofMask::ALL {
-            continue;
-        }
-        let m = particles.mass[i];
-        let inertia = particles.inertia[i];
-        let gravity_force = gravity * m;
-        let f = particles.force[i];
-        let t = particles.torque[i];
-        let v = &mut particles.velocity[i];
-        for k in 0..3 {
-            if fixed.translation(k) {
+    let Particles {
+        mass,
+        inertia,
+        force,
+        torque,
+        fixed,
+        velocity,
+        angular_velocity,
+        ..
+    } = particles;
+    let (mass, inertia, force, torque, fixed) = (&*mass, &*inertia, &*force, &*torque, &*fixed);
+    for_chunks(velocity, angular_velocity, |start, velocity, angular_velocity| {
+        for (j, (v, w)) in velocity.iter_mut().zip(angular_velocity).enumerate() {
+            let i = start + j;
+            let fixed = fixed[i];
+            if fixed == crate::model::DofMask::ALL {
                 continue;
             }
-            let mut fk = f[k];
-            if alpha > 0.0 {
-                let v_est = v[k] + fk / m * estimate_offset * dt;
-                fk = if damping.damp_gravity {
-                    damp(fk, v_est, alpha)
-                } else {
-                    damp(fk - gravity_force[k], v_est, alpha) + gravity_force[k]
-                };
+            let m = mass[i];
+            let inertia = inertia[i];
+            let gravity_force = gravity * m;
+            let f = force[i];
+            let t = torque[i];
+            for k in 0..3 {
+                if fixed.translation(k) {
+                    continue;
+                }
+                let mut fk = f[k];
+                if alpha > 0.0 {
+                    let v_est = v[k] + fk / m * estimate_offset * dt;
+                    fk = if damping.damp_gravity {
+                        damp(fk, v_est, alpha)
+                    } else {
+                        damp(fk - gravity_force[k], v_est, alpha) + gravity_force[k]
+                    };
+                }
+                v[k] += fk / m * fraction * dt;
             }
-            v[k] += fk / m * fraction * dt;
+            for k in 0..3 {
+                if fixed.rotation(k) {
+                    continue;
+                }
+                let mut tk = t[k];
+                if alpha > 0.0 {
+                    let w_est = w[k] + tk / inertia * estimate_offset * dt;
+                    tk = damp(tk, w_est, alpha);
+                }
+                w[k] += tk / inertia * fraction * dt;
+            }
         }
-        let w = &mut particles.angular_velocity[i];
-        for k in 0..3 {
-            if fixed.rotation(k) {
-                continue;
-            }
-            let mut tk = t[k];
-            if alpha > 0.0 {
-                let w_est = w[k] + tk / inertia * estimate_offset * dt;
-                tk = damp(tk, w_est, alpha);
-            }
-            w[k] += tk / inertia * fraction * dt;
-        }
-    }
+    });
 }
 
 /// Sets the fixed degrees of freedom that follow a schedule to the
@@ -121,18 +156,30 @@ pub fn prescribe(particles: &mut Particles, schedules: &[Schedule], t: f64) {
 /// x += v dt and q <- exp(w dt) q for every particle. Returns the index of a
 /// particle whose state is no longer finite, if any.
 pub fn drift(particles: &mut Particles, dt: f64) -> Option<usize> {
-    let mut bad = None;
-    for i in 0..particles.len() {
-        let v = particles.velocity[i];
-        let w = particles.angular_velocity[i];
-        particles.position[i] += v * dt;
-        if w != Vec3::zeros() {
-            let q = Quat::from_scaled_axis(w * dt) * particles.orientation[i];
-            particles.orientation[i] = Quat::new_normalize(q.into_inner());
+    let Particles {
+        position,
+        orientation,
+        velocity,
+        angular_velocity,
+        ..
+    } = particles;
+    let (velocity, angular_velocity) = (&*velocity, &*angular_velocity);
+    let bad = for_chunks(position, orientation, |start, position, orientation| {
+        let mut bad = None;
+        for (j, (x, q)) in position.iter_mut().zip(orientation).enumerate() {
+            let i = start + j;
+            let v = velocity[i];
+            let w = angular_velocity[i];
+            *x += v * dt;
+            if w != Vec3::zeros() {
+                let r = Quat::from_scaled_axis(w * dt) * *q;
+                *q = Quat::new_normalize(r.into_inner());
+            }
+            if bad.is_none() && !(x.iter().all(|c| c.is_finite()) && w.iter().all(|c| c.is_finite())) {
+                bad = Some(i);
+            }
         }
-        if bad.is_none() && !(particles.position[i].iter().all(|c| c.is_finite()) && w.iter().all(|c| c.is_finite())) {
-            bad = Some(i);
-        }
-    }
-    bad
+        bad
+    });
+    bad.into_iter().flatten().next()
 }

@@ -57,6 +57,10 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // The main thread works in rayon's pool, so a parallel loop of the
+    // engine starts at once instead of waiting for a sleeping worker to wake
+    // (which takes about half a millisecond on this kind of machine).
+    let _ = rayon::ThreadPoolBuilder::new().use_current_thread().build_global();
     match cli.command {
         Command::Run {
             scene,

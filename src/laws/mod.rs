@@ -132,6 +132,15 @@ impl ContactModel {
             ContactModel::Linear(_) => Linear::NAME,
         }
     }
+    /// Whether [`ContactModel::apply`] reads the increments and the frame
+    /// transport of a pair that does not touch. The linear contact does not:
+    /// apart, it only clears its history, so the engine need not compute them.
+    #[inline]
+    pub fn reads_increments_apart(&self) -> bool {
+        match self {
+            ContactModel::Linear(_) => false,
+        }
+    }
     /// Advances one pair.
     #[inline]
     pub fn apply(&self, kin: &PairKinematics, state: &mut LinearState) -> Response {
