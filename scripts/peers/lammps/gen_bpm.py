@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Generate a LAMMPS input: two spheres joined by one bond bpm/rotational.
+"""Command line for gen_lammps.py (style bpm): two spheres joined by one bond bpm/rotational.
 
 Atom 1 (smaller tag) starts at the origin, atom 2 at (d0, 0, 0) unless
 --x2 is given.  Both get a huge mass so that their velocities and spins stay
@@ -41,7 +41,13 @@ def build_args(argv=None):
     p.add_argument("--pair", default="none", help="'none' or 'hooke:kn' (pair granular after a break)")
     p.add_argument("--quat1", type=vec4, default=None, help="initial quaternion of atom 1 (w,i,j,k)")
     p.add_argument("--phase", action="append", type=parse_phase, required=True)
-    return p.parse_args(argv)
+    a = p.parse_args(argv)
+    a.style = "bpm"
+    a.x1 = [0.0, 0.0, 0.0]
+    if a.x2 is None:
+        a.x2 = [a.d0, 0.0, 0.0]
+    a.radius2, a.mass2 = a.radius, a.mass
+    return a
 
 
 def vec4(s):
@@ -51,44 +57,8 @@ def vec4(s):
 
 
 def generate(a):
-    from lmpcommon import dump_block
-    x2 = a.x2 if a.x2 is not None else [a.d0, 0.0, 0.0]
-    L = []
-    L.append("units lj\natom_style bpm/sphere\nboundary f f f\nnewton on off\n"
-             "comm_modify vel yes\natom_modify map array\n")
-    L.append("region box block -5 5 -5 5 -5 5\n"
-             "create_box 1 box bond/types 1 extra/bond/per/atom 2 extra/special/per/atom 4\n")
-    L.append("create_atoms 1 single 0 0 0\ncreate_atoms 1 single %.17g %.17g %.17g\n" % tuple(x2))
-    L.append("set atom * diameter %.17g\nset atom * mass %.17g\n" % (2 * a.radius, a.mass))
-    if a.quat1 is not None:
-        # `set quat` takes an axis and an angle in degrees; give the raw quaternion instead
-        import math
-        w, i, j, k = a.quat1
-        ang = 2.0 * math.degrees(math.acos(max(-1.0, min(1.0, w))))
-        s = math.sqrt(max(0.0, 1.0 - w * w)) or 1.0
-        L.append("set atom 1 quat %.17g %.17g %.17g %.17g\n" % (i / s, j / s, k / s, ang))
-    L.append("neighbor 0.5 bin\nneigh_modify every 1 delay 0 check no\n")
-    if a.pair == "none":
-        L.append("pair_style zero %.17g\npair_coeff * *\n" % (4 * a.radius))
-    else:
-        kind, kn = a.pair.split(":")
-        assert kind == "hooke"
-        L.append("pair_style granular\n"
-                 "pair_coeff * * hooke %s 0.0 tangential linear_nohistory 0.0 0.0 damping velocity\n" % kn)
-    L.append("bond_style zero\nbond_coeff 1\ncreate_bonds single/bond 1 1 2\n")
-    L.append("special_bonds lj 0 1 1 coul 1 1 1\n")
-    L.append("bond_style bpm/rotational smooth %s normalize %s\n" % (a.smooth, a.normalize))
-    L.append("bond_coeff 1 %s %s %s\n" % (" ".join("%.17g" % v for v in a.k),
-                                          " ".join("%.17g" % v for v in a.crit),
-                                          " ".join("%.17g" % v for v in a.gamma)))
-    L.append("fix 1 all nve/bpm/sphere\ntimestep %.17g\n" % a.dt)
-    L.append("thermo 0\nthermo_modify lost ignore lost/bond ignore\n")
-    L.append(dump_block())
-    for ph in a.phase:
-        L.append("set atom 1 vx %.17g vy %.17g vz %.17g omega %.17g %.17g %.17g\n" % tuple(ph["v1"] + ph["w1"]))
-        L.append("set atom 2 vx %.17g vy %.17g vz %.17g omega %.17g %.17g %.17g\n" % tuple(ph["v2"] + ph["w2"]))
-        L.append("run %d\n" % ph["n"])
-    return "".join(L)
+    from gen_lammps import generate_bpm
+    return generate_bpm(a)
 
 
 if __name__ == "__main__":

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Generate a LAMMPS input: two spheres in contact under pair granular (or the
+"""Command line for gen_lammps.py (style granular): two spheres in contact under pair granular (or the
 classic gran/hooke/history), atom_style sphere, fix nve/sphere.
 
 Atom 1 at the origin, atom 2 at --x2 (default: touching along x with the
@@ -61,45 +61,14 @@ def build_args(argv=None):
         a.mass2 = a.mass
     if a.x2 is None:
         a.x2 = [a.radius + a.radius2 - a.overlap, 0.0, 0.0]
+    a.style = "granular"
+    a.x1 = [0.0, 0.0, 0.0]
     return a
 
 
-def coeff_string(a):
-    def sub(s):
-        return " ".join(s.split(":"))
-    s = sub(a.normal)
-    if a.damping:
-        s += " damping " + sub(a.damping)
-    s += " tangential " + sub(a.tangential)
-    if a.rolling:
-        s += " rolling " + sub(a.rolling)
-    if a.twisting:
-        s += " twisting " + sub(a.twisting)
-    if a.limit_damping:
-        s += " limit_damping"
-    return s
-
-
 def generate(a):
-    from lmpcommon import dump_block
-    L = ["units lj\natom_style sphere\nboundary f f f\nnewton on\ncomm_modify vel yes\n",
-         "atom_modify map array\n",
-         "region box block -5 5 -5 5 -5 5\ncreate_box 1 box\n",
-         "create_atoms 1 single 0 0 0\ncreate_atoms 1 single %.17g %.17g %.17g\n" % tuple(a.x2),
-         "set atom 1 diameter %.17g\nset atom 2 diameter %.17g\n" % (2 * a.radius, 2 * a.radius2),
-         "set atom 1 mass %.17g\nset atom 2 mass %.17g\n" % (a.mass, a.mass2),
-         "neighbor 0.5 bin\nneigh_modify every 1 delay 0 check no\n"]
-    if a.classic:
-        L.append("pair_style gran/hooke/history %s\npair_coeff * *\n" % " ".join(a.classic.split(",")))
-    else:
-        L.append("pair_style granular\npair_coeff * * %s\n" % coeff_string(a))
-    L.append("fix 1 all nve/sphere\ntimestep %.17g\nthermo 0\n" % a.dt)
-    L.append(dump_block())
-    for ph in a.phase:
-        L.append("set atom 1 vx %.17g vy %.17g vz %.17g omega %.17g %.17g %.17g\n" % tuple(ph["v1"] + ph["w1"]))
-        L.append("set atom 2 vx %.17g vy %.17g vz %.17g omega %.17g %.17g %.17g\n" % tuple(ph["v2"] + ph["w2"]))
-        L.append("run %d\n" % ph["n"])
-    return "".join(L)
+    from gen_lammps import generate_granular
+    return generate_granular(a)
 
 
 if __name__ == "__main__":

@@ -7,9 +7,9 @@ import os
 import subprocess
 import tempfile
 
+from gen_lammps import DUMP_COLS, dump_block  # noqa: F401  (one definition, in the generator)
+
 LMP_PREFIX = os.environ.get("LMP_PREFIX", "/tmp/lmp")
-DUMP_COLS = ("id x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz "
-             "radius mass")
 
 
 def run_lammps(text, workdir=None, keep=False):
@@ -55,11 +55,6 @@ def parse_dump(path):
         else:
             i += 1
     return out
-
-
-def dump_block(every=1):
-    return ("dump d all custom %d dump.atoms %s\n"
-            "dump_modify d format float %%.17g sort id\n" % (every, DUMP_COLS))
 
 
 def relerr(a, b, floor):

@@ -267,13 +267,20 @@ def simulate(a, init):
             out[step[0]][i] = {"x": s["x"][0], "y": s["x"][1], "z": s["x"][2],
                                "fx": s["f"][0], "fy": s["f"][1], "fz": s["f"][2],
                                "tqx": s["t"][0], "tqy": s["t"][1], "tqz": s["t"][2],
-                               "B": bond.get("diag", {}).get("B", 0.0) if bond["alive"] else None}
+                               "vx": s["v"][0], "vy": s["v"][1], "vz": s["v"][2],
+                               "omegax": s["w"][0], "omegay": s["w"][1], "omegaz": s["w"][2],
+                               "c_nb": 1.0 if bond["alive"] else 0.0,
+                               "B": bond.get("diag", {}).get("B", 0.0) if bond["alive"] else None,
+                               "diag": dict(bond.get("diag", {}))}
 
     step = [0]
     first = True
     for ph in a.phase:
-        st[1]["v"], st[1]["w"] = list(ph["v1"]), list(ph["w1"])
-        st[2]["v"], st[2]["w"] = list(ph["v2"]), list(ph["w2"])
+        for i in (1, 2):                    # None: a free atom keeps its integrated v and w
+            if ph["v%d" % i] is not None:
+                st[i]["v"] = list(ph["v%d" % i])
+            if ph["w%d" % i] is not None:
+                st[i]["w"] = list(ph["w%d" % i])
         # setup: forces without integration; special bits of a broken bond are
         # cleared by fix update/special/bonds (pre_force of the next step)
         if not bond["alive"]:

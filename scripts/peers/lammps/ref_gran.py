@@ -358,13 +358,18 @@ def simulate(a, init):
     def record():
         out[step[0]] = {i: {"x": st[i]["x"][0], "y": st[i]["x"][1], "z": st[i]["x"][2],
                             "fx": st[i]["f"][0], "fy": st[i]["f"][1], "fz": st[i]["f"][2],
-                            "tqx": st[i]["t"][0], "tqy": st[i]["t"][1], "tqz": st[i]["t"][2]}
+                            "tqx": st[i]["t"][0], "tqy": st[i]["t"][1], "tqz": st[i]["t"][2],
+                            "vx": st[i]["v"][0], "vy": st[i]["v"][1], "vz": st[i]["v"][2],
+                            "omegax": st[i]["w"][0], "omegay": st[i]["w"][1], "omegaz": st[i]["w"][2]}
                         for i in (1, 2)}
 
     first = True
     for ph in a.phase:
-        st[1]["v"], st[1]["w"] = list(ph["v1"]), list(ph["w1"])
-        st[2]["v"], st[2]["w"] = list(ph["v2"]), list(ph["w2"])
+        for i in (1, 2):                    # None: a free atom keeps its integrated v and w
+            if ph["v%d" % i] is not None:
+                st[i]["v"] = list(ph["v%d" % i])
+            if ph["w%d" % i] is not None:
+                st[i]["w"] = list(ph["w%d" % i])
         forces(False)                       # setup: history is not advanced
         if first:
             record()

@@ -253,12 +253,13 @@ class Mirror:
     def run(self):
         step = 0
         for si, seg in enumerate(self.c["segments"]):
-            for k, t in enumerate(self.at):
-                if t.mode in ("move", "static"):
-                    t.w = [float(c) for c in seg["omega"][k]]
-            # Verlet::setup: neighbour build, forces without history update
-            self.build()
-            self.pair(update=False)
+            if not (seg.get("continue") and si > 0):   # a new run command (a continued segment has none)
+                for k, t in enumerate(self.at):
+                    if t.mode in ("move", "static"):
+                        t.w = [float(c) for c in seg["omega"][k]]
+                # Verlet::setup: neighbour build, forces without history update
+                self.build()
+                self.pair(update=False)
             if si == 0:
                 self.record(0)
             for n in range(1, seg["steps"] + 1):

@@ -2,6 +2,7 @@
 
     python3 scripts/peers/liggghts/run_liggghts.py OUTDIR CASE.json [CASE.json ...]
 
+make_input(case) is the one LIGGGHTS generator (scripts/crosscheck uses it too).
 Runs `liggghts -in case.in -log none -screen none -nocite` in OUTDIR/<name>/
 and writes OUTDIR/<name>.csv: one row per time step (0 = setup), per atom
 x, v, f, omega, torque (per-atom dump custom, 17 significant digits), then
@@ -77,18 +78,44 @@ def make_input(c):
     a('dump_modify d1 sort id format "%%d%s"' % (" %.17g" * 15))
     a("dump d2 all local 1 hist.dump c_h[1] c_h[2] " + hist)
     a('dump_modify d2 format "%s"' % " ".join(["%.17g"] * (2 + len(hist.split()))))
+    # segments with "continue": true belong to the previous run command (velocities switch inside the run
+    # through step-dependent variables; spins cannot change within a run)
+    runs = []
     for s in segs:
+        if s.get("continue") and runs:
+            if "flip" in s or "flip" in runs[-1][0]:
+                raise ValueError("a continued segment cannot be combined with flip")
+            if s["omega"] != runs[-1][0]["omega"]:
+                raise ValueError("a continued segment cannot change the spins (set only between runs)")
+            runs[-1].append(s)
+        else:
+            runs.append([s])
+    for run in runs:
+        s = run[0]
         for k, at in enumerate(c["atoms"]):
             if at["mode"] == "move":
                 for d, comp in enumerate("xyz"):
                     if "flip" in s:  # v at step n (evaluated by fix move at the new step number)
                         a('variable v%s%d equal "%s*(1-2*(step>%d))"' % (comp, k + 1, g(s["vel"][k][d]), start + s["flip"]))
+                    elif len(run) > 1:  # piecewise in the step number: exactly one factor is 1, the others 0
+                        terms, e = [], start
+                        for j, sj in enumerate(run):
+                            lo, e = e, e + sj["steps"]
+                            f = g(sj["vel"][k][d])
+                            if j == 0:
+                                terms.append("%s*(step<=%d)" % (f, e))
+                            elif j == len(run) - 1:
+                                terms.append("%s*(step>%d)" % (f, lo))
+                            else:
+                                terms.append("%s*(step>%d)*(step<=%d)" % (f, lo, e))
+                        a('variable v%s%d equal "%s"' % (comp, k + 1, "+".join(terms)))
                     else:
                         a("variable v%s%d equal %s" % (comp, k + 1, g(s["vel"][k][d])))
             if at["mode"] in ("move", "static"):
                 a("set atom %d omegax %s omegay %s omegaz %s" % ((k + 1,) + tuple(g(x) for x in s["omega"][k])))
-        a("run %d" % s["steps"])
-        start += s["steps"]
+        n = sum(sj["steps"] for sj in run)
+        a("run %d" % n)
+        start += n
     return "\n".join(L) + "\n"
 
 

@@ -8,6 +8,9 @@
 # records O.forces, the states and the interaction, then sets the velocities
 # that NewtonIntegrator will use to move the fixed spheres in this iteration.
 # Several cases run in one process (YADE takes ~1.5 s to start).
+#
+# This file is also the one YADE generator: gen_yade.py copies everything
+# above the CLI marker below into a standalone script for one case.
 import json
 import math
 import os
@@ -15,10 +18,6 @@ import sys
 
 from yade import *  # noqa: F401,F403  (O, engines, materials, utils)
 from yade import utils
-
-OUT = sys.argv[1]
-CASES = sys.argv[2:]
-
 
 def r17(x):
     return repr(float(x))
@@ -102,10 +101,9 @@ def record_step():
     REC.record()
 
 
-def run_case(path):
+def run_case_dict(case, csv_path):
+    """Build the scene of `case` (a cases.py dict), run it, write csv_path."""
     global REC
-    with open(path) as fh:
-        case = json.load(fh)
     O.reset()
     O.dt = case["dt"]
     law = case["law"]
@@ -154,7 +152,7 @@ def run_case(path):
         if "unpMax" in case:  # a CohFrictPhys attribute, default 0: set on the bond itself
             O.interactions[0, 1].phys.unpMax = case["unpMax"]
     O.run(REC.nsteps, True)
-    name = os.path.join(OUT, case["name"] + ".csv")
+    name = csv_path
     with open(name, "w") as fh:
         fh.write(",".join(REC.header()) + "\n")
         for r in REC.rows:
@@ -162,6 +160,15 @@ def run_case(path):
     print("wrote", name, len(REC.rows), "rows")
 
 
+def run_case(outdir, path):
+    with open(path) as fh:
+        case = json.load(fh)
+    run_case_dict(case, os.path.join(outdir, case["name"] + ".csv"))
+
+
+# ---- CLI (gen_yade.py copies nothing from here on) ----
+OUT = sys.argv[1]
+CASES = sys.argv[2:]
 os.makedirs(OUT, exist_ok=True)
 for c in CASES:
-    run_case(c)
+    run_case(OUT, c)

@@ -1,0 +1,413 @@
+"""Reading and checking a cross-check case (fixtures/cases/<name>.toml).
+
+The format is documented key by key in docs/crosscheck.md. load(path)
+returns a Case: the validated tables with every default filled in. Every
+error names the file and the key, and unknown keys are refused (as bondlab's
+own scene reader does), so a misspelt key never passes silently.
+"""
+import hashlib
+import math
+import os
+import tomllib
+
+PEERS = ("yade", "liggghts", "lammps")
+
+# law family -> the peer that has it
+FAMILIES = {
+    "yade_frict": "yade",
+    "yade_cohfrict": "yade",
+    "yade_jcfpm": "yade",
+    "liggghts_hooke": "liggghts",
+    "liggghts_hertz": "liggghts",
+    "lammps_granular": "lammps",
+    "lammps_bpm_rotational": "lammps",
+}
+
+BONDED_FAMILIES = ("yade_cohfrict", "yade_jcfpm", "lammps_bpm_rotational")
+
+# Law parameters per family: key -> (kind, default); default REQUIRED means the key must be given.
+REQUIRED = object()
+NUM, BOOL, STR, INT = "number", "bool", "string", "integer"
+
+YADE_COMMON = {
+    "young": (NUM, REQUIRED),
+    "poisson": (NUM, REQUIRED),
+    "friction_angle": (NUM, REQUIRED),
+}
+LAW_KEYS = {
+    "yade_frict": dict(YADE_COMMON, avoid_granular_ratcheting=(BOOL, True)),
+    "yade_cohfrict": dict(YADE_COMMON,
+                          normal_cohesion=(NUM, REQUIRED), shear_cohesion=(NUM, REQUIRED),
+                          alpha_kr=(NUM, 2.0), alpha_ktw=(NUM, 2.0),
+                          eta_roll=(NUM, -1.0), eta_twist=(NUM, -1.0),
+                          fragile=(BOOL, True), is_cohesive=(BOOL, True),
+                          moment_rotation_law=(BOOL, REQUIRED), incremental_form=(BOOL, False),
+                          unp_max=(NUM, 0.0), avoid_granular_ratcheting=(BOOL, True)),
+    "yade_jcfpm": dict(YADE_COMMON,
+                       tensile_strength=(NUM, REQUIRED), cohesion=(NUM, REQUIRED),
+                       residual_friction_angle=(NUM, -1.0), type=(INT, 0),
+                       avoid_granular_ratcheting=(BOOL, True)),
+    "liggghts_hooke": {
+        "young": (NUM, REQUIRED), "poisson": (NUM, REQUIRED), "restitution": (NUM, REQUIRED),
+        "friction": (NUM, REQUIRED), "characteristic_velocity": (NUM, REQUIRED),
+        "cohesion": (STR, "off"), "cohesion_energy_density": (NUM, None),
+        "rolling": (STR, "off"), "rolling_friction": (NUM, None),
+        "limit_force": (BOOL, False), "tangential_damping": (BOOL, True), "kt_to_kn": (BOOL, False),
+        "torsion_torque": (BOOL, False), "tangential_reduce": (BOOL, False),
+        "neighbor_skin": (NUM, REQUIRED),
+    },
+    "liggghts_hertz": {
+        "young": (NUM, REQUIRED), "poisson": (NUM, REQUIRED), "restitution": (NUM, REQUIRED),
+        "friction": (NUM, REQUIRED),
+        "cohesion": (STR, "off"), "cohesion_energy_density": (NUM, None),
+        "rolling": (STR, "off"), "rolling_friction": (NUM, None),
+        "limit_force": (BOOL, False), "tangential_damping": (BOOL, True),
+        "torsion_torque": (BOOL, False), "tangential_reduce": (BOOL, False),
+        "neighbor_skin": (NUM, REQUIRED),
+    },
+    "lammps_granular": {
+        "normal": (STR, REQUIRED), "normal_stiffness": (NUM, None), "young": (NUM, None), "poisson": (NUM, None),
+        "damping": (STR, REQUIRED), "normal_damping": (NUM, REQUIRED),
+        "tangential": (STR, REQUIRED), "tangential_stiffness": (NUM, None),
+        "tangential_damping": (NUM, REQUIRED), "friction": (NUM, REQUIRED),
+        "rolling": (STR, "none"), "rolling_stiffness": (NUM, None), "rolling_damping": (NUM, None),
+        "rolling_friction": (NUM, None),
+        "twisting": (STR, "none"), "twisting_stiffness": (NUM, None), "twisting_damping": (NUM, None),
+        "twisting_friction": (NUM, None),
+        "limit_damping": (BOOL, False),
+    },
+    "lammps_bpm_rotational": {
+        "kr": (NUM, REQUIRED), "ks": (NUM, REQUIRED), "kt": (NUM, REQUIRED), "kb": (NUM, REQUIRED),
+        "fcr": (NUM, REQUIRED), "fcs": (NUM, REQUIRED), "tct": (NUM, REQUIRED), "tcb": (NUM, REQUIRED),
+        "gamma_n": (NUM, 0.0), "gamma_s": (NUM, 0.0), "gamma_r": (NUM, 0.0), "gamma_t": (NUM, 0.0),
+        "smooth": (BOOL, False), "normalize": (BOOL, False),
+        "contact_hooke_stiffness": (NUM, None),
+    },
+}
+# YADE material keys that [law.particle_1] may override (the material of particle 1)
+YADE_MATERIAL_KEYS = ("young", "poisson", "friction_angle", "normal_cohesion", "shear_cohesion", "alpha_kr",
+                      "alpha_ktw", "eta_roll", "eta_twist", "fragile", "is_cohesive", "moment_rotation_law",
+                      "tensile_strength", "cohesion", "residual_friction_angle", "type")
+
+CHOICES = {
+    ("liggghts_hooke", "cohesion"): ("off", "sjkr"), ("liggghts_hertz", "cohesion"): ("off", "sjkr"),
+    ("liggghts_hooke", "rolling"): ("off", "epsd2", "cdt"), ("liggghts_hertz", "rolling"): ("off", "epsd2", "cdt"),
+    ("lammps_granular", "normal"): ("hooke", "hertz", "hertz/material"),
+    ("lammps_granular", "damping"): ("velocity", "viscoelastic", "mass_velocity", "tsuji", "coeff_restitution"),
+    ("lammps_granular", "tangential"): ("linear_history", "mindlin", "linear_nohistory"),
+    ("lammps_granular", "rolling"): ("none", "sds"),
+    ("lammps_granular", "twisting"): ("none", "marshall", "sds"),
+}
+
+BREAK_MODES = {
+    "yade_cohfrict": ("tension", "shear", "plastic_tension"),
+    "yade_jcfpm": ("tension", "shear"),
+    "lammps_bpm_rotational": ("tension", "shear", "bending", "twisting"),
+}
+
+
+class CaseError(Exception):
+    pass
+
+
+class Case:
+    """A validated case. Attributes: name, path, sha256, description, law, peers, dt, gravity,
+    local_damping, damp_gravity, particles (list of dicts), bonds, params, particle_1, phases,
+    every, expect, nsteps."""
+
+    def phase_starts(self):
+        s, out = 0, []
+        for ph in self.phases:
+            out.append(s)
+            s += ph["steps"]
+        return out
+
+    def driven(self):
+        return [i for i, p in enumerate(self.particles) if p["motion"] == "driven"]
+
+    def free(self):
+        return [i for i, p in enumerate(self.particles) if p["motion"] == "free"]
+
+
+def _err(path, key, msg):
+    raise CaseError("%s: %s: %s" % (path, key, msg))
+
+
+def _table(path, d, where, known):
+    if not isinstance(d, dict):
+        _err(path, where, "must be a table")
+    for k in d:
+        if k not in known:
+            _err(path, "%s.%s" % (where, k) if where else k,
+                 "unknown key (known: %s)" % ", ".join(sorted(known)))
+
+
+def _num(path, key, v, lo=None, lo_open=False, hi=None):
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        _err(path, key, "must be a number, not %r" % (v,))
+    v = float(v)
+    if not math.isfinite(v):
+        _err(path, key, "must be finite")
+    if lo is not None and (v < lo or (lo_open and v == lo)):
+        _err(path, key, "must be %s %g" % (">" if lo_open else ">=", lo))
+    if hi is not None and v > hi:
+        _err(path, key, "must be <= %g" % hi)
+    return v
+
+
+def _vec(path, key, v):
+    if not isinstance(v, list) or len(v) != 3:
+        _err(path, key, "must be a vector of three numbers")
+    return [_num(path, "%s[%d]" % (key, i), c) for i, c in enumerate(v)]
+
+
+def _kind(path, key, kind, v):
+    if kind == NUM:
+        return _num(path, key, v)
+    if kind == BOOL:
+        if not isinstance(v, bool):
+            _err(path, key, "must be true or false")
+        return v
+    if kind == STR:
+        if not isinstance(v, str):
+            _err(path, key, "must be a string")
+        return v
+    if kind == INT:
+        if isinstance(v, bool) or not isinstance(v, int):
+            _err(path, key, "must be an integer")
+        return v
+    raise AssertionError(kind)
+
+
+def _per_particle(path, key, d, n):
+    """{ "1" = [..] } -> {1: [..]}"""
+    if not isinstance(d, dict):
+        _err(path, key, "must be an inline table { id = [x, y, z] }")
+    out = {}
+    for k, v in d.items():
+        if not k.isdigit() or int(k) >= n:
+            _err(path, "%s.%s" % (key, k), "not a particle id (0..%d)" % (n - 1))
+        out[int(k)] = _vec(path, "%s.%s" % (key, k), v)
+    return out
+
+
+def load(path):
+    with open(path, "rb") as fh:
+        raw = fh.read()
+    try:
+        doc = tomllib.loads(raw.decode("utf-8"))
+    except tomllib.TOMLDecodeError as e:
+        raise CaseError("%s: not valid TOML: %s" % (path, e))
+    c = Case()
+    c.path = path
+    c.name = os.path.splitext(os.path.basename(path))[0]
+    c.sha256 = hashlib.sha256(raw).hexdigest()
+    _table(path, doc, "", {"case", "simulation", "particle", "bonds", "law", "phase", "output", "expect"})
+    for t in ("case", "simulation", "particle", "law", "phase"):
+        if t not in doc:
+            _err(path, t, "missing table")
+
+    cs = doc["case"]
+    _table(path, cs, "case", {"description", "law", "peers"})
+    for k in ("description", "law", "peers"):
+        if k not in cs:
+            _err(path, "case." + k, "required")
+    c.description = _kind(path, "case.description", STR, cs["description"])
+    c.law = _kind(path, "case.law", STR, cs["law"])
+    if c.law not in FAMILIES:
+        _err(path, "case.law", "unknown law family %r (known: %s)" % (c.law, ", ".join(FAMILIES)))
+    if not isinstance(cs["peers"], list) or not cs["peers"]:
+        _err(path, "case.peers", "must be a non-empty list of peer names")
+    c.peers = []
+    for p in cs["peers"]:
+        if p not in PEERS:
+            _err(path, "case.peers", "unknown peer %r (known: %s)" % (p, ", ".join(PEERS)))
+        if FAMILIES[c.law] != p:
+            _err(path, "case.peers", "law %s exists only in %s, not in %s" % (c.law, FAMILIES[c.law], p))
+        c.peers.append(p)
+
+    sim = doc["simulation"]
+    _table(path, sim, "simulation", {"dt", "gravity", "local_damping", "damp_gravity"})
+    if "dt" not in sim:
+        _err(path, "simulation.dt", "required")
+    c.dt = _num(path, "simulation.dt", sim["dt"], lo=0.0, lo_open=True)
+    c.gravity = _vec(path, "simulation.gravity", sim.get("gravity", [0.0, 0.0, 0.0]))
+    c.local_damping = _num(path, "simulation.local_damping", sim.get("local_damping", 0.0), lo=0.0, hi=0.999)
+    c.damp_gravity = _kind(path, "simulation.damp_gravity", BOOL, sim.get("damp_gravity", True))
+
+    parts = doc["particle"]
+    if not isinstance(parts, list) or len(parts) != 2:
+        _err(path, "particle", "exactly two [[particle]] tables are supported (single-contact and single-bond cases)")
+    c.particles = []
+    for i, p in enumerate(parts):
+        w = "particle[%d]" % i
+        _table(path, p, w, {"radius", "position", "density", "motion", "velocity", "angular_velocity"})
+        for k in ("radius", "position", "density"):
+            if k not in p:
+                _err(path, w + "." + k, "required")
+        q = {"radius": _num(path, w + ".radius", p["radius"], lo=0.0, lo_open=True),
+             "position": _vec(path, w + ".position", p["position"]),
+             "density": _num(path, w + ".density", p["density"], lo=0.0, lo_open=True),
+             "motion": p.get("motion", "driven")}
+        if q["motion"] not in ("driven", "free"):
+            _err(path, w + ".motion", "must be \"driven\" or \"free\"")
+        if q["motion"] == "driven" and ("velocity" in p or "angular_velocity" in p):
+            _err(path, w, "a driven particle takes its velocities from the [[phase]] tables, not velocity/angular_velocity")
+        q["velocity"] = _vec(path, w + ".velocity", p.get("velocity", [0.0, 0.0, 0.0]))
+        q["angular_velocity"] = _vec(path, w + ".angular_velocity", p.get("angular_velocity", [0.0, 0.0, 0.0]))
+        c.particles.append(q)
+
+    c.bonds = []
+    if "bonds" in doc:
+        _table(path, doc["bonds"], "bonds", {"pairs"})
+        pairs = doc["bonds"].get("pairs", [])
+        if pairs not in ([], [[0, 1]]):
+            _err(path, "bonds.pairs", "must be [] or [[0, 1]]")
+        c.bonds = [tuple(x) for x in pairs]
+    if c.bonds and c.law not in BONDED_FAMILIES:
+        _err(path, "bonds.pairs", "law %s has no bonds" % c.law)
+    if c.law in ("yade_cohfrict", "lammps_bpm_rotational") and not c.bonds:
+        _err(path, "bonds.pairs", "law %s needs the bond [[0, 1]]" % c.law)
+
+    law = dict(doc["law"])
+    p1 = law.pop("particle_1", None)
+    keys = LAW_KEYS[c.law]
+    _table(path, law, "law", set(keys) | ({"particle_1"} if c.law.startswith("yade") else set()))
+    c.params = {}
+    for k, (kind, default) in keys.items():
+        if k in law:
+            c.params[k] = _kind(path, "law." + k, kind, law[k])
+        elif default is REQUIRED:
+            _err(path, "law." + k, "required for law %s" % c.law)
+        else:
+            c.params[k] = default
+        if (c.law, k) in CHOICES and c.params[k] not in CHOICES[(c.law, k)]:
+            _err(path, "law." + k, "must be one of %s" % ", ".join(CHOICES[(c.law, k)]))
+    c.particle_1 = {}
+    if p1 is not None:
+        allowed = [k for k in YADE_MATERIAL_KEYS if k in keys]
+        _table(path, p1, "law.particle_1", set(allowed))
+        for k, v in p1.items():
+            c.particle_1[k] = _kind(path, "law.particle_1." + k, keys[k][0], v)
+    _check_law(path, c)
+
+    phases = doc["phase"]
+    if not isinstance(phases, list) or not phases:
+        _err(path, "phase", "at least one [[phase]]")
+    c.phases = []
+    for k, ph in enumerate(phases):
+        w = "phase[%d]" % k
+        _table(path, ph, w, {"steps", "velocity", "angular_velocity", "continue_run"})
+        if "steps" not in ph:
+            _err(path, w + ".steps", "required")
+        steps = _kind(path, w + ".steps", INT, ph["steps"])
+        if steps < 1:
+            _err(path, w + ".steps", "must be >= 1")
+        v = _per_particle(path, w + ".velocity", ph.get("velocity", {}), 2)
+        om = _per_particle(path, w + ".angular_velocity", ph.get("angular_velocity", {}), 2)
+        for i in list(v) + list(om):
+            if c.particles[i]["motion"] != "driven":
+                _err(path, w, "particle %d is free: its motion cannot be prescribed" % i)
+        cont = _kind(path, w + ".continue_run", BOOL, ph.get("continue_run", False))
+        c.phases.append({"steps": steps,
+                         "velocity": [v.get(i, [0.0, 0.0, 0.0]) for i in range(2)],
+                         "angular_velocity": [om.get(i, [0.0, 0.0, 0.0]) for i in range(2)],
+                         "continue_run": cont})
+        if cont and k == 0:
+            _err(path, w + ".continue_run", "the first phase starts the first run")
+        if cont and c.phases[-1]["angular_velocity"] != c.phases[-2]["angular_velocity"]:
+            _err(path, w + ".continue_run", "a phase that continues a run cannot change angular velocities "
+                                             "(LIGGGHTS sets spins only between runs)")
+    c.nsteps = sum(ph["steps"] for ph in c.phases)
+
+    out = doc.get("output", {})
+    _table(path, out, "output", {"every"})
+    c.every = _kind(path, "output.every", INT, out.get("every", 1))
+    if c.every < 1:
+        _err(path, "output.every", "must be >= 1")
+
+    c.expect = None
+    if "expect" in doc:
+        e = doc["expect"]
+        _table(path, e, "expect", {"breaks"})
+        c.expect = {"breaks": []}
+        for k, b in enumerate(e.get("breaks", [])):
+            w = "expect.breaks[%d]" % k
+            _table(path, b, w, {"step", "mode"})
+            if "step" not in b or "mode" not in b:
+                _err(path, w, "needs step and mode")
+            if c.law not in BREAK_MODES or b["mode"] not in BREAK_MODES[c.law]:
+                _err(path, w + ".mode", "law %s has break modes %s" % (c.law, ", ".join(BREAK_MODES.get(c.law, ())) or "none"))
+            c.expect["breaks"].append({"step": _kind(path, w + ".step", INT, b["step"]), "mode": b["mode"]})
+        if len(c.expect["breaks"]) > 1:
+            _err(path, "expect.breaks", "a single bond breaks at most once")
+    return c
+
+
+POSITIVE = ("young", "kr", "ks", "kt", "kb", "fcr", "fcs", "tct", "tcb", "normal_stiffness", "tangential_stiffness",
+            "characteristic_velocity", "neighbor_skin", "restitution", "rolling_stiffness", "twisting_stiffness",
+            "contact_hooke_stiffness")
+NON_NEGATIVE = ("friction", "friction_angle", "rolling_friction", "twisting_friction", "normal_damping",
+                "tangential_damping", "rolling_damping", "twisting_damping", "gamma_n", "gamma_s", "gamma_r", "gamma_t",
+                "cohesion_energy_density", "tensile_strength", "cohesion")
+
+
+def _check_law(path, c):
+    p = c.params
+    for src, prefix in ((p, "law."), (c.particle_1, "law.particle_1.")):
+        for k, v in src.items():
+            if v is None or isinstance(v, (bool, str)):
+                continue
+            if k in POSITIVE and not v > 0:
+                _err(path, prefix + k, "must be > 0")
+            if k in NON_NEGATIVE and v < 0:
+                _err(path, prefix + k, "must be >= 0")
+    if c.law == "yade_frict" and not (p["poisson"] > 0 and c.particle_1.get("poisson", 1.0) > 0):
+        _err(path, "law.poisson", "must be > 0 for yade_frict (ks = 2 ksa ksb / (ksa + ksb) is 0/0 otherwise)")
+    if c.law.startswith("liggghts") and not p["restitution"] <= 1.0:
+        _err(path, "law.restitution", "must be in (0, 1]")
+    if c.law.startswith("liggghts"):
+        if p["cohesion"] == "sjkr" and p["cohesion_energy_density"] is None:
+            _err(path, "law.cohesion_energy_density", "required with cohesion = \"sjkr\"")
+        if p["rolling"] != "off" and p["rolling_friction"] is None:
+            _err(path, "law.rolling_friction", "required with rolling = \"%s\"" % p["rolling"])
+        for k in ("young",):
+            if not 5e6 <= p[k] <= 1e9:
+                _err(path, "law." + k, "LIGGGHTS refuses SI moduli outside 5e6..1e9 Pa")
+    if c.law == "lammps_granular":
+        if p["normal"] == "hertz/material":
+            if p["young"] is None or p["poisson"] is None:
+                _err(path, "law.young", "hertz/material needs young and poisson")
+            if p["normal_stiffness"] is not None:
+                _err(path, "law.normal_stiffness", "not used by hertz/material (it takes young, poisson)")
+        else:
+            if p["normal_stiffness"] is None:
+                _err(path, "law.normal_stiffness", "required with normal = \"%s\"" % p["normal"])
+            if p["young"] is not None or p["poisson"] is not None:
+                _err(path, "law.young", "only hertz/material takes young and poisson")
+        if p["tangential"] == "linear_history" and p["tangential_stiffness"] is None:
+            _err(path, "law.tangential_stiffness", "required with linear_history")
+        if p["tangential"] == "mindlin" and p["tangential_stiffness"] is None and p["normal"] != "hertz/material":
+            _err(path, "law.tangential_stiffness", "mindlin without a stiffness (NULL: 8 G*) needs hertz/material")
+        if p["rolling"] == "sds":
+            for k in ("rolling_stiffness", "rolling_damping", "rolling_friction"):
+                if p[k] is None:
+                    _err(path, "law." + k, "required with rolling = \"sds\"")
+        if p["twisting"] == "sds":
+            for k in ("twisting_stiffness", "twisting_damping", "twisting_friction"):
+                if p[k] is None:
+                    _err(path, "law." + k, "required with twisting = \"sds\"")
+        if p["twisting"] == "marshall" and p["tangential"] == "linear_nohistory":
+            _err(path, "law.twisting", "marshall twisting needs a tangential model with a stiffness")
+    if c.law == "lammps_bpm_rotational" and p["smooth"]:
+        pass  # allowed (smooth yes scales every bond force by 1 - B^4); clean cases use false
+
+
+def find_case(arg, root):
+    """A case given as a path or as a name in fixtures/cases/."""
+    if os.path.exists(arg):
+        return arg
+    p = os.path.join(root, "fixtures", "cases", arg + ".toml")
+    if os.path.exists(p):
+        return p
+    raise CaseError("no case %r (neither a file nor fixtures/cases/%s.toml)" % (arg, arg))

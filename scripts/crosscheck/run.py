@@ -1,0 +1,200 @@
+#!/usr/bin/env python3
+"""Run one case in one peer and write its reference in bondlab's schema.
+
+    python3 scripts/crosscheck/run.py CASE PEER [--out reference] [--work DIR] [--no-mirror]
+
+CASE is fixtures/cases/<CASE>.toml (or a path), PEER one of yade, liggghts,
+lammps. Writes
+
+    <out>/<PEER>/<CASE>.contacts.csv     (columns of bondlab's contacts.csv)
+    <out>/<PEER>/<CASE>.particles.csv    (columns of bondlab's particles.csv)
+    <out>/<PEER>/<CASE>.provenance.json  (peer version, command, date, case sha256,
+                                           generator revision, events, mirror agreement)
+
+The peer runs in a fresh work directory (kept with --work). Then, unless
+--no-mirror, the peer's Python mirror (scripts/peers/<peer>/) runs the same
+case, its output goes through the same conversion, and the agreement is
+printed and stored in the provenance. Exits non-zero, naming the case and
+the peer, if the peer fails, its output is missing or short, or the case's
+[expect] is not met (a changed break step means the reference no longer
+does what the case says).
+"""
+import argparse
+import datetime
+import json
+import os
+import shutil
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import caseio  # noqa: E402
+import common  # noqa: E402
+import diagnostics  # noqa: E402
+import schema  # noqa: E402
+
+ADAPTERS = {"yade": "peer_yade", "liggghts": "peer_liggghts", "lammps": "peer_lammps"}
+MIRRORS = {"yade": "scripts/peers/yade/mirror_yade.py", "liggghts": "scripts/peers/liggghts/mirror_liggghts.py",
+           "lammps": "scripts/peers/lammps/ref_bpm.py | ref_gran.py"}
+# What the peer notes promise for their mirrors (docs/peers/*.md): YADE within 4e-12 (round-off in the overlap,
+# Eigen's summation order), LIGGGHTS and LAMMPS bit for bit. A reference further from its mirror than this is not
+# "what the notes say": run.py then exits with status 3 (after writing the files, for inspection).
+MIRROR_BOUND = {"yade": 1e-11, "liggghts": 0.0, "lammps": 0.0}
+
+
+class MirrorDisagreement(Exception):
+    pass
+
+
+def adapter(peer):
+    return __import__(ADAPTERS[peer])
+
+
+def run_one(case, peer, out_root, work=None, with_mirror=True, quiet=False):
+    ad = adapter(peer)
+    if peer not in case.peers:
+        common.fail(case, peer, "the case does not list this peer (peers = %s)" % case.peers)
+    wd = work or tempfile.mkdtemp(prefix="crosscheck_%s_%s_" % (peer, case.name))
+    if work:
+        if os.path.exists(wd):
+            shutil.rmtree(wd)
+        os.makedirs(wd)
+    t0 = datetime.datetime.now(datetime.timezone.utc)
+    header, raw, cmd = ad.run(case, wd)
+    steps = ad.steps(case, header, raw)
+    if [s.step for s in steps] != list(range(case.nsteps + 1)):
+        common.fail(case, peer, "the converted output does not hold steps 0..%d" % case.nsteps)
+    radii = [q["radius"] for q in case.particles]
+    crow = schema.contact_rows(steps, radii, case.dt)
+    prow = schema.particle_rows(steps, case.dt)
+
+    prov = {
+        "case": case.name,
+        "case_file": os.path.relpath(case.path, common.ROOT),
+        "case_sha256": case.sha256,
+        "description": case.description,
+        "law": case.law,
+        "peer": peer,
+        "peer_version": ad.version(),
+        "command": cmd,
+        "command_cwd": "the generated input's directory (scripts/crosscheck/generate.py %s %s DIR)" % (case.name, peer),
+        "date": t0.isoformat(timespec="seconds"),
+        "generator": common.git_revision(),
+        "dt": case.dt,
+        "steps": case.nsteps,
+        "phases": [ph["steps"] for ph in case.phases],
+        "record_every": case.every,
+        "columns_notes": ad.NOTES,
+    }
+    prov["events"] = diagnostics.events(crow)
+    prov["peer_contact_events"] = diagnostics.touch_events(steps)
+
+    mirror_out = None
+    if with_mirror:
+        mh, mraw = ad.mirror(case, header if peer == "yade" else raw)
+        mirror_out = mraw
+        msteps = ad.steps(case, mh, mraw)
+        mc = schema.contact_rows(msteps, radii, case.dt)
+        mp = schema.particle_rows(msteps, case.dt)
+        cmp = schema.compare(crow, mc, prow, mp, min(radii))
+        cmp["mirror"] = MIRRORS[peer]
+        cmp["bitwise"] = cmp["max"] == 0.0 and cmp["state_mismatch"] == 0 and not cmp.get("row_mismatch")
+        cmp["bound"] = MIRROR_BOUND[peer]
+        cmp["within_bound"] = cmp["max"] <= MIRROR_BOUND[peer] and cmp["state_mismatch"] == 0 and not cmp.get("row_mismatch")
+        prov["mirror_agreement"] = cmp
+        if peer == "lammps" and case.law == "lammps_bpm_rotational":
+            N = diagnostics.first_break(crow)
+            last = (N - 1) if N is not None else case.nsteps
+            prov["bpm_angles"] = diagnostics.bpm_angles(mraw, last)
+
+    mirror_B = None
+    if mirror_out is not None and case.law == "lammps_bpm_rotational":
+        mirror_B = {s: (mirror_out[s][2].get("diag") or {}).get("B") for s in mirror_out}
+    brk = diagnostics.break_placement(case, crow, mirror_B)
+    if brk is not None:
+        prov["break"] = brk
+
+    # [expect]
+    problems = []
+    if case.expect is not None:
+        want = case.expect["breaks"]
+        got = diagnostics.first_break(crow)
+        if not want and got is not None:
+            problems.append("expected no break, the bond broke at step %d" % got)
+        if want:
+            if got != want[0]["step"]:
+                problems.append("expected a %s break at step %d, got %s" % (want[0]["mode"], want[0]["step"],
+                                                                           "none" if got is None else "step %d" % got))
+            elif brk is not None:
+                if case.law == "lammps_bpm_rotational" and brk.get("dominant") != want[0]["mode"]:
+                    problems.append("the break at step %d is dominated by %s, not %s" % (got, brk.get("dominant"),
+                                                                                        want[0]["mode"]))
+                f = brk.get("fraction")
+                if f is None or not (0.0 < f <= 1.0):
+                    problems.append("the %s ratio does not cross 1 between steps %d and %d (r = %r, %r)"
+                                    % (want[0]["mode"], got - 1, got, brk.get("r_before"), brk.get("r_at")))
+                elif not (0.1 <= f <= 0.9):
+                    problems.append("the break at step %d lies at %.3f of its step: too close to the threshold "
+                                    "(keep it in 0.1..0.9)" % (got, f))
+    if "bpm_angles" in prov:
+        for name, a in prov["bpm_angles"].items():
+            if a["steps_1e-6_to_1e-3"]:
+                problems.append("bpm/rotational angle %s lies between 1e-6 and 1e-3 rad at %d steps (min %.3g): the acos "
+                                "trap of docs/peers/lammps.md, section 7" % (name, a["steps_1e-6_to_1e-3"], a["min_active"]))
+    prov["expect"] = {"declared": case.expect, "problems": problems}
+
+    d = os.path.join(out_root, peer)
+    os.makedirs(d, exist_ok=True)
+    files = {}
+    for kind, hdr, rows in (("contacts", schema.CONTACT_COLS, crow), ("particles", schema.PARTICLE_COLS, prow)):
+        p = os.path.join(d, "%s.%s.csv" % (case.name, kind))
+        schema.write_csv(p, hdr, schema.subsample(rows, case.nsteps, case.every))
+        files[kind] = {"path": os.path.relpath(p, common.ROOT) if p.startswith(common.ROOT) else p,
+                       "sha256": common.sha256_file(p)}
+    prov["outputs"] = files
+    prov["work_dir"] = wd if work else None
+    with open(os.path.join(d, "%s.provenance.json" % case.name), "w") as fh:
+        json.dump(prov, fh, indent=1, sort_keys=False)
+        fh.write("\n")
+    if not work:
+        shutil.rmtree(wd, ignore_errors=True)
+    if not quiet:
+        line = "%-40s %-8s steps %4d" % (case.name, peer, case.nsteps)
+        if "mirror_agreement" in prov:
+            m = prov["mirror_agreement"]
+            line += "  mirror: %s (force %.1e moment %.1e kin %.1e states %d)" % (
+                "bitwise" if m["bitwise"] else "max %.2e" % m["max"], m["contact_force"], m["contact_moment"],
+                m["kinematics"], m["state_mismatch"])
+        if brk:
+            line += "  break @%s %s f=%.2f" % (brk.get("step"), brk.get("mode"), brk.get("fraction", float("nan")))
+        print(line)
+    if problems:
+        common.fail(case, peer, "; ".join(problems))
+    m = prov.get("mirror_agreement")
+    if m is not None and not m["within_bound"]:
+        raise MirrorDisagreement("case %s, peer %s: the reference differs from the mirror %s by %.3g (worst %s, "
+                                 "%d state mismatches); the note promises <= %g" % (
+                                     case.name, peer, m["mirror"], m["max"], m["worst"], m["state_mismatch"], m["bound"]))
+    return prov
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("case")
+    ap.add_argument("peer", choices=sorted(ADAPTERS))
+    ap.add_argument("--out", default=os.path.join(common.ROOT, "reference"))
+    ap.add_argument("--work", default=None, help="keep the peer's work directory here (emptied first)")
+    ap.add_argument("--no-mirror", action="store_true")
+    a = ap.parse_args()
+    try:
+        case = caseio.load(caseio.find_case(a.case, common.ROOT))
+        run_one(case, a.peer, a.out, a.work, not a.no_mirror)
+    except (caseio.CaseError, common.PeerFailure) as e:
+        sys.exit("run.py: FAILED: %s" % e)
+    except MirrorDisagreement as e:
+        sys.stderr.write("run.py: MIRROR DISAGREES: %s\n" % e)
+        sys.exit(3)
+
+
+if __name__ == "__main__":
+    main()
