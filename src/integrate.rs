@@ -10,22 +10,25 @@ use rayon::prelude::*;
 const CHUNK: usize = 2048;
 
 /// Runs `f(start, a, b)` on matching chunks of `a` and `b` (in parallel when
-/// there is more than one chunk) and returns the chunks' results in order.
+/// there is more than one chunk) and returns the smallest particle index any
+/// chunk reports (the first particle gone non-finite, for `drift`).
 /// Every particle is updated on its own, so the results are the same
 /// whatever the number of threads.
-fn for_chunks<A: Send, B: Send, R: Send>(
+fn for_chunks<A: Send, B: Send>(
     a: &mut [A],
     b: &mut [B],
-    f: impl Fn(usize, &mut [A], &mut [B]) -> R + Sync,
-) -> Vec<R> {
+    f: impl Fn(usize, &mut [A], &mut [B]) -> Option<usize> + Sync,
+) -> Option<usize> {
     if a.len() <= CHUNK {
-        return vec![f(0, a, b)];
+        return f(0, a, b);
     }
+    // The smallest index any chunk reports, without collecting: the step
+    // loop does not allocate.
     a.par_chunks_mut(CHUNK)
         .zip(b.par_chunks_mut(CHUNK))
         .enumerate()
-        .map(|(i, (a, b))| f(i * CHUNK, a, b))
-        .collect()
+        .filter_map(|(i, (a, b))| f(i * CHUNK, a, b))
+        .min()
 }
 
 /// The time integrator of a scene.
@@ -132,6 +135,7 @@ pub fn kick(
                 w[k] += tk / inertia * fraction * dt;
             }
         }
+        None
     });
 }
 
@@ -164,7 +168,7 @@ pub fn drift(particles: &mut Particles, dt: f64) -> Option<usize> {
         ..
     } = particles;
     let (velocity, angular_velocity) = (&*velocity, &*angular_velocity);
-    let bad = for_chunks(position, orientation, |start, position, orientation| {
+    for_chunks(position, orientation, |start, position, orientation| {
         let mut bad = None;
         for (j, (x, q)) in position.iter_mut().zip(orientation).enumerate() {
             let i = start + j;
@@ -180,6 +184,5 @@ pub fn drift(particles: &mut Particles, dt: f64) -> Option<usize> {
             }
         }
         bad
-    });
-    bad.into_iter().flatten().next()
+    })
 }
