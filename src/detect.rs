@@ -4,7 +4,7 @@
 //! history across rebuilds.
 
 use crate::Vec3;
-use crate::laws::{BondState, LinearState};
+use crate::laws::{BondState, ContactHistory};
 use crate::model::{Particles, Wall};
 
 /// A candidate frictional contact between two unbonded spheres (a < b).
@@ -19,7 +19,7 @@ pub struct ContactPair {
     /// Normal at the previous step, for transporting the history.
     pub normal: Vec3,
     /// History of the contact law.
-    pub state: LinearState,
+    pub state: ContactHistory,
 }
 
 /// A candidate contact between a wall and a sphere.
@@ -32,7 +32,7 @@ pub struct WallPair {
     /// Index of the contact law.
     pub law: u16,
     /// History of the contact law.
-    pub state: LinearState,
+    pub state: ContactHistory,
 }
 
 /// A bond between two spheres (a < b), intact or broken. Broken bonds stay in
@@ -54,7 +54,7 @@ pub struct Bond {
     /// Bond history and strengths.
     pub bond: BondState,
     /// History of the parallel frictional contact.
-    pub contact: LinearState,
+    pub contact: ContactHistory,
 }
 
 /// Candidate pairs within reach (radii plus skin), kept between rebuilds.
@@ -158,7 +158,14 @@ impl NeighborList {
             &mut self.pairs,
             |p| ((p.a as u64) << 32) | p.b as u64,
             |old, new| {
-                new.state = old.state;
+                // Only pairs touching at the rebuild keep their history (as
+                // LIGGGHTS's contact history does); the native laws clear
+                // theirs on separation anyway.
+                let (a, b) = (new.a as usize, new.b as usize);
+                let reach = particles.radius[a] + particles.radius[b];
+                if (particles.position[b] - particles.position[a]).norm_squared() < reach * reach {
+                    new.state = old.state;
+                }
                 new.normal = old.normal;
             },
         );
@@ -177,7 +184,7 @@ impl NeighborList {
                         wall: w as u32,
                         particle: i as u32,
                         law,
-                        state: LinearState::default(),
+                        state: ContactHistory::default(),
                     });
                 }
             }
@@ -186,7 +193,13 @@ impl NeighborList {
             &self.spare_wall_pairs,
             &mut self.wall_pairs,
             |p| ((p.wall as u64) << 32) | p.particle as u64,
-            |old, new| new.state = old.state,
+            |old, new| {
+                let wall = &walls[new.wall as usize];
+                let i = new.particle as usize;
+                if (particles.position[i] - wall.point).dot(&wall.normal) < particles.radius[i] {
+                    new.state = old.state;
+                }
+            },
         );
     }
 
@@ -289,7 +302,7 @@ impl NeighborList {
                                 b: j as u32,
                                 law,
                                 normal: (particles.position[j] - xi).normalize(),
-                                state: LinearState::default(),
+                                state: ContactHistory::default(),
                             });
                         }
                     }

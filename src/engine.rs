@@ -135,6 +135,7 @@ fn body(p: &Particles, i: usize) -> BodyState {
         velocity: p.velocity[i],
         angular_velocity: p.angular_velocity[i],
         radius: p.radius[i],
+        mass: p.mass[i],
     }
 }
 
@@ -250,6 +251,8 @@ fn contact_load(
     let mut k = geometry::sphere_sphere_at_rest(&body_a, &body_b, dt);
     if advance && (k.touching() || law.reads_increments_apart()) {
         geometry::sphere_sphere_increments_with(scheme, &mut k, &body_a, &body_b, Some(c.normal));
+    } else if !advance && k.touching() && law.reads_velocity() {
+        geometry::with_relative_velocity(&mut k, &body_a, &body_b);
     }
     let r = law.apply(&k, &mut c.state);
     c.normal = k.normal;
@@ -269,7 +272,14 @@ fn bond_load(
     advance: bool,
 ) -> (PairLoad, Option<Failure>) {
     let (a, b) = (bond.a as usize, bond.b as usize);
-    let k = geometry::sphere_sphere_with(scheme, &body(p, a), &body(p, b), Some(bond.normal), dt, advance);
+    let mut k = geometry::sphere_sphere_with(scheme, &body(p, a), &body(p, b), Some(bond.normal), dt, advance);
+    if !advance
+        && bond
+            .contact_law
+            .is_some_and(|cl| contact_laws[cl as usize].reads_velocity())
+    {
+        geometry::with_relative_velocity(&mut k, &body(p, a), &body(p, b));
+    }
     bond.normal = k.normal;
     let mut r = Response::default();
     let mut failure = None;
@@ -471,15 +481,14 @@ impl Simulation {
         }
     }
 
-    /// Kinematics of particles `a`, `b` now, without increments.
+    /// Kinematics of particles `a`, `b` now, with their relative velocity at
+    /// the contact but without increments.
     pub fn pair_kinematics(&self, a: usize, b: usize) -> PairKinematics {
-        geometry::sphere_sphere(
-            &body(&self.particles, a),
-            &body(&self.particles, b),
-            None,
-            self.settings.dt,
-            false,
-        )
+        let (body_a, body_b) = (body(&self.particles, a), body(&self.particles, b));
+        let mut k = geometry::sphere_sphere_at_rest(&body_a, &body_b, self.settings.dt);
+        // Damped laws report forces that depend on the relative velocity.
+        geometry::with_relative_velocity(&mut k, &body_a, &body_b);
+        k
     }
 
     /// The force and moment between two particles in their current state,
@@ -543,17 +552,9 @@ impl Simulation {
                 + 0.5 * p.inertia[i] * p.angular_velocity[i].norm_squared();
             e.gravitational -= p.mass[i] * self.settings.gravity.dot(&p.position[i]);
         }
-        let contact_energy = |law: &ContactModel, k: &PairKinematics, shear: Vec3| {
-            if !k.touching() {
-                return 0.0;
-            }
-            let kn = law.normal_stiffness(k.radius_a, k.radius_b);
-            let ks = law.shear_stiffness(k.radius_a, k.radius_b);
-            0.5 * kn * k.overlap * k.overlap + 0.5 * shear.norm_squared() / ks
-        };
         for c in &self.neighbors.pairs {
             let k = self.pair_kinematics(c.a as usize, c.b as usize);
-            e.contact_strain += contact_energy(&self.contact_laws[c.law as usize], &k, c.state.shear_force);
+            e.contact_strain += self.contact_laws[c.law as usize].strain_energy(&k, &c.state);
         }
         for w in &self.neighbors.wall_pairs {
             let wall = &self.walls[w.wall as usize];
@@ -566,12 +567,12 @@ impl Simulation {
                 0.0,
                 false,
             );
-            e.contact_strain += contact_energy(&self.contact_laws[w.law as usize], &k, w.state.shear_force);
+            e.contact_strain += self.contact_laws[w.law as usize].strain_energy(&k, &w.state);
         }
         for bond in &self.bonds {
             let k = self.pair_kinematics(bond.a as usize, bond.b as usize);
             if let Some(cl) = bond.contact_law {
-                e.contact_strain += contact_energy(&self.contact_laws[cl as usize], &k, bond.contact.shear_force);
+                e.contact_strain += self.contact_laws[cl as usize].strain_energy(&k, &bond.contact);
             }
             if bond.intact {
                 let el = self.bond_laws[bond.law as usize].elastic();
@@ -616,10 +617,7 @@ impl Simulation {
             }
             if let Some(cl) = bond.contact_law {
                 let law = &self.contact_laws[cl as usize];
-                let (kn, ks) = (
-                    law.normal_stiffness(k.radius_a, k.radius_b),
-                    law.shear_stiffness(k.radius_a, k.radius_b),
-                );
+                let (kn, ks) = law.stiffness(&k);
                 trans += kn.max(ks);
                 shear += ks;
             }
@@ -633,10 +631,7 @@ impl Simulation {
                 continue;
             }
             let law = &self.contact_laws[c.law as usize];
-            let (kn, ks) = (
-                law.normal_stiffness(k.radius_a, k.radius_b),
-                law.shear_stiffness(k.radius_a, k.radius_b),
-            );
+            let (kn, ks) = law.stiffness(&k);
             add(&mut kt, &mut kr, a, kn.max(ks), ks * k.branch_a.norm_squared());
             add(&mut kt, &mut kr, b, kn.max(ks), ks * k.branch_b.norm_squared());
         }
@@ -649,18 +644,24 @@ impl Simulation {
             if t == 0.0 {
                 let r_i = p.radius[i];
                 let m = p.material[i];
+                // A twin touching it, and each wall touching it.
+                let me = body(p, i);
+                let twin_at = BodyState {
+                    position: me.position + Vec3::x() * (2.0 * r_i),
+                    ..me
+                };
                 if let Some(l) = self.pairs.sphere_law(m, m) {
                     let law = &self.contact_laws[l as usize];
-                    t = t.max(law.normal_stiffness(r_i, r_i).max(law.shear_stiffness(r_i, r_i)));
-                    r = r.max(law.shear_stiffness(r_i, r_i) * r_i * r_i);
+                    let (kn, ks) = law.stiffness(&geometry::sphere_sphere_at_rest(&me, &twin_at, 0.0));
+                    t = t.max(kn.max(ks));
+                    r = r.max(ks * r_i * r_i);
                 }
                 for w in &self.walls {
                     if let Some(l) = self.pairs.wall_law(w.material, m) {
                         let law = &self.contact_laws[l as usize];
-                        let (kn, ks) = (
-                            law.normal_stiffness(f64::INFINITY, r_i),
-                            law.shear_stiffness(f64::INFINITY, r_i),
-                        );
+                        let on_wall =
+                            geometry::wall_sphere(Vec3::zeros(), Vec3::z(), Vec3::zeros(), &me, None, 0.0, false);
+                        let (kn, ks) = law.stiffness(&on_wall);
                         t = t.max(kn.max(ks));
                         r = r.max(ks * r_i * r_i);
                     }

@@ -19,6 +19,15 @@ pub struct PairKinematics {
     pub radius_a: f64,
     /// Radius of B, m.
     pub radius_b: f64,
+    /// Mass of A, kg (`f64::INFINITY` for a wall).
+    pub mass_a: f64,
+    /// Mass of B, kg.
+    pub mass_b: f64,
+    /// Velocity of B's material point at the contact minus A's, m/s (zero
+    /// unless computed: see [`with_relative_velocity`]).
+    pub relative_velocity: Vec3,
+    /// Whether this is a step that advances histories (false at set-up).
+    pub advance: bool,
     /// Contact point minus centre of A, m (zero for a wall).
     pub branch_a: Vec3,
     /// Contact point minus centre of B, m.
@@ -129,6 +138,8 @@ pub struct BodyState {
     pub angular_velocity: Vec3,
     /// Radius, m.
     pub radius: f64,
+    /// Mass, kg.
+    pub mass: f64,
 }
 
 /// Where the increments of a step are measured.
@@ -179,6 +190,10 @@ pub fn sphere_sphere_at_rest(a: &BodyState, b: &BodyState, dt: f64) -> PairKinem
         overlap,
         radius_a: a.radius,
         radius_b: b.radius,
+        mass_a: a.mass,
+        mass_b: b.mass,
+        relative_velocity: Vec3::zeros(),
+        advance: false,
         branch_a,
         branch_b,
         normal_increment: 0.0,
@@ -187,6 +202,14 @@ pub fn sphere_sphere_at_rest(a: &BodyState, b: &BodyState, dt: f64) -> PairKinem
         frame: FrameTransport::identity(normal),
         dt,
     }
+}
+
+/// Fills in the relative velocity at the contact of kinematics from
+/// [`sphere_sphere_at_rest`], without increments (set-up and recording).
+#[inline]
+pub fn with_relative_velocity(k: &mut PairKinematics, a: &BodyState, b: &BodyState) {
+    k.relative_velocity =
+        (b.velocity + b.angular_velocity.cross(&k.branch_b)) - (a.velocity + a.angular_velocity.cross(&k.branch_a));
 }
 
 /// Completes kinematics from [`sphere_sphere_at_rest`] with the increments
@@ -220,6 +243,10 @@ pub fn wall_sphere(
         overlap,
         radius_a: f64::INFINITY,
         radius_b: b.radius,
+        mass_a: f64::INFINITY,
+        mass_b: b.mass,
+        relative_velocity: Vec3::zeros(),
+        advance: false,
         branch_a: Vec3::zeros(),
         branch_b,
         normal_increment: 0.0,
@@ -238,6 +265,8 @@ pub fn wall_sphere(
 #[inline]
 fn fill_increments(k: &mut PairKinematics, vc: Vec3, wa: Vec3, wb: Vec3, old_normal: Option<Vec3>) {
     let n = k.normal;
+    k.relative_velocity = vc;
+    k.advance = true;
     let du = vc * k.dt;
     k.normal_increment = du.dot(&n);
     k.shear_increment = du - n * k.normal_increment;
@@ -334,6 +363,8 @@ fn fill_midstep_increments(
     old_normal: Option<Vec3>,
 ) {
     let n = k.normal;
+    k.relative_velocity = vc;
+    k.advance = true;
     let twist = 0.5 * (wa + wb).dot(&n_mid) * k.dt;
     let second_half = FrameTransport::new(n_mid, n, 0.5 * twist);
     let du = vc * k.dt;
@@ -381,6 +412,7 @@ mod tests {
             velocity: w.cross(&p),
             angular_velocity: w,
             radius: r,
+            mass: 1.0,
         };
         let k = sphere_sphere(&body(pa, 1e-3), &body(pb, 0.9e-3), Some(pb.normalize()), 1e-6, true);
         assert!(k.normal_increment.abs() < 1e-22);

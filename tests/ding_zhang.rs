@@ -665,6 +665,7 @@ fn tension_cap_cannot_change_a_break_decision_because_tension_is_checked_first()
         velocity: Vec3::zeros(),
         angular_velocity: Vec3::zeros(),
         radius: r,
+        mass: 1.0,
     };
     // No increments: apply only evaluates the failure of the given state.
     let kin = sphere_sphere(&body(0.0, ra), &body(ra + rb, rb), None, DT, false);

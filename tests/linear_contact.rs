@@ -24,7 +24,7 @@ mod common;
 use bondlab::Vec3;
 use bondlab::engine::{PairStatus, Simulation};
 use bondlab::geometry::{BodyState, sphere_sphere};
-use bondlab::laws::{Law, Linear, LinearState};
+use bondlab::laws::{ContactHistory, Law, Linear};
 use common::{
     CAP_TOL, DT, E_C, EPS, KAPPA_C, MARGIN, MU, PRODUCT_TOL, RADII, STEP, Seg, V, ZERO, close, contact_law_toml,
     contact_stiffness, driven_pair, out_and_back, seg, still, sum_tol,
@@ -311,13 +311,15 @@ fn stored_shear_force_is_rotated_into_the_new_contact_plane_without_change_of_le
             velocity: Vec3::zeros(),
             angular_velocity: Vec3::zeros(),
             radius: r,
+            mass: 1.0,
         };
         let a = body(Vec3::zeros(), ra);
         let b = body(Vec3::new(psi.cos(), psi.sin(), 0.0) * d, rb);
         let kin = sphere_sphere(&a, &b, Some(Vec3::x()), DT, true);
         let f0 = 3.0;
-        let mut state = LinearState {
-            shear_force: Vec3::new(0.0, f0, 0.0),
+        let mut state = ContactHistory {
+            tangential: Vec3::new(0.0, f0, 0.0),
+            ..ContactHistory::default()
         };
         let r = law.apply(&kin, &mut state);
         // Nothing moves, so the increment is zero and the shear is y rotated
@@ -326,20 +328,20 @@ fn stored_shear_force_is_rotated_into_the_new_contact_plane_without_change_of_le
         let expected = Vec3::new(-psi.sin(), psi.cos(), 0.0) * f0;
         for i in 0..3 {
             close(
-                state.shear_force[i],
+                state.tangential[i],
                 expected[i],
                 8.0 * EPS * f0,
                 "rotated shear component",
             );
         }
         close(
-            state.shear_force.norm(),
+            state.tangential.norm(),
             f0,
             8.0 * EPS * f0,
             "length of the rotated shear",
         );
         close(
-            state.shear_force.dot(&kin.normal),
+            state.tangential.dot(&kin.normal),
             0.0,
             8.0 * EPS * f0,
             "shear lies in the new plane",

@@ -6,7 +6,7 @@
 //! A = pi min(R_A, R_B)^2 and L = R_A + R_B (L = R for a sphere on a wall),
 //! k_s = k_n / kappa*.
 
-use super::{Law, Response};
+use super::{ContactHistory, Law, Response};
 use crate::Vec3;
 use crate::geometry::PairKinematics;
 
@@ -19,13 +19,6 @@ pub struct Linear {
     pub stiffness_ratio: f64,
     /// Friction coefficient mu.
     pub friction: f64,
-}
-
-/// History of a linear contact.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct LinearState {
-    /// Shear force on B in the current contact plane, global components, N.
-    pub shear_force: Vec3,
 }
 
 impl Linear {
@@ -44,25 +37,25 @@ impl Linear {
 }
 
 impl Law for Linear {
-    type State = LinearState;
+    type State = ContactHistory;
     const NAME: &'static str = "linear";
-    const HISTORY: &'static [&'static str] = &["shear_force"];
+    const HISTORY: &'static [&'static str] = &["tangential: the shear force on B, N"];
 
     #[inline]
-    fn apply(&self, kin: &PairKinematics, state: &mut LinearState) -> Response {
+    fn apply(&self, kin: &PairKinematics, state: &mut ContactHistory) -> Response {
         if !kin.touching() {
-            state.shear_force = Vec3::zeros();
+            state.tangential = Vec3::zeros();
             return Response::default();
         }
         let (kn, ks) = self.stiffness(kin.radius_a, kin.radius_b);
         let normal_force = kn * kin.overlap;
-        let mut shear = kin.frame.apply_tangential(state.shear_force) - kin.shear_increment * ks;
+        let mut shear = kin.frame.apply_tangential(state.tangential) - kin.shear_increment * ks;
         let limit = self.friction * normal_force;
         let magnitude = shear.norm();
         if magnitude > limit {
             shear *= limit / magnitude;
         }
-        state.shear_force = shear;
+        state.tangential = shear;
         Response {
             force_on_b: kin.normal * normal_force + shear,
             moment_on_b: Vec3::zeros(),
@@ -74,15 +67,15 @@ impl Law for Linear {
         }
     }
 
-    fn report(&self, kin: &PairKinematics, state: &LinearState) -> Response {
+    fn report(&self, kin: &PairKinematics, state: &ContactHistory) -> Response {
         if !kin.touching() {
             return Response::default();
         }
         let normal_force = self.stiffness(kin.radius_a, kin.radius_b).0 * kin.overlap;
         Response {
-            force_on_b: kin.normal * normal_force + state.shear_force,
+            force_on_b: kin.normal * normal_force + state.tangential,
             normal_force,
-            shear_force: state.shear_force.norm(),
+            shear_force: state.tangential.norm(),
             ..Response::default()
         }
     }

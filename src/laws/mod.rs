@@ -8,6 +8,7 @@
 //! dispatch.
 
 pub mod ding_zhang;
+pub mod liggghts_hooke;
 pub mod linear;
 pub mod parallel_bond;
 
@@ -15,8 +16,22 @@ use crate::Vec3;
 use crate::geometry::PairKinematics;
 
 pub use ding_zhang::{DingZhang, NormalStressForShear};
-pub use linear::{Linear, LinearState};
+pub use liggghts_hooke::LiggghtsHooke;
+pub use linear::Linear;
 pub use parallel_bond::{BondSection, BondState, NormalUpdate, ParallelBond};
+
+/// The history a frictional contact keeps between steps, one flat record for
+/// every contact law (as LAMMPS's granular sub-models share one history
+/// array): each law's `HISTORY` says what its fields mean.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactHistory {
+    /// The tangential history: the linear law's shear force on B (N), or
+    /// LIGGGHTS's shear displacement of B relative to A (m).
+    pub tangential: Vec3,
+    /// Whether the last update was capped by Coulomb's limit (LIGGGHTS: the
+    /// force then carries no damping term).
+    pub sliding: bool,
+}
 
 /// What a law returns for one pair at one step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -111,47 +126,71 @@ pub trait Law {
 pub enum ContactModel {
     /// PFC linear model, section 1 of bond-laws.md.
     Linear(Linear),
+    /// LIGGGHTS 3.8.0 hooke with tangential history (and sjkr cohesion).
+    LiggghtsHooke(LiggghtsHooke),
 }
 
 impl ContactModel {
-    /// Normal stiffness of this law for a pair, N/m, for time-step estimates.
-    pub fn normal_stiffness(&self, radius_a: f64, radius_b: f64) -> f64 {
+    /// (normal, shear) stiffness of this law for a pair, N/m, for time-step
+    /// estimates and energies (at the pair's current overlap).
+    pub fn stiffness(&self, kin: &PairKinematics) -> (f64, f64) {
         match self {
-            ContactModel::Linear(l) => l.stiffness(radius_a, radius_b).0,
+            ContactModel::Linear(l) => l.stiffness(kin.radius_a, kin.radius_b),
+            ContactModel::LiggghtsHooke(l) => l.stiffness(kin),
         }
     }
-    /// Shear stiffness, N/m.
-    pub fn shear_stiffness(&self, radius_a: f64, radius_b: f64) -> f64 {
+    /// Strain energy stored in the pair, J.
+    pub fn strain_energy(&self, kin: &PairKinematics, state: &ContactHistory) -> f64 {
         match self {
-            ContactModel::Linear(l) => l.stiffness(radius_a, radius_b).1,
+            ContactModel::Linear(l) => {
+                if !kin.touching() {
+                    return 0.0;
+                }
+                let (kn, ks) = l.stiffness(kin.radius_a, kin.radius_b);
+                0.5 * kn * kin.overlap * kin.overlap + 0.5 * state.tangential.norm_squared() / ks
+            }
+            ContactModel::LiggghtsHooke(l) => l.strain_energy(kin, state),
         }
     }
     /// Name of the law.
     pub fn name(&self) -> &'static str {
         match self {
             ContactModel::Linear(_) => Linear::NAME,
+            ContactModel::LiggghtsHooke(_) => LiggghtsHooke::NAME,
         }
     }
     /// Whether [`ContactModel::apply`] reads the increments and the frame
-    /// transport of a pair that does not touch. The linear contact does not:
-    /// apart, it only clears its history, so the engine need not compute them.
+    /// transport of a pair that does not touch. Neither law does: apart, the
+    /// linear contact clears its history and LIGGGHTS's keeps it, so the
+    /// engine need not compute them.
     #[inline]
     pub fn reads_increments_apart(&self) -> bool {
         match self {
+            ContactModel::Linear(_) | ContactModel::LiggghtsHooke(_) => false,
+        }
+    }
+    /// Whether the law reads the relative velocity (damping), so that the
+    /// engine computes it also at set-up and when recording.
+    #[inline]
+    pub fn reads_velocity(&self) -> bool {
+        match self {
             ContactModel::Linear(_) => false,
+            ContactModel::LiggghtsHooke(_) => true,
         }
     }
     /// Advances one pair.
     #[inline]
-    pub fn apply(&self, kin: &PairKinematics, state: &mut LinearState) -> Response {
+    pub fn apply(&self, kin: &PairKinematics, state: &mut ContactHistory) -> Response {
         match self {
             ContactModel::Linear(l) => l.apply(kin, state),
+            ContactModel::LiggghtsHooke(l) => l.apply(kin, state),
         }
     }
     /// Reports one pair without advancing it.
-    pub fn report(&self, kin: &PairKinematics, state: &LinearState) -> Response {
+    pub fn report(&self, kin: &PairKinematics, state: &ContactHistory) -> Response {
         match self {
             ContactModel::Linear(l) => l.report(kin, state),
+            ContactModel::LiggghtsHooke(l) => l.report(kin, state),
         }
     }
 }

@@ -10,8 +10,8 @@ use crate::geometry::IncrementGeometry;
 use crate::integrate::{Integrator, LocalDamping};
 use crate::laws::parallel_bond::BondElastic;
 use crate::laws::{
-    BondModel, BondState, ContactModel, DingZhang, Linear, LinearState, NormalStressForShear, NormalUpdate,
-    ParallelBond,
+    BondModel, BondState, ContactHistory, ContactModel, DingZhang, LiggghtsHooke, Linear, NormalStressForShear,
+    NormalUpdate, ParallelBond,
 };
 use crate::model::{DofMask, Material, MotionSegment, Particles, Schedule, Wall};
 use rand::{RngExt, SeedableRng};
@@ -498,6 +498,47 @@ impl Scene {
                         friction: non_negative(&format!("{f}.friction"), *friction)?,
                     })),
                 ),
+                ContactLawSpec::LiggghtsHooke {
+                    materials: m,
+                    young,
+                    poisson,
+                    restitution,
+                    friction,
+                    characteristic_velocity,
+                    cohesion_energy_density,
+                } => {
+                    let young = positive(&format!("{f}.young"), *young)?;
+                    let poisson = finite(&format!("{f}.poisson"), *poisson)?;
+                    if !(0.0..0.5).contains(&poisson) {
+                        return Err(SceneError::new(
+                            format!("{f}.poisson"),
+                            format!("must lie in [0, 0.5), got {poisson}"),
+                        ));
+                    }
+                    let e = positive(&format!("{f}.restitution"), *restitution)?;
+                    if e > 1.0 {
+                        return Err(SceneError::new(
+                            format!("{f}.restitution"),
+                            format!("must lie in (0, 1], got {e}"),
+                        ));
+                    }
+                    (
+                        m,
+                        Some(ContactModel::LiggghtsHooke(LiggghtsHooke {
+                            effective_modulus: LiggghtsHooke::effective_modulus(young, poisson),
+                            ln_restitution: e.ln(),
+                            friction: non_negative(&format!("{f}.friction"), *friction)?,
+                            characteristic_velocity: positive(
+                                &format!("{f}.characteristic_velocity"),
+                                *characteristic_velocity,
+                            )?,
+                            cohesion_energy_density: non_negative(
+                                &format!("{f}.cohesion_energy_density"),
+                                *cohesion_energy_density,
+                            )?,
+                        })),
+                    )
+                }
                 ContactLawSpec::None { materials: m } => (m, None),
             };
             let a = mats.get(&format!("{f}.materials[0]"), &pair[0])? as usize;
@@ -718,7 +759,7 @@ impl Scene {
                     intact: true,
                     normal: delta.normalize(),
                     bond: BondState::new(delta.norm(), tensile, shear),
-                    contact: LinearState::default(),
+                    contact: ContactHistory::default(),
                 }
             })
             .collect();
