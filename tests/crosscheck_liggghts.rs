@@ -1,4 +1,4 @@
-//! bondlab's `liggghts_hooke` against LIGGGHTS 3.8.0 itself: the committed
+//! bondlab's `liggghts_hooke` and `liggghts_hertz` against LIGGGHTS 3.8.0 itself: the committed
 //! references (`reference/liggghts/`, made by `scripts/crosscheck/` from the
 //! case files in `fixtures/cases/`) replayed through the engine from the same
 //! case description, force history by force history. No peer is needed.
@@ -27,7 +27,7 @@ fn num(v: &toml::Value) -> f64 {
         .expect("a number")
 }
 
-/// The bondlab scene for a two-particle `liggghts_hooke` case: the same
+/// The bondlab scene for a two-particle `liggghts_hooke` or `liggghts_hertz` case: the same
 /// particles, the law's parameters one to one, each phase a motion segment
 /// of its steps x dt for every driven particle (LIGGGHTS drives them by
 /// `fix move`, x += v dt, as bondlab's prescribed motion does), velocity
@@ -72,15 +72,20 @@ fn scene_for(case: &toml::Value) -> (String, u64, u64) {
             "free particles: not in this test yet"
         );
     }
+    let family = case["case"]["law"].as_str().unwrap();
     s += &format!(
-        "\n[[contact_law]]\nlaw = \"liggghts_hooke\"\nmaterials = [\"m0\", \"m1\"]\nyoung = {:e}\npoisson = {:e}\n\
-         restitution = {:e}\nfriction = {:e}\ncharacteristic_velocity = {:e}\ncohesion_energy_density = {cohesion:e}\n",
+        "\n[[contact_law]]\nlaw = \"{family}\"\nmaterials = [\"m0\", \"m1\"]\nyoung = {:e}\npoisson = {:e}\n\
+         restitution = {:e}\nfriction = {:e}\ncohesion_energy_density = {cohesion:e}\n",
         num(&law["young"]),
         num(&law["poisson"]),
         num(&law["restitution"]),
         num(&law["friction"]),
-        num(&law["characteristic_velocity"]),
     );
+    match family {
+        "liggghts_hooke" => s += &format!("characteristic_velocity = {:e}\n", num(&law["characteristic_velocity"])),
+        "liggghts_hertz" => {}
+        other => panic!("{other} is not a LIGGGHTS law"),
+    }
     for i in 0..particles.len() {
         let key = i.to_string();
         let segments: Vec<String> = phases
@@ -285,4 +290,14 @@ fn hooke_shear_to_coulomb_slip_and_back_matches_liggghts() {
 #[test]
 fn hooke_normal_load_unload_with_sjkr_cohesion_matches_liggghts() {
     assert_agrees("liggghts_hooke_normal");
+}
+
+#[test]
+fn hertz_shear_to_coulomb_slip_and_back_matches_liggghts() {
+    assert_agrees("liggghts_hertz_slip");
+}
+
+#[test]
+fn hertz_normal_load_unload_with_sjkr_cohesion_matches_liggghts() {
+    assert_agrees("liggghts_hertz_normal");
 }

@@ -8,6 +8,8 @@
 //! dispatch.
 
 pub mod ding_zhang;
+pub mod liggghts_gran;
+pub mod liggghts_hertz;
 pub mod liggghts_hooke;
 pub mod linear;
 pub mod parallel_bond;
@@ -16,6 +18,7 @@ use crate::Vec3;
 use crate::geometry::PairKinematics;
 
 pub use ding_zhang::{DingZhang, NormalStressForShear};
+pub use liggghts_hertz::LiggghtsHertz;
 pub use liggghts_hooke::LiggghtsHooke;
 pub use linear::Linear;
 pub use parallel_bond::{BondSection, BondState, NormalUpdate, ParallelBond};
@@ -128,6 +131,8 @@ pub enum ContactModel {
     Linear(Linear),
     /// LIGGGHTS 3.8.0 hooke with tangential history (and sjkr cohesion).
     LiggghtsHooke(LiggghtsHooke),
+    /// LIGGGHTS 3.8.0 hertz with tangential history (and sjkr cohesion).
+    LiggghtsHertz(LiggghtsHertz),
 }
 
 impl ContactModel {
@@ -137,6 +142,7 @@ impl ContactModel {
         match self {
             ContactModel::Linear(l) => l.stiffness(kin.radius_a, kin.radius_b),
             ContactModel::LiggghtsHooke(l) => l.stiffness(kin),
+            ContactModel::LiggghtsHertz(l) => l.stiffness(kin),
         }
     }
     /// Strain energy stored in the pair, J.
@@ -150,6 +156,7 @@ impl ContactModel {
                 0.5 * kn * kin.overlap * kin.overlap + 0.5 * state.tangential.norm_squared() / ks
             }
             ContactModel::LiggghtsHooke(l) => l.strain_energy(kin, state),
+            ContactModel::LiggghtsHertz(l) => l.strain_energy(kin, state),
         }
     }
     /// Name of the law.
@@ -157,16 +164,17 @@ impl ContactModel {
         match self {
             ContactModel::Linear(_) => Linear::NAME,
             ContactModel::LiggghtsHooke(_) => LiggghtsHooke::NAME,
+            ContactModel::LiggghtsHertz(_) => LiggghtsHertz::NAME,
         }
     }
     /// Whether [`ContactModel::apply`] reads the increments and the frame
     /// transport of a pair that does not touch. Neither law does: apart, the
-    /// linear contact clears its history and LIGGGHTS's keeps it, so the
+    /// linear contact clears its history and LIGGGHTS's keep it, so the
     /// engine need not compute them.
     #[inline]
     pub fn reads_increments_apart(&self) -> bool {
         match self {
-            ContactModel::Linear(_) | ContactModel::LiggghtsHooke(_) => false,
+            ContactModel::Linear(_) | ContactModel::LiggghtsHooke(_) | ContactModel::LiggghtsHertz(_) => false,
         }
     }
     /// Whether the law reads the relative velocity (damping), so that the
@@ -175,7 +183,7 @@ impl ContactModel {
     pub fn reads_velocity(&self) -> bool {
         match self {
             ContactModel::Linear(_) => false,
-            ContactModel::LiggghtsHooke(_) => true,
+            ContactModel::LiggghtsHooke(_) | ContactModel::LiggghtsHertz(_) => true,
         }
     }
     /// Advances one pair.
@@ -184,6 +192,7 @@ impl ContactModel {
         match self {
             ContactModel::Linear(l) => l.apply(kin, state),
             ContactModel::LiggghtsHooke(l) => l.apply(kin, state),
+            ContactModel::LiggghtsHertz(l) => l.apply(kin, state),
         }
     }
     /// Reports one pair without advancing it.
@@ -191,6 +200,7 @@ impl ContactModel {
         match self {
             ContactModel::Linear(l) => l.report(kin, state),
             ContactModel::LiggghtsHooke(l) => l.report(kin, state),
+            ContactModel::LiggghtsHertz(l) => l.report(kin, state),
         }
     }
 }

@@ -10,8 +10,8 @@ use crate::geometry::IncrementGeometry;
 use crate::integrate::{Integrator, LocalDamping};
 use crate::laws::parallel_bond::BondElastic;
 use crate::laws::{
-    BondModel, BondState, ContactHistory, ContactModel, DingZhang, LiggghtsHooke, Linear, NormalStressForShear,
-    NormalUpdate, ParallelBond,
+    BondModel, BondState, ContactHistory, ContactModel, DingZhang, LiggghtsHertz, LiggghtsHooke, Linear,
+    NormalStressForShear, NormalUpdate, ParallelBond,
 };
 use crate::model::{DofMask, Material, MotionSegment, Particles, Schedule, Wall};
 use rand::{RngExt, SeedableRng};
@@ -106,6 +106,47 @@ fn vec3(field: &str, v: [f64; 3]) -> R<Vec3> {
         finite(&format!("{field}[{k}]"), *c)?;
     }
     Ok(Vec3::from(v))
+}
+
+/// The validated material values a LIGGGHTS granular law shares.
+struct LiggghtsMaterial {
+    effective_modulus: f64,
+    effective_shear_modulus: f64,
+    ln_restitution: f64,
+    friction: f64,
+    cohesion_energy_density: f64,
+}
+
+fn liggghts_granular(
+    f: &str,
+    young: f64,
+    poisson: f64,
+    restitution: f64,
+    friction: f64,
+    cohesion_energy_density: f64,
+) -> R<LiggghtsMaterial> {
+    let young = positive(&format!("{f}.young"), young)?;
+    let poisson = finite(&format!("{f}.poisson"), poisson)?;
+    if !(0.0..0.5).contains(&poisson) {
+        return Err(SceneError::new(
+            format!("{f}.poisson"),
+            format!("must lie in [0, 0.5), got {poisson}"),
+        ));
+    }
+    let e = positive(&format!("{f}.restitution"), restitution)?;
+    if e > 1.0 {
+        return Err(SceneError::new(
+            format!("{f}.restitution"),
+            format!("must lie in (0, 1], got {e}"),
+        ));
+    }
+    Ok(LiggghtsMaterial {
+        effective_modulus: crate::laws::liggghts_gran::effective_modulus(young, poisson),
+        effective_shear_modulus: crate::laws::liggghts_gran::effective_shear_modulus(young, poisson),
+        ln_restitution: e.ln(),
+        friction: non_negative(&format!("{f}.friction"), friction)?,
+        cohesion_energy_density: non_negative(&format!("{f}.cohesion_energy_density"), cohesion_energy_density)?,
+    })
 }
 
 /// Checks that `id` names one of the `n` particles.
@@ -507,35 +548,38 @@ impl Scene {
                     characteristic_velocity,
                     cohesion_energy_density,
                 } => {
-                    let young = positive(&format!("{f}.young"), *young)?;
-                    let poisson = finite(&format!("{f}.poisson"), *poisson)?;
-                    if !(0.0..0.5).contains(&poisson) {
-                        return Err(SceneError::new(
-                            format!("{f}.poisson"),
-                            format!("must lie in [0, 0.5), got {poisson}"),
-                        ));
-                    }
-                    let e = positive(&format!("{f}.restitution"), *restitution)?;
-                    if e > 1.0 {
-                        return Err(SceneError::new(
-                            format!("{f}.restitution"),
-                            format!("must lie in (0, 1], got {e}"),
-                        ));
-                    }
+                    let g = liggghts_granular(&f, *young, *poisson, *restitution, *friction, *cohesion_energy_density)?;
                     (
                         m,
                         Some(ContactModel::LiggghtsHooke(LiggghtsHooke {
-                            effective_modulus: LiggghtsHooke::effective_modulus(young, poisson),
-                            ln_restitution: e.ln(),
-                            friction: non_negative(&format!("{f}.friction"), *friction)?,
+                            effective_modulus: g.effective_modulus,
+                            ln_restitution: g.ln_restitution,
+                            friction: g.friction,
                             characteristic_velocity: positive(
                                 &format!("{f}.characteristic_velocity"),
                                 *characteristic_velocity,
                             )?,
-                            cohesion_energy_density: non_negative(
-                                &format!("{f}.cohesion_energy_density"),
-                                *cohesion_energy_density,
-                            )?,
+                            cohesion_energy_density: g.cohesion_energy_density,
+                        })),
+                    )
+                }
+                ContactLawSpec::LiggghtsHertz {
+                    materials: m,
+                    young,
+                    poisson,
+                    restitution,
+                    friction,
+                    cohesion_energy_density,
+                } => {
+                    let g = liggghts_granular(&f, *young, *poisson, *restitution, *friction, *cohesion_energy_density)?;
+                    (
+                        m,
+                        Some(ContactModel::LiggghtsHertz(LiggghtsHertz {
+                            effective_modulus: g.effective_modulus,
+                            effective_shear_modulus: g.effective_shear_modulus,
+                            ln_restitution: g.ln_restitution,
+                            friction: g.friction,
+                            cohesion_energy_density: g.cohesion_energy_density,
                         })),
                     )
                 }

@@ -269,6 +269,22 @@ pub enum ContactLawSpec {
         #[serde(default)]
         cohesion_energy_density: f64,
     },
+    /// LIGGGHTS 3.8.0 `model hertz tangential history` (optionally `cohesion sjkr`).
+    LiggghtsHertz {
+        /// The two materials.
+        materials: [String; 2],
+        /// Young's modulus Y of both materials, Pa.
+        young: f64,
+        /// Poisson's ratio nu of both materials.
+        poisson: f64,
+        /// Coefficient of restitution e, in (0, 1].
+        restitution: f64,
+        /// Friction coefficient.
+        friction: f64,
+        /// sjkr cohesion energy density, J/m^3 (0: no cohesion).
+        #[serde(default)]
+        cohesion_energy_density: f64,
+    },
     /// No interaction: the materials pass through each other.
     None {
         /// The two materials.

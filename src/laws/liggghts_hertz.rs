@@ -1,0 +1,96 @@
+//! LIGGGHTS 3.8.0's `pair gran model hertz tangential history` (optionally
+//! `cohesion sjkr`), mirrored from its source (`docs/peers/liggghts.md`):
+//! with s = sqrt(R* delta), k_n = 4/3 Y* s, k_t = 8 G* s, and
+//! gamma_n = -2 sqrt(5/6) beta sqrt(2 Y* s m*),
+//! gamma_t = -2 sqrt(5/6) beta sqrt(8 G* s m*), beta = ln e / sqrt(ln^2 e + pi^2).
+//! The normal force, cohesion and tangential history are those of
+//! [`super::liggghts_gran`].
+
+use super::liggghts_gran::{self, Coefficients, Mode};
+use super::{ContactHistory, Law, Response};
+use crate::geometry::PairKinematics;
+use std::f64::consts::PI;
+
+/// Parameters of the LIGGGHTS hertz contact between two materials.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LiggghtsHertz {
+    /// Y*, Pa.
+    pub effective_modulus: f64,
+    /// G*, Pa.
+    pub effective_shear_modulus: f64,
+    /// ln of the coefficient of restitution.
+    pub ln_restitution: f64,
+    /// Friction coefficient mu.
+    pub friction: f64,
+    /// sjkr cohesion energy density k_c, J/m^3 (0: no cohesion).
+    pub cohesion_energy_density: f64,
+}
+
+/// sqrt(5/6) as LIGGGHTS writes it (0.91287092917527685576, which rounds to
+/// this double).
+const SQRT_FIVE_SIXTHS: f64 = 0.912_870_929_175_276_9;
+
+impl LiggghtsHertz {
+    fn coefficients(&self, kin: &PairKinematics) -> Coefficients {
+        let r_star = liggghts_gran::effective_radius(kin);
+        let m_star = liggghts_gran::effective_mass(kin);
+        let ln_e = self.ln_restitution;
+        let beta = ln_e / (ln_e * ln_e + PI * PI).sqrt();
+        let sqrtval = (r_star * kin.overlap).sqrt();
+        let sn = 2. * self.effective_modulus * sqrtval;
+        let st = 8. * self.effective_shear_modulus * sqrtval;
+        Coefficients {
+            kn: 4. / 3. * self.effective_modulus * sqrtval,
+            kt: st,
+            gamma_n: -2. * SQRT_FIVE_SIXTHS * beta * (sn * m_star).sqrt(),
+            gamma_t: -2. * SQRT_FIVE_SIXTHS * beta * (st * m_star).sqrt(),
+        }
+    }
+
+    /// (k_n, k_t), N/m, at the pair's overlap (zero apart); for time-step
+    /// estimates a touching pair is needed.
+    pub fn stiffness(&self, kin: &PairKinematics) -> (f64, f64) {
+        if !kin.touching() {
+            return (0.0, 0.0);
+        }
+        let c = self.coefficients(kin);
+        (c.kn, c.kt)
+    }
+
+    /// Strain energy, J: 2/5 k_n delta^2 for the hertzian normal spring plus
+    /// k_t |h|^2 / 2.
+    pub fn strain_energy(&self, kin: &PairKinematics, state: &ContactHistory) -> f64 {
+        if !kin.touching() {
+            return 0.0;
+        }
+        let c = self.coefficients(kin);
+        0.4 * c.kn * kin.overlap * kin.overlap + liggghts_gran::tangential_energy(&c, state)
+    }
+
+    fn force(&self, kin: &PairKinematics, state: &mut ContactHistory, mode: Mode) -> Response {
+        if !kin.touching() {
+            return Response::default();
+        }
+        let c = self.coefficients(kin);
+        liggghts_gran::force(kin, state, mode, &c, self.friction, self.cohesion_energy_density)
+    }
+}
+
+impl Law for LiggghtsHertz {
+    type State = ContactHistory;
+    const NAME: &'static str = "liggghts_hertz";
+    const HISTORY: &'static [&'static str] = &[
+        "tangential: the shear displacement of B relative to A, m",
+        "sliding: whether the last update was at the Coulomb limit",
+    ];
+
+    #[inline]
+    fn apply(&self, kin: &PairKinematics, state: &mut ContactHistory) -> Response {
+        self.force(kin, state, Mode::of(kin))
+    }
+
+    fn report(&self, kin: &PairKinematics, state: &ContactHistory) -> Response {
+        let mut copy = *state;
+        self.force(kin, &mut copy, Mode::Report)
+    }
+}
