@@ -352,6 +352,17 @@ impl Simulation {
         self.compute_forces(false);
     }
 
+    /// Sets the time step. At step 0 the set-up forces are computed again
+    /// with it (they may depend on it: LIGGGHTS's rolling torque adds one
+    /// increment at set-up); no history is advanced, so for every other law
+    /// this changes nothing.
+    pub fn set_time_step(&mut self, dt: f64) {
+        self.settings.dt = dt;
+        if self.ready && self.step == 0 {
+            self.compute_forces(false);
+        }
+    }
+
     /// One time step, from step n to n+1. The stages, in order:
     /// 1. kick (the whole step for leap-frog, half for Verlet) with the forces of step n;
     /// 2. prescribed velocities for the coming interval;

@@ -26,6 +26,9 @@ pub struct PairKinematics {
     /// Velocity of B's material point at the contact minus A's, m/s (zero
     /// unless computed: see [`with_relative_velocity`]).
     pub relative_velocity: Vec3,
+    /// Angular velocity of B minus A's, rad/s (zero unless computed, as
+    /// `relative_velocity`).
+    pub relative_angular_velocity: Vec3,
     /// Whether this is a step that advances histories (false at set-up).
     pub advance: bool,
     /// Contact point minus centre of A, m (zero for a wall).
@@ -193,6 +196,7 @@ pub fn sphere_sphere_at_rest(a: &BodyState, b: &BodyState, dt: f64) -> PairKinem
         mass_a: a.mass,
         mass_b: b.mass,
         relative_velocity: Vec3::zeros(),
+        relative_angular_velocity: Vec3::zeros(),
         advance: false,
         branch_a,
         branch_b,
@@ -210,6 +214,7 @@ pub fn sphere_sphere_at_rest(a: &BodyState, b: &BodyState, dt: f64) -> PairKinem
 pub fn with_relative_velocity(k: &mut PairKinematics, a: &BodyState, b: &BodyState) {
     k.relative_velocity =
         (b.velocity + b.angular_velocity.cross(&k.branch_b)) - (a.velocity + a.angular_velocity.cross(&k.branch_a));
+    k.relative_angular_velocity = b.angular_velocity - a.angular_velocity;
 }
 
 /// Completes kinematics from [`sphere_sphere_at_rest`] with the increments
@@ -246,6 +251,7 @@ pub fn wall_sphere(
         mass_a: f64::INFINITY,
         mass_b: b.mass,
         relative_velocity: Vec3::zeros(),
+        relative_angular_velocity: Vec3::zeros(),
         advance: false,
         branch_a: Vec3::zeros(),
         branch_b,
@@ -266,6 +272,7 @@ pub fn wall_sphere(
 fn fill_increments(k: &mut PairKinematics, vc: Vec3, wa: Vec3, wb: Vec3, old_normal: Option<Vec3>) {
     let n = k.normal;
     k.relative_velocity = vc;
+    k.relative_angular_velocity = wb - wa;
     k.advance = true;
     let du = vc * k.dt;
     k.normal_increment = du.dot(&n);
@@ -364,6 +371,7 @@ fn fill_midstep_increments(
 ) {
     let n = k.normal;
     k.relative_velocity = vc;
+    k.relative_angular_velocity = wb - wa;
     k.advance = true;
     let twist = 0.5 * (wa + wb).dot(&n_mid) * k.dt;
     let second_half = FrameTransport::new(n_mid, n, 0.5 * twist);

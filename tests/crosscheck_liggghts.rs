@@ -47,7 +47,13 @@ fn scene_for(case: &toml::Value) -> (String, u64, u64) {
         None => 0.0,
         Some(other) => panic!("cohesion {other} is not mirrored"),
     };
-    assert!(law.get("rolling").is_none(), "rolling friction is not mirrored yet");
+    let rolling = match law.get("rolling").and_then(|r| r.as_str()) {
+        Some(model) => format!(
+            "rolling = \"{model}\"\nrolling_friction = {:e}\n",
+            num(&law["rolling_friction"])
+        ),
+        None => String::new(),
+    };
     let mut s = format!(
         "[simulation]\nsteps = {steps}\ntime_step = {dt:e}\nallow_supercritical = true\n\
          integrator = \"velocity_verlet\"\nskin = {skin:e}\n",
@@ -59,12 +65,24 @@ fn scene_for(case: &toml::Value) -> (String, u64, u64) {
     }
     for (i, p) in particles.iter().enumerate() {
         let x = vec3(&p["position"]);
+        // LIGGGHTS sets a driven atom's spin before each run, so the set-up
+        // forces of step 0 already see the first phase's spin (its velocity
+        // comes from `fix move`, only from step 1).
+        let w = phases[0]
+            .get("angular_velocity")
+            .and_then(|t| t.get(i.to_string()))
+            .map(vec3)
+            .unwrap_or([0.0; 3]);
         s += &format!(
-            "\n[[particle]]\nposition = [{:e}, {:e}, {:e}]\nradius = {:e}\nmaterial = \"m{i}\"\n",
+            "\n[[particle]]\nposition = [{:e}, {:e}, {:e}]\nradius = {:e}\nmaterial = \"m{i}\"\n\
+             angular_velocity = [{:e}, {:e}, {:e}]\n",
             x[0],
             x[1],
             x[2],
-            num(&p["radius"])
+            num(&p["radius"]),
+            w[0],
+            w[1],
+            w[2]
         );
         assert_ne!(
             p.get("motion").and_then(|m| m.as_str()),
@@ -75,7 +93,7 @@ fn scene_for(case: &toml::Value) -> (String, u64, u64) {
     let family = case["case"]["law"].as_str().unwrap();
     s += &format!(
         "\n[[contact_law]]\nlaw = \"{family}\"\nmaterials = [\"m0\", \"m1\"]\nyoung = {:e}\npoisson = {:e}\n\
-         restitution = {:e}\nfriction = {:e}\ncohesion_energy_density = {cohesion:e}\n",
+         restitution = {:e}\nfriction = {:e}\ncohesion_energy_density = {cohesion:e}\n{rolling}",
         num(&law["young"]),
         num(&law["poisson"]),
         num(&law["restitution"]),
@@ -224,6 +242,12 @@ fn replay(case_name: &str) -> BTreeMap<&'static str, f64> {
             .entry("pair fs")
             .or_default()
             .push(r.shear_force, rows[0][12].parse().unwrap());
+        for (k, col) in [(8, r.moment_on_b.x), (9, r.moment_on_b.y), (10, r.moment_on_b.z)] {
+            errors
+                .entry("pair moment")
+                .or_default()
+                .push(col, rows[0][k].parse().unwrap());
+        }
         for row in &particles[&step] {
             let id: usize = row[2].parse().unwrap();
             for (family, columns) in families {
@@ -253,7 +277,7 @@ fn replay(case_name: &str) -> BTreeMap<&'static str, f64> {
         .map(|(k, f)| {
             let floor = match *k {
                 "pair force" | "pair fn" | "pair fs" | "force" => force_floor,
-                "torque" => force_floor * radius,
+                "torque" | "pair moment" => force_floor * radius,
                 _ => 1e-3 * f.scale(),
             };
             (*k, f.error(floor))
@@ -300,4 +324,29 @@ fn hertz_shear_to_coulomb_slip_and_back_matches_liggghts() {
 #[test]
 fn hertz_normal_load_unload_with_sjkr_cohesion_matches_liggghts() {
     assert_agrees("liggghts_hertz_normal");
+}
+
+#[test]
+fn hooke_epsd2_rolling_matches_liggghts() {
+    assert_agrees("liggghts_hooke_rolling");
+}
+
+#[test]
+fn hooke_twist_about_the_normal_matches_liggghts() {
+    assert_agrees("liggghts_hooke_twist");
+}
+
+#[test]
+fn hertz_epsd2_rolling_matches_liggghts() {
+    assert_agrees("liggghts_hertz_rolling");
+}
+
+#[test]
+fn hertz_twist_about_the_normal_matches_liggghts() {
+    assert_agrees("liggghts_hertz_twist");
+}
+
+#[test]
+fn hertz_cdt_rolling_matches_liggghts() {
+    assert_agrees("liggghts_hertz_rolling_cdt");
 }

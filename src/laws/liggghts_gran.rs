@@ -20,6 +20,7 @@
 //! ([`crate::laws::ContactModel::reads_velocity`]).
 
 use super::{ContactHistory, Response};
+use crate::Vec3;
 use crate::geometry::PairKinematics;
 use std::f64::consts::PI;
 
@@ -39,6 +40,24 @@ impl Mode {
     pub(crate) fn of(kin: &PairKinematics) -> Mode {
         if kin.advance { Mode::Step } else { Mode::Setup }
     }
+}
+
+/// LIGGGHTS's rolling friction models (`torsionTorque off`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Rolling {
+    /// No rolling resistance.
+    None,
+    /// epsd2: an elastic-plastic rolling torque with stiffness k_t R*^2,
+    /// capped at mu_r |F_n| R*, kept in the history (lab frame).
+    Epsd2 {
+        /// Rolling friction coefficient mu_r.
+        coefficient: f64,
+    },
+    /// cdt: a constant torque mu_r k_n delta R* against the relative spin.
+    Cdt {
+        /// Rolling friction coefficient mu_r.
+        coefficient: f64,
+    },
 }
 
 /// Stiffness and damping of one pair at one step.
@@ -93,7 +112,14 @@ pub(crate) fn force(
     c: &Coefficients,
     friction: f64,
     cohesion_energy_density: f64,
+    rolling: Rolling,
 ) -> Response {
+    // Before its first step a pair reports what the set-up applied.
+    let mode = if mode == Mode::Report && !state.stepped {
+        Mode::Setup
+    } else {
+        mode
+    };
     let n = kin.normal;
     let vn = kin.relative_velocity.dot(&n);
     let vt = kin.relative_velocity - n * vn;
@@ -125,13 +151,64 @@ pub(crate) fn force(
     }
     if mode == Mode::Step {
         state.sliding = sliding;
+        state.stepped = true;
     }
+    let moment = rolling_moment(kin, state, mode, c, normal, rolling);
     let total_normal = normal + attraction;
+    let twist = moment.dot(&n);
     Response {
         force_on_b: n * total_normal + tangential,
+        moment_on_b: moment,
         normal_force: total_normal,
         shear_force: tangential.norm(),
-        ..Response::default()
+        twist_moment: twist,
+        bending_moment: (moment - n * twist).norm(),
+        failure: None,
+    }
+}
+
+/// The rolling torque on B, N m. `normal` is F_n without cohesion.
+fn rolling_moment(
+    kin: &PairKinematics,
+    state: &mut ContactHistory,
+    mode: Mode,
+    c: &Coefficients,
+    normal: f64,
+    rolling: Rolling,
+) -> Vec3 {
+    let n = kin.normal;
+    // LIGGGHTS's dw = w_i - w_j with i = A, projected on the contact plane.
+    let dw = -kin.relative_angular_velocity;
+    let dw = dw - n * dw.dot(&n);
+    let r_star = effective_radius(kin);
+    match rolling {
+        Rolling::None => Vec3::zeros(),
+        Rolling::Epsd2 { coefficient } => {
+            if mode == Mode::Report {
+                return state.rolling;
+            }
+            let kr = c.kt * r_star * r_star;
+            let mut m = state.rolling + dw * (kin.dt * kr);
+            let limit = normal.abs() * r_star * coefficient;
+            let magnitude = m.norm();
+            if magnitude > limit {
+                m *= limit / magnitude;
+            }
+            if mode == Mode::Step {
+                state.rolling = m;
+            }
+            m
+        }
+        Rolling::Cdt { coefficient } => {
+            // LIGGGHTS takes |dw| before projecting, then projects the torque.
+            let dw_full = -kin.relative_angular_velocity;
+            let magnitude = dw_full.norm();
+            if magnitude == 0.0 {
+                return Vec3::zeros();
+            }
+            let m = dw_full * (coefficient * c.kn * kin.overlap * r_star / magnitude);
+            m - n * m.dot(&n)
+        }
     }
 }
 

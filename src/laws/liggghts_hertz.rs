@@ -6,7 +6,7 @@
 //! The normal force, cohesion and tangential history are those of
 //! [`super::liggghts_gran`].
 
-use super::liggghts_gran::{self, Coefficients, Mode};
+use super::liggghts_gran::{self, Coefficients, Mode, Rolling};
 use super::{ContactHistory, Law, Response};
 use crate::geometry::PairKinematics;
 use std::f64::consts::PI;
@@ -24,6 +24,8 @@ pub struct LiggghtsHertz {
     pub friction: f64,
     /// sjkr cohesion energy density k_c, J/m^3 (0: no cohesion).
     pub cohesion_energy_density: f64,
+    /// Rolling friction model.
+    pub rolling: Rolling,
 }
 
 /// sqrt(5/6) as LIGGGHTS writes it (0.91287092917527685576, which rounds to
@@ -72,7 +74,15 @@ impl LiggghtsHertz {
             return Response::default();
         }
         let c = self.coefficients(kin);
-        liggghts_gran::force(kin, state, mode, &c, self.friction, self.cohesion_energy_density)
+        liggghts_gran::force(
+            kin,
+            state,
+            mode,
+            &c,
+            self.friction,
+            self.cohesion_energy_density,
+            self.rolling,
+        )
     }
 }
 
@@ -82,6 +92,8 @@ impl Law for LiggghtsHertz {
     const HISTORY: &'static [&'static str] = &[
         "tangential: the shear displacement of B relative to A, m",
         "sliding: whether the last update was at the Coulomb limit",
+        "rolling: epsd2's rolling torque on B, N m, global components",
+        "stepped: whether a step has advanced the history yet",
     ];
 
     #[inline]

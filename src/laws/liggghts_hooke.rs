@@ -5,7 +5,7 @@
 //! force, cohesion and tangential history are those of
 //! [`super::liggghts_gran`].
 
-use super::liggghts_gran::{self, Coefficients, Mode};
+use super::liggghts_gran::{self, Coefficients, Mode, Rolling};
 use super::{ContactHistory, Law, Response};
 use crate::geometry::PairKinematics;
 use std::f64::consts::PI;
@@ -23,6 +23,8 @@ pub struct LiggghtsHooke {
     pub characteristic_velocity: f64,
     /// sjkr cohesion energy density k_c, J/m^3 (0: no cohesion).
     pub cohesion_energy_density: f64,
+    /// Rolling friction model.
+    pub rolling: Rolling,
 }
 
 impl LiggghtsHooke {
@@ -68,7 +70,15 @@ impl LiggghtsHooke {
             return Response::default();
         }
         let c = self.coefficients(kin);
-        liggghts_gran::force(kin, state, mode, &c, self.friction, self.cohesion_energy_density)
+        liggghts_gran::force(
+            kin,
+            state,
+            mode,
+            &c,
+            self.friction,
+            self.cohesion_energy_density,
+            self.rolling,
+        )
     }
 }
 
@@ -78,6 +88,8 @@ impl Law for LiggghtsHooke {
     const HISTORY: &'static [&'static str] = &[
         "tangential: the shear displacement of B relative to A, m",
         "sliding: whether the last update was at the Coulomb limit",
+        "rolling: epsd2's rolling torque on B, N m, global components",
+        "stepped: whether a step has advanced the history yet",
     ];
 
     #[inline]

@@ -34,6 +34,12 @@ pub struct ContactHistory {
     /// Whether the last update was capped by Coulomb's limit (LIGGGHTS: the
     /// force then carries no damping term).
     pub sliding: bool,
+    /// The rolling history: LIGGGHTS epsd2's rolling torque on B (N m, in
+    /// global components, never rotated).
+    pub rolling: Vec3,
+    /// Whether the history has been advanced by a step yet (LIGGGHTS: the
+    /// set-up force adds an unsaved rolling increment).
+    pub stepped: bool,
 }
 
 /// What a law returns for one pair at one step.

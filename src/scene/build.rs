@@ -149,6 +149,24 @@ fn liggghts_granular(
     })
 }
 
+fn liggghts_rolling(f: &str, model: RollingSpec, coefficient: f64) -> R<crate::laws::liggghts_gran::Rolling> {
+    use crate::laws::liggghts_gran::Rolling;
+    let coefficient = non_negative(&format!("{f}.rolling_friction"), coefficient)?;
+    Ok(match model {
+        RollingSpec::None => {
+            if coefficient != 0.0 {
+                return Err(SceneError::new(
+                    format!("{f}.rolling_friction"),
+                    "is given but rolling is \"none\": set rolling = \"epsd2\" or \"cdt\"",
+                ));
+            }
+            Rolling::None
+        }
+        RollingSpec::Epsd2 => Rolling::Epsd2 { coefficient },
+        RollingSpec::Cdt => Rolling::Cdt { coefficient },
+    })
+}
+
 /// Checks that `id` names one of the `n` particles.
 fn particle_id(field: &str, id: u32, n: usize) -> R<usize> {
     if (id as usize) < n {
@@ -547,11 +565,14 @@ impl Scene {
                     friction,
                     characteristic_velocity,
                     cohesion_energy_density,
+                    rolling,
+                    rolling_friction,
                 } => {
                     let g = liggghts_granular(&f, *young, *poisson, *restitution, *friction, *cohesion_energy_density)?;
                     (
                         m,
                         Some(ContactModel::LiggghtsHooke(LiggghtsHooke {
+                            rolling: liggghts_rolling(&f, *rolling, *rolling_friction)?,
                             effective_modulus: g.effective_modulus,
                             ln_restitution: g.ln_restitution,
                             friction: g.friction,
@@ -570,11 +591,14 @@ impl Scene {
                     restitution,
                     friction,
                     cohesion_energy_density,
+                    rolling,
+                    rolling_friction,
                 } => {
                     let g = liggghts_granular(&f, *young, *poisson, *restitution, *friction, *cohesion_energy_density)?;
                     (
                         m,
                         Some(ContactModel::LiggghtsHertz(LiggghtsHertz {
+                            rolling: liggghts_rolling(&f, *rolling, *rolling_friction)?,
                             effective_modulus: g.effective_modulus,
                             effective_shear_modulus: g.effective_shear_modulus,
                             ln_restitution: g.ln_restitution,
@@ -965,7 +989,7 @@ impl Scene {
                 ));
             }
         };
-        sim.settings.dt = dt;
+        sim.set_time_step(dt);
         let steps = match steps_or_duration {
             Ok(n) => n,
             Err(d) => (d / dt).round().max(1.0) as u64,

@@ -118,6 +118,19 @@ pub enum IntegratorSpec {
     Leapfrog,
 }
 
+/// LIGGGHTS's rolling friction models.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum RollingSpec {
+    /// None.
+    #[default]
+    None,
+    /// epsd2.
+    Epsd2,
+    /// cdt.
+    Cdt,
+}
+
 /// Names of [`crate::geometry::IncrementGeometry`].
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
@@ -268,6 +281,12 @@ pub enum ContactLawSpec {
         /// sjkr cohesion energy density, J/m^3 (0: no cohesion).
         #[serde(default)]
         cohesion_energy_density: f64,
+        /// Rolling friction: "none" (default), "epsd2" or "cdt".
+        #[serde(default)]
+        rolling: RollingSpec,
+        /// Rolling friction coefficient mu_r (with epsd2 or cdt).
+        #[serde(default)]
+        rolling_friction: f64,
     },
     /// LIGGGHTS 3.8.0 `model hertz tangential history` (optionally `cohesion sjkr`).
     LiggghtsHertz {
@@ -284,6 +303,12 @@ pub enum ContactLawSpec {
         /// sjkr cohesion energy density, J/m^3 (0: no cohesion).
         #[serde(default)]
         cohesion_energy_density: f64,
+        /// Rolling friction: "none" (default), "epsd2" or "cdt".
+        #[serde(default)]
+        rolling: RollingSpec,
+        /// Rolling friction coefficient mu_r (with epsd2 or cdt).
+        #[serde(default)]
+        rolling_friction: f64,
     },
     /// No interaction: the materials pass through each other.
     None {
