@@ -24,6 +24,9 @@ pub struct Settings {
     pub gravity: Vec3,
     /// Where the increments of a step are measured.
     pub increments: IncrementGeometry,
+    /// Steps (sorted) at whose positions the neighbour list is rebuilt
+    /// whatever the skin says, as LIGGGHTS does at each `run` set-up.
+    pub rebuild_at_steps: Vec<u64>,
 }
 
 /// A bond break, as written to `breaks.csv`.
@@ -363,7 +366,8 @@ impl Simulation {
         }
     }
 
-    /// One time step, from step n to n+1. The stages, in order:
+    /// One time step, from step n to n+1. The stages, in order (after any
+    /// rebuild asked for at step n by `rebuild_at_steps`):
     /// 1. kick (the whole step for leap-frog, half for Verlet) with the forces of step n;
     /// 2. prescribed velocities for the coming interval;
     /// 3. drift of particles and walls;
@@ -372,6 +376,10 @@ impl Simulation {
     /// 6. Verlet's second half kick.
     pub fn advance(&mut self) -> Result<(), RunError> {
         self.initialize();
+        // 0. a rebuild asked for at this step's positions
+        if self.settings.rebuild_at_steps.binary_search(&self.step).is_ok() {
+            self.neighbors.rebuild(&self.particles, &self.walls, &self.pairs);
+        }
         let s = &self.settings;
         let (dt, gravity, damping) = (s.dt, s.gravity, s.damping);
         let verlet = s.integrator == Integrator::VelocityVerlet;

@@ -47,16 +47,36 @@ fn scene_for(case: &toml::Value) -> (String, u64, u64) {
         None => 0.0,
         Some(other) => panic!("cohesion {other} is not mirrored"),
     };
-    let rolling = match law.get("rolling").and_then(|r| r.as_str()) {
+    let mut rolling = match law.get("rolling").and_then(|r| r.as_str()) {
         Some(model) => format!(
             "rolling = \"{model}\"\nrolling_friction = {:e}\n",
             num(&law["rolling_friction"])
         ),
         None => String::new(),
     };
+    for switch in ["limit_force", "tangential_damping", "kt_to_kn"] {
+        if let Some(on) = law.get(switch).and_then(|v| v.as_bool()) {
+            rolling += &format!("{switch} = {on}\n");
+        }
+    }
+    for unmirrored in ["torsion_torque", "tangential_reduce"] {
+        assert!(law.get(unmirrored).is_none(), "{unmirrored} is not mirrored");
+    }
+    // Each phase that is not `continue_run` is a new LIGGGHTS `run`, whose
+    // set-up rebuilds the neighbour list at the positions it starts from.
+    let mut rebuilds = Vec::new();
+    let mut start = 0;
+    for (k, ph) in phases.iter().enumerate() {
+        let continues = ph.get("continue_run").and_then(|c| c.as_bool()).unwrap_or(false);
+        if k > 0 && !continues {
+            rebuilds.push(start.to_string());
+        }
+        start += ph["steps"].as_integer().unwrap() as u64;
+    }
     let mut s = format!(
         "[simulation]\nsteps = {steps}\ntime_step = {dt:e}\nallow_supercritical = true\n\
-         integrator = \"velocity_verlet\"\nskin = {skin:e}\n",
+         integrator = \"velocity_verlet\"\nskin = {skin:e}\nrebuild_at_steps = [{}]\n",
+        rebuilds.join(", "),
         skin = num(&law["neighbor_skin"])
     );
     let particles = case["particle"].as_array().unwrap();
@@ -67,27 +87,36 @@ fn scene_for(case: &toml::Value) -> (String, u64, u64) {
         let x = vec3(&p["position"]);
         // LIGGGHTS sets a driven atom's spin before each run, so the set-up
         // forces of step 0 already see the first phase's spin (its velocity
-        // comes from `fix move`, only from step 1).
-        let w = phases[0]
-            .get("angular_velocity")
-            .and_then(|t| t.get(i.to_string()))
-            .map(vec3)
-            .unwrap_or([0.0; 3]);
+        // comes from `fix move`, only from step 1). A free atom starts with
+        // its own velocity and spin (v(0) of velocity Verlet).
+        let free = p.get("motion").and_then(|m| m.as_str()) == Some("free");
+        let w = if free {
+            p.get("angular_velocity").map(vec3).unwrap_or([0.0; 3])
+        } else {
+            phases[0]
+                .get("angular_velocity")
+                .and_then(|t| t.get(i.to_string()))
+                .map(vec3)
+                .unwrap_or([0.0; 3])
+        };
+        let v = if free {
+            p.get("velocity").map(vec3).unwrap_or([0.0; 3])
+        } else {
+            [0.0; 3]
+        };
         s += &format!(
             "\n[[particle]]\nposition = [{:e}, {:e}, {:e}]\nradius = {:e}\nmaterial = \"m{i}\"\n\
-             angular_velocity = [{:e}, {:e}, {:e}]\n",
+             velocity = [{:e}, {:e}, {:e}]\nangular_velocity = [{:e}, {:e}, {:e}]\n",
             x[0],
             x[1],
             x[2],
             num(&p["radius"]),
+            v[0],
+            v[1],
+            v[2],
             w[0],
             w[1],
             w[2]
-        );
-        assert_ne!(
-            p.get("motion").and_then(|m| m.as_str()),
-            Some("free"),
-            "free particles: not in this test yet"
         );
     }
     let family = case["case"]["law"].as_str().unwrap();
@@ -104,7 +133,10 @@ fn scene_for(case: &toml::Value) -> (String, u64, u64) {
         "liggghts_hertz" => {}
         other => panic!("{other} is not a LIGGGHTS law"),
     }
-    for i in 0..particles.len() {
+    for (i, p) in particles.iter().enumerate() {
+        if p.get("motion").and_then(|m| m.as_str()) == Some("free") {
+            continue;
+        }
         let key = i.to_string();
         let segments: Vec<String> = phases
             .iter()
@@ -349,4 +381,34 @@ fn hertz_twist_about_the_normal_matches_liggghts() {
 #[test]
 fn hertz_cdt_rolling_matches_liggghts() {
     assert_agrees("liggghts_hertz_rolling_cdt");
+}
+
+#[test]
+fn hooke_with_limit_force_no_tangential_damping_and_kt_to_kn_matches_liggghts() {
+    assert_agrees("liggghts_hooke_options");
+}
+
+#[test]
+fn hooke_combined_path_with_history_resumed_after_separation_matches_liggghts() {
+    assert_agrees("liggghts_hooke_combined");
+}
+
+#[test]
+fn hooke_history_dropped_by_a_rebuild_in_the_gap_matches_liggghts() {
+    assert_agrees("liggghts_hooke_history_dropped");
+}
+
+#[test]
+fn hertz_combined_path_matches_liggghts() {
+    assert_agrees("liggghts_hertz_combined");
+}
+
+#[test]
+fn hooke_free_oblique_impact_with_spin_matches_liggghts() {
+    assert_agrees("liggghts_hooke_impact");
+}
+
+#[test]
+fn hertz_free_oblique_impact_with_spin_matches_liggghts() {
+    assert_agrees("liggghts_hertz_impact");
 }

@@ -31,8 +31,6 @@ pub(crate) enum Mode {
     Step,
     /// LIGGGHTS's set-up: the same force, the history left as it is.
     Setup,
-    /// Recording: the force the last step applied, from the stored history.
-    Report,
 }
 
 impl Mode {
@@ -58,6 +56,35 @@ pub enum Rolling {
         /// Rolling friction coefficient mu_r.
         coefficient: f64,
     },
+}
+
+/// LIGGGHTS `pair gran` switches that bondlab mirrors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Switches {
+    /// `limitForce on`: a tensile F_n (damping while separating) becomes 0.
+    pub limit_force: bool,
+    /// `tangential_damping on` (LIGGGHTS's default): gamma_t as computed;
+    /// off: gamma_t = 0.
+    pub tangential_damping: bool,
+}
+
+impl Default for Switches {
+    fn default() -> Self {
+        Self {
+            limit_force: false,
+            tangential_damping: true,
+        }
+    }
+}
+
+/// What a LIGGGHTS law adds to its normal model: friction, cohesion,
+/// rolling resistance and the switches.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Models {
+    pub friction: f64,
+    pub cohesion_energy_density: f64,
+    pub rolling: Rolling,
+    pub switches: Switches,
 }
 
 /// Stiffness and damping of one pair at one step.
@@ -104,26 +131,28 @@ fn cohesion(kin: &PairKinematics, energy_density: f64) -> f64 {
     -energy_density * area
 }
 
-/// The pair's force in `mode`, from its coefficients.
+/// The force of a touching pair in `mode`, from its coefficients.
 pub(crate) fn force(
     kin: &PairKinematics,
     state: &mut ContactHistory,
     mode: Mode,
     c: &Coefficients,
-    friction: f64,
-    cohesion_energy_density: f64,
-    rolling: Rolling,
+    models: &Models,
 ) -> Response {
-    // Before its first step a pair reports what the set-up applied.
-    let mode = if mode == Mode::Report && !state.stepped {
-        Mode::Setup
-    } else {
-        mode
-    };
+    let Models {
+        friction,
+        cohesion_energy_density,
+        rolling,
+        switches,
+    } = *models;
     let n = kin.normal;
     let vn = kin.relative_velocity.dot(&n);
     let vt = kin.relative_velocity - n * vn;
-    let normal = c.kn * kin.overlap - c.gamma_n * vn;
+    let mut normal = c.kn * kin.overlap - c.gamma_n * vn;
+    if switches.limit_force && normal < 0.0 {
+        normal = 0.0;
+    }
+    let gamma_t = if switches.tangential_damping { c.gamma_t } else { 0.0 };
     let attraction = cohesion(kin, cohesion_energy_density);
     if mode == Mode::Step {
         let h = state.tangential + kin.shear_increment;
@@ -133,36 +162,43 @@ pub(crate) fn force(
     let elastic = c.kt * h.norm();
     let limit = friction * normal.abs();
     let mut tangential = -h * c.kt;
-    let sliding = match mode {
-        // The branch the step took: recomputing the test on a history reset
-        // to the limit could flip it by an ulp.
-        Mode::Report => state.sliding,
-        Mode::Step | Mode::Setup => elastic > limit,
-    };
-    if sliding {
-        if mode != Mode::Report {
-            tangential *= limit / elastic;
-        }
+    if elastic > limit {
+        tangential *= limit / elastic;
         if mode == Mode::Step {
             state.tangential = -tangential / c.kt;
         }
     } else {
-        tangential -= vt * c.gamma_t;
-    }
-    if mode == Mode::Step {
-        state.sliding = sliding;
-        state.stepped = true;
+        tangential -= vt * gamma_t;
     }
     let moment = rolling_moment(kin, state, mode, c, normal, rolling);
-    let total_normal = normal + attraction;
-    let twist = moment.dot(&n);
+    // Kept for recording: the damping read velocities that the integrator
+    // has moved on from by the time the step is recorded.
+    state.applied_force = n * (normal + attraction) + tangential;
+    state.applied_moment = moment;
+    report(kin, state)
+}
+
+/// A pair apart: no force, and none to report; the history is kept.
+pub(crate) fn apart(state: &mut ContactHistory) -> Response {
+    state.applied_force = Vec3::zeros();
+    state.applied_moment = Vec3::zeros();
+    Response::default()
+}
+
+/// The force and moment the last computation applied, with the scalar
+/// diagnostics in the current contact frame.
+pub(crate) fn report(kin: &PairKinematics, state: &ContactHistory) -> Response {
+    let n = kin.normal;
+    let (f, m) = (state.applied_force, state.applied_moment);
+    let normal_force = f.dot(&n);
+    let twist = m.dot(&n);
     Response {
-        force_on_b: n * total_normal + tangential,
-        moment_on_b: moment,
-        normal_force: total_normal,
-        shear_force: tangential.norm(),
+        force_on_b: f,
+        moment_on_b: m,
+        normal_force,
+        shear_force: (f - n * normal_force).norm(),
         twist_moment: twist,
-        bending_moment: (moment - n * twist).norm(),
+        bending_moment: (m - n * twist).norm(),
         failure: None,
     }
 }
@@ -184,9 +220,6 @@ fn rolling_moment(
     match rolling {
         Rolling::None => Vec3::zeros(),
         Rolling::Epsd2 { coefficient } => {
-            if mode == Mode::Report {
-                return state.rolling;
-            }
             let kr = c.kt * r_star * r_star;
             let mut m = state.rolling + dw * (kin.dt * kr);
             let limit = normal.abs() * r_star * coefficient;

@@ -6,7 +6,7 @@
 //! The normal force, cohesion and tangential history are those of
 //! [`super::liggghts_gran`].
 
-use super::liggghts_gran::{self, Coefficients, Mode, Rolling};
+use super::liggghts_gran::{self, Coefficients, Mode, Rolling, Switches};
 use super::{ContactHistory, Law, Response};
 use crate::geometry::PairKinematics;
 use std::f64::consts::PI;
@@ -26,6 +26,8 @@ pub struct LiggghtsHertz {
     pub cohesion_energy_density: f64,
     /// Rolling friction model.
     pub rolling: Rolling,
+    /// `limitForce`, `tangential_damping`.
+    pub switches: Switches,
 }
 
 /// sqrt(5/6) as LIGGGHTS writes it (0.91287092917527685576, which rounds to
@@ -71,18 +73,16 @@ impl LiggghtsHertz {
 
     fn force(&self, kin: &PairKinematics, state: &mut ContactHistory, mode: Mode) -> Response {
         if !kin.touching() {
-            return Response::default();
+            return liggghts_gran::apart(state);
         }
         let c = self.coefficients(kin);
-        liggghts_gran::force(
-            kin,
-            state,
-            mode,
-            &c,
-            self.friction,
-            self.cohesion_energy_density,
-            self.rolling,
-        )
+        let models = liggghts_gran::Models {
+            friction: self.friction,
+            cohesion_energy_density: self.cohesion_energy_density,
+            rolling: self.rolling,
+            switches: self.switches,
+        };
+        liggghts_gran::force(kin, state, mode, &c, &models)
     }
 }
 
@@ -91,9 +91,8 @@ impl Law for LiggghtsHertz {
     const NAME: &'static str = "liggghts_hertz";
     const HISTORY: &'static [&'static str] = &[
         "tangential: the shear displacement of B relative to A, m",
-        "sliding: whether the last update was at the Coulomb limit",
         "rolling: epsd2's rolling torque on B, N m, global components",
-        "stepped: whether a step has advanced the history yet",
+        "applied_force, applied_moment: what the last computation applied, for recording",
     ];
 
     #[inline]
@@ -102,7 +101,6 @@ impl Law for LiggghtsHertz {
     }
 
     fn report(&self, kin: &PairKinematics, state: &ContactHistory) -> Response {
-        let mut copy = *state;
-        self.force(kin, &mut copy, Mode::Report)
+        liggghts_gran::report(kin, state)
     }
 }

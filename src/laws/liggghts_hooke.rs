@@ -5,7 +5,7 @@
 //! force, cohesion and tangential history are those of
 //! [`super::liggghts_gran`].
 
-use super::liggghts_gran::{self, Coefficients, Mode, Rolling};
+use super::liggghts_gran::{self, Coefficients, Mode, Rolling, Switches};
 use super::{ContactHistory, Law, Response};
 use crate::geometry::PairKinematics;
 use std::f64::consts::PI;
@@ -25,6 +25,10 @@ pub struct LiggghtsHooke {
     pub cohesion_energy_density: f64,
     /// Rolling friction model.
     pub rolling: Rolling,
+    /// `limitForce`, `tangential_damping`.
+    pub switches: Switches,
+    /// `ktToKnUser on`: k_t = 0.285714286 k_n (else k_t = k_n).
+    pub kt_to_kn: bool,
 }
 
 impl LiggghtsHooke {
@@ -44,7 +48,7 @@ impl LiggghtsHooke {
         let gamma_n = (4. * m_star * kn * ln_e * ln_e / (ln_e * ln_e + PI * PI)).sqrt();
         Coefficients {
             kn,
-            kt: kn,
+            kt: if self.kt_to_kn { kn * 0.285714286 } else { kn },
             gamma_n,
             gamma_t: gamma_n,
         }
@@ -67,18 +71,16 @@ impl LiggghtsHooke {
 
     fn force(&self, kin: &PairKinematics, state: &mut ContactHistory, mode: Mode) -> Response {
         if !kin.touching() {
-            return Response::default();
+            return liggghts_gran::apart(state);
         }
         let c = self.coefficients(kin);
-        liggghts_gran::force(
-            kin,
-            state,
-            mode,
-            &c,
-            self.friction,
-            self.cohesion_energy_density,
-            self.rolling,
-        )
+        let models = liggghts_gran::Models {
+            friction: self.friction,
+            cohesion_energy_density: self.cohesion_energy_density,
+            rolling: self.rolling,
+            switches: self.switches,
+        };
+        liggghts_gran::force(kin, state, mode, &c, &models)
     }
 }
 
@@ -87,9 +89,8 @@ impl Law for LiggghtsHooke {
     const NAME: &'static str = "liggghts_hooke";
     const HISTORY: &'static [&'static str] = &[
         "tangential: the shear displacement of B relative to A, m",
-        "sliding: whether the last update was at the Coulomb limit",
         "rolling: epsd2's rolling torque on B, N m, global components",
-        "stepped: whether a step has advanced the history yet",
+        "applied_force, applied_moment: what the last computation applied, for recording",
     ];
 
     #[inline]
@@ -98,7 +99,6 @@ impl Law for LiggghtsHooke {
     }
 
     fn report(&self, kin: &PairKinematics, state: &ContactHistory) -> Response {
-        let mut copy = *state;
-        self.force(kin, &mut copy, Mode::Report)
+        liggghts_gran::report(kin, state)
     }
 }

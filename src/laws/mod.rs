@@ -31,15 +31,14 @@ pub struct ContactHistory {
     /// The tangential history: the linear law's shear force on B (N), or
     /// LIGGGHTS's shear displacement of B relative to A (m).
     pub tangential: Vec3,
-    /// Whether the last update was capped by Coulomb's limit (LIGGGHTS: the
-    /// force then carries no damping term).
-    pub sliding: bool,
     /// The rolling history: LIGGGHTS epsd2's rolling torque on B (N m, in
     /// global components, never rotated).
     pub rolling: Vec3,
-    /// Whether the history has been advanced by a step yet (LIGGGHTS: the
-    /// set-up force adds an unsaved rolling increment).
-    pub stepped: bool,
+    /// The force on B last applied, N (laws whose force depends on the
+    /// velocities keep it for recording).
+    pub applied_force: Vec3,
+    /// The moment on B last applied, N m (likewise).
+    pub applied_moment: Vec3,
 }
 
 /// What a law returns for one pair at one step.

@@ -8,6 +8,7 @@ use crate::engine::{MaterialPairs, Settings, Simulation};
 use crate::error::SceneError;
 use crate::geometry::IncrementGeometry;
 use crate::integrate::{Integrator, LocalDamping};
+use crate::laws::liggghts_gran::Switches;
 use crate::laws::parallel_bond::BondElastic;
 use crate::laws::{
     BondModel, BondState, ContactHistory, ContactModel, DingZhang, LiggghtsHertz, LiggghtsHooke, Linear,
@@ -567,11 +568,19 @@ impl Scene {
                     cohesion_energy_density,
                     rolling,
                     rolling_friction,
+                    limit_force,
+                    tangential_damping,
+                    kt_to_kn,
                 } => {
                     let g = liggghts_granular(&f, *young, *poisson, *restitution, *friction, *cohesion_energy_density)?;
                     (
                         m,
                         Some(ContactModel::LiggghtsHooke(LiggghtsHooke {
+                            switches: Switches {
+                                limit_force: *limit_force,
+                                tangential_damping: *tangential_damping,
+                            },
+                            kt_to_kn: *kt_to_kn,
                             rolling: liggghts_rolling(&f, *rolling, *rolling_friction)?,
                             effective_modulus: g.effective_modulus,
                             ln_restitution: g.ln_restitution,
@@ -593,11 +602,17 @@ impl Scene {
                     cohesion_energy_density,
                     rolling,
                     rolling_friction,
+                    limit_force,
+                    tangential_damping,
                 } => {
                     let g = liggghts_granular(&f, *young, *poisson, *restitution, *friction, *cohesion_energy_density)?;
                     (
                         m,
                         Some(ContactModel::LiggghtsHertz(LiggghtsHertz {
+                            switches: Switches {
+                                limit_force: *limit_force,
+                                tangential_damping: *tangential_damping,
+                            },
                             rolling: liggghts_rolling(&f, *rolling, *rolling_friction)?,
                             effective_modulus: g.effective_modulus,
                             effective_shear_modulus: g.effective_shear_modulus,
@@ -941,6 +956,12 @@ impl Scene {
                 damp_gravity: sim_spec.damp_gravity,
             },
             gravity,
+            rebuild_at_steps: {
+                let mut steps = sim_spec.rebuild_at_steps.clone();
+                steps.sort_unstable();
+                steps.dedup();
+                steps
+            },
             increments: match sim_spec.increment_geometry {
                 IncrementGeometrySpec::Current => IncrementGeometry::Current,
                 IncrementGeometrySpec::Midstep => IncrementGeometry::Midstep,

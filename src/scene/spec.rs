@@ -70,6 +70,10 @@ pub struct SimulationSpec {
     /// Where the increments of a step are measured: "current" (default) or "midstep".
     #[serde(default)]
     pub increment_geometry: IncrementGeometrySpec,
+    /// Steps at whose positions the neighbour list is rebuilt whatever the
+    /// skin says (LIGGGHTS rebuilds at every `run` set-up).
+    #[serde(default)]
+    pub rebuild_at_steps: Vec<u64>,
     /// Neighbour-list skin, m (default: 0.2 times the smallest radius).
     pub skin: Option<f64>,
     /// Largest overlap allowed between generated particles, as a fraction of
@@ -287,6 +291,15 @@ pub enum ContactLawSpec {
         /// Rolling friction coefficient mu_r (with epsd2 or cdt).
         #[serde(default)]
         rolling_friction: f64,
+        /// `limitForce on`: no tensile normal force.
+        #[serde(default)]
+        limit_force: bool,
+        /// `tangential_damping` (on by default).
+        #[serde(default = "yes")]
+        tangential_damping: bool,
+        /// `ktToKnUser on`: k_t = 2/7 k_n.
+        #[serde(default)]
+        kt_to_kn: bool,
     },
     /// LIGGGHTS 3.8.0 `model hertz tangential history` (optionally `cohesion sjkr`).
     LiggghtsHertz {
@@ -309,6 +322,12 @@ pub enum ContactLawSpec {
         /// Rolling friction coefficient mu_r (with epsd2 or cdt).
         #[serde(default)]
         rolling_friction: f64,
+        /// `limitForce on`: no tensile normal force.
+        #[serde(default)]
+        limit_force: bool,
+        /// `tangential_damping` (on by default).
+        #[serde(default = "yes")]
+        tangential_damping: bool,
     },
     /// No interaction: the materials pass through each other.
     None {
