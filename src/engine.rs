@@ -510,6 +510,30 @@ impl Simulation {
         k
     }
 
+    /// The force and moment the last force computation applied to the
+    /// unbonded pair `key` (zero if it carried none), from the loads.
+    fn applied_load(&self, key: u64, k: &PairKinematics) -> Response {
+        let load_key = |l: &PairLoad| ((l.a as u64) << 32) | l.b as u64;
+        for chunk in &self.contact_loads {
+            if let Ok(i) = chunk.binary_search_by_key(&key, load_key) {
+                let l = &chunk[i];
+                let moment = l.torque_b - k.branch_b.cross(&l.force_on_b);
+                let n = k.normal;
+                let (fn_, mt) = (l.force_on_b.dot(&n), moment.dot(&n));
+                return Response {
+                    force_on_b: l.force_on_b,
+                    moment_on_b: moment,
+                    normal_force: fn_,
+                    shear_force: (l.force_on_b - n * fn_).norm(),
+                    twist_moment: mt,
+                    bending_moment: (moment - n * mt).norm(),
+                    failure: None,
+                };
+            }
+        }
+        Response::default()
+    }
+
     /// The force and moment between two particles in their current state,
     /// and whether the pair is bonded, broken, in contact or neither.
     pub fn pair_report(&self, a: usize, b: usize) -> (PairStatus, Response) {
@@ -543,10 +567,17 @@ impl Simulation {
                 .ok()
                 .map(|i| &self.neighbors.pairs[i]);
             match found {
-                Some(c) if k.touching() => (
-                    PairStatus::Contact,
-                    self.contact_laws[c.law as usize].report(&k, &c.state),
-                ),
+                Some(c) if k.touching() => {
+                    let law = &self.contact_laws[c.law as usize];
+                    let r = if law.reads_velocity() {
+                        // Damped: what the last step applied, from its loads
+                        // (the velocities have moved on since).
+                        self.applied_load(key, &k)
+                    } else {
+                        law.report(&k, &c.state)
+                    };
+                    (PairStatus::Contact, r)
+                }
                 _ => (PairStatus::None, Response::default()),
             }
         };

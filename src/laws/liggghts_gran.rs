@@ -171,25 +171,12 @@ pub(crate) fn force(
         tangential -= vt * gamma_t;
     }
     let moment = rolling_moment(kin, state, mode, c, normal, rolling);
-    // Kept for recording: the damping read velocities that the integrator
-    // has moved on from by the time the step is recorded.
-    state.applied_force = n * (normal + attraction) + tangential;
-    state.applied_moment = moment;
-    report(kin, state)
+    response(kin, n * (normal + attraction) + tangential, moment)
 }
 
-/// A pair apart: no force, and none to report; the history is kept.
-pub(crate) fn apart(state: &mut ContactHistory) -> Response {
-    state.applied_force = Vec3::zeros();
-    state.applied_moment = Vec3::zeros();
-    Response::default()
-}
-
-/// The force and moment the last computation applied, with the scalar
-/// diagnostics in the current contact frame.
-pub(crate) fn report(kin: &PairKinematics, state: &ContactHistory) -> Response {
+/// A force and moment on B with the scalar diagnostics in the contact frame.
+pub(crate) fn response(kin: &PairKinematics, f: Vec3, m: Vec3) -> Response {
     let n = kin.normal;
-    let (f, m) = (state.applied_force, state.applied_moment);
     let normal_force = f.dot(&n);
     let twist = m.dot(&n);
     Response {

@@ -73,7 +73,7 @@ impl LiggghtsHertz {
 
     fn force(&self, kin: &PairKinematics, state: &mut ContactHistory, mode: Mode) -> Response {
         if !kin.touching() {
-            return liggghts_gran::apart(state);
+            return Response::default();
         }
         let c = self.coefficients(kin);
         let models = liggghts_gran::Models {
@@ -92,7 +92,6 @@ impl Law for LiggghtsHertz {
     const HISTORY: &'static [&'static str] = &[
         "tangential: the shear displacement of B relative to A, m",
         "rolling: epsd2's rolling torque on B, N m, global components",
-        "applied_force, applied_moment: what the last computation applied, for recording",
     ];
 
     #[inline]
@@ -100,7 +99,12 @@ impl Law for LiggghtsHertz {
         self.force(kin, state, Mode::of(kin))
     }
 
+    /// The force at the velocities in `kin`, without advancing the history.
+    /// The engine records damped laws from the loads of the last step
+    /// instead ([`crate::engine::Simulation::pair_report`]): by then the
+    /// integrator has moved the velocities on.
     fn report(&self, kin: &PairKinematics, state: &ContactHistory) -> Response {
-        liggghts_gran::report(kin, state)
+        let mut copy = *state;
+        self.force(kin, &mut copy, Mode::Setup)
     }
 }

@@ -71,7 +71,7 @@ impl LiggghtsHooke {
 
     fn force(&self, kin: &PairKinematics, state: &mut ContactHistory, mode: Mode) -> Response {
         if !kin.touching() {
-            return liggghts_gran::apart(state);
+            return Response::default();
         }
         let c = self.coefficients(kin);
         let models = liggghts_gran::Models {
@@ -90,7 +90,6 @@ impl Law for LiggghtsHooke {
     const HISTORY: &'static [&'static str] = &[
         "tangential: the shear displacement of B relative to A, m",
         "rolling: epsd2's rolling torque on B, N m, global components",
-        "applied_force, applied_moment: what the last computation applied, for recording",
     ];
 
     #[inline]
@@ -98,7 +97,12 @@ impl Law for LiggghtsHooke {
         self.force(kin, state, Mode::of(kin))
     }
 
+    /// The force at the velocities in `kin`, without advancing the history.
+    /// The engine records damped laws from the loads of the last step
+    /// instead ([`crate::engine::Simulation::pair_report`]): by then the
+    /// integrator has moved the velocities on.
     fn report(&self, kin: &PairKinematics, state: &ContactHistory) -> Response {
-        liggghts_gran::report(kin, state)
+        let mut copy = *state;
+        self.force(kin, &mut copy, Mode::Setup)
     }
 }

@@ -34,11 +34,6 @@ pub struct ContactHistory {
     /// The rolling history: LIGGGHTS epsd2's rolling torque on B (N m, in
     /// global components, never rotated).
     pub rolling: Vec3,
-    /// The force on B last applied, N (laws whose force depends on the
-    /// velocities keep it for recording).
-    pub applied_force: Vec3,
-    /// The moment on B last applied, N m (likewise).
-    pub applied_moment: Vec3,
 }
 
 /// What a law returns for one pair at one step.
