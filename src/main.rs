@@ -55,6 +55,15 @@ enum Command {
     },
 }
 
+/// Prints a line on standard output; a closed pipe (`bondlab ... | head`) is
+/// not an error worth a panic.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     // The main thread works in rayon's pool, so a parallel loop of the
@@ -86,7 +95,7 @@ fn main() -> ExitCode {
             let label = scene.display().to_string();
             match Scene::read(&scene).and_then(|s| s.build(force_dt)) {
                 Ok(b) => {
-                    println!(
+                    say!(
                         "{label}: valid; {} particles, {} walls, {} bonds, dt = {:e} s (critical estimate {:e} s), {} steps",
                         b.sim.particles.len(),
                         b.sim.walls.len(),
@@ -106,7 +115,7 @@ fn main() -> ExitCode {
             print_scene,
         } => {
             if print_scene {
-                print!("{DEFAULT_SCENE}");
+                say!("{}", DEFAULT_SCENE.trim_end());
                 return ExitCode::SUCCESS;
             }
             let scene = Scene::parse(DEFAULT_SCENE).expect("the embedded scene parses");
@@ -131,7 +140,7 @@ fn fail(label: &str, e: &dyn std::fmt::Display) -> ExitCode {
 fn finish(r: Result<runner::RunReport, bondlab::error::RunError>, out: &std::path::Path, label: &str) -> ExitCode {
     match r {
         Ok(rep) => {
-            println!(
+            say!(
                 "{label}: {} steps of {:e} s, {} particles, {} bonds ({} broken), {:.2} s wall time ({:.3e} particle-steps/s)",
                 rep.steps_done,
                 rep.dt,
@@ -141,7 +150,7 @@ fn finish(r: Result<runner::RunReport, bondlab::error::RunError>, out: &std::pat
                 rep.wall_time_s,
                 rep.particle_steps_per_second
             );
-            println!("outputs in {}/ (run.json, units.csv and the CSV files)", out.display());
+            say!("outputs in {}/ (run.json, units.csv and the CSV files)", out.display());
             ExitCode::SUCCESS
         }
         Err(bondlab::error::RunError::Scene(e)) => fail(label, &e),

@@ -246,3 +246,20 @@ fn gap_bonding_with_zero_tolerance_bonds_exactly_touching_spheres() {
     // Radii 1.0 mm and 0.8 mm at centres 1.8 mm apart touch exactly.
     assert_eq!(b.sim.bonds.len(), 1);
 }
+
+#[test]
+fn a_closed_output_pipe_is_not_a_crash() {
+    // `bondlab demo | head -1`: the reader goes away after the first line.
+    let tmp = tempfile::tempdir().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_bondlab"))
+        .args(["demo", "--quiet", "--out", tmp.path().join("d").to_str().unwrap()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(out.status.success());
+}
