@@ -79,11 +79,15 @@ impl Default for Switches {
 
 /// What a LIGGGHTS law adds to its normal model: friction, cohesion,
 /// rolling resistance and the switches.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Models {
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Models {
+    /// Friction coefficient mu.
     pub friction: f64,
+    /// sjkr cohesion energy density k_c, J/m^3 (0: no cohesion).
     pub cohesion_energy_density: f64,
+    /// Rolling friction model.
     pub rolling: Rolling,
+    /// `limitForce`, `tangential_damping`.
     pub switches: Switches,
 }
 

@@ -6,7 +6,7 @@
 //! The normal force, cohesion and tangential history are those of
 //! [`super::liggghts_gran`].
 
-use super::liggghts_gran::{self, Coefficients, Mode, Rolling, Switches};
+use super::liggghts_gran::{self, Coefficients, Mode, Models};
 use super::{ContactHistory, Law, Response};
 use crate::geometry::PairKinematics;
 use std::f64::consts::PI;
@@ -20,14 +20,8 @@ pub struct LiggghtsHertz {
     pub effective_shear_modulus: f64,
     /// ln of the coefficient of restitution.
     pub ln_restitution: f64,
-    /// Friction coefficient mu.
-    pub friction: f64,
-    /// sjkr cohesion energy density k_c, J/m^3 (0: no cohesion).
-    pub cohesion_energy_density: f64,
-    /// Rolling friction model.
-    pub rolling: Rolling,
-    /// `limitForce`, `tangential_damping`.
-    pub switches: Switches,
+    /// Friction, cohesion, rolling friction and switches.
+    pub models: Models,
 }
 
 /// sqrt(5/6) as LIGGGHTS writes it (0.91287092917527685576, which rounds to
@@ -76,13 +70,7 @@ impl LiggghtsHertz {
             return Response::default();
         }
         let c = self.coefficients(kin);
-        let models = liggghts_gran::Models {
-            friction: self.friction,
-            cohesion_energy_density: self.cohesion_energy_density,
-            rolling: self.rolling,
-            switches: self.switches,
-        };
-        liggghts_gran::force(kin, state, mode, &c, &models)
+        liggghts_gran::force(kin, state, mode, &c, &self.models)
     }
 }
 

@@ -5,7 +5,7 @@
 //! force, cohesion and tangential history are those of
 //! [`super::liggghts_gran`].
 
-use super::liggghts_gran::{self, Coefficients, Mode, Rolling, Switches};
+use super::liggghts_gran::{self, Coefficients, Mode, Models};
 use super::{ContactHistory, Law, Response};
 use crate::geometry::PairKinematics;
 use std::f64::consts::PI;
@@ -17,16 +17,10 @@ pub struct LiggghtsHooke {
     pub effective_modulus: f64,
     /// ln of the coefficient of restitution (negative, or zero for e = 1).
     pub ln_restitution: f64,
-    /// Friction coefficient mu.
-    pub friction: f64,
     /// LIGGGHTS's `characteristicVelocity` V_c, m/s.
     pub characteristic_velocity: f64,
-    /// sjkr cohesion energy density k_c, J/m^3 (0: no cohesion).
-    pub cohesion_energy_density: f64,
-    /// Rolling friction model.
-    pub rolling: Rolling,
-    /// `limitForce`, `tangential_damping`.
-    pub switches: Switches,
+    /// Friction, cohesion, rolling friction and switches.
+    pub models: Models,
     /// `ktToKnUser on`: k_t = 0.285714286 k_n (else k_t = k_n).
     pub kt_to_kn: bool,
 }
@@ -74,13 +68,7 @@ impl LiggghtsHooke {
             return Response::default();
         }
         let c = self.coefficients(kin);
-        let models = liggghts_gran::Models {
-            friction: self.friction,
-            cohesion_energy_density: self.cohesion_energy_density,
-            rolling: self.rolling,
-            switches: self.switches,
-        };
-        liggghts_gran::force(kin, state, mode, &c, &models)
+        liggghts_gran::force(kin, state, mode, &c, &self.models)
     }
 }
 

@@ -150,6 +150,26 @@ fn liggghts_granular(
     })
 }
 
+/// Friction, cohesion, rolling and switches of a LIGGGHTS law.
+fn liggghts_models(
+    f: &str,
+    g: &LiggghtsMaterial,
+    rolling: RollingSpec,
+    rolling_friction: f64,
+    limit_force: bool,
+    tangential_damping: bool,
+) -> R<crate::laws::liggghts_gran::Models> {
+    Ok(crate::laws::liggghts_gran::Models {
+        friction: g.friction,
+        cohesion_energy_density: g.cohesion_energy_density,
+        rolling: liggghts_rolling(f, rolling, rolling_friction)?,
+        switches: Switches {
+            limit_force,
+            tangential_damping,
+        },
+    })
+}
+
 fn liggghts_rolling(f: &str, model: RollingSpec, coefficient: f64) -> R<crate::laws::liggghts_gran::Rolling> {
     use crate::laws::liggghts_gran::Rolling;
     let coefficient = non_negative(&format!("{f}.rolling_friction"), coefficient)?;
@@ -576,20 +596,21 @@ impl Scene {
                     (
                         m,
                         Some(ContactModel::LiggghtsHooke(LiggghtsHooke {
-                            switches: Switches {
-                                limit_force: *limit_force,
-                                tangential_damping: *tangential_damping,
-                            },
+                            models: liggghts_models(
+                                &f,
+                                &g,
+                                *rolling,
+                                *rolling_friction,
+                                *limit_force,
+                                *tangential_damping,
+                            )?,
                             kt_to_kn: *kt_to_kn,
-                            rolling: liggghts_rolling(&f, *rolling, *rolling_friction)?,
                             effective_modulus: g.effective_modulus,
                             ln_restitution: g.ln_restitution,
-                            friction: g.friction,
                             characteristic_velocity: positive(
                                 &format!("{f}.characteristic_velocity"),
                                 *characteristic_velocity,
                             )?,
-                            cohesion_energy_density: g.cohesion_energy_density,
                         })),
                     )
                 }
@@ -609,16 +630,17 @@ impl Scene {
                     (
                         m,
                         Some(ContactModel::LiggghtsHertz(LiggghtsHertz {
-                            switches: Switches {
-                                limit_force: *limit_force,
-                                tangential_damping: *tangential_damping,
-                            },
-                            rolling: liggghts_rolling(&f, *rolling, *rolling_friction)?,
+                            models: liggghts_models(
+                                &f,
+                                &g,
+                                *rolling,
+                                *rolling_friction,
+                                *limit_force,
+                                *tangential_damping,
+                            )?,
                             effective_modulus: g.effective_modulus,
                             effective_shear_modulus: g.effective_shear_modulus,
                             ln_restitution: g.ln_restitution,
-                            friction: g.friction,
-                            cohesion_energy_density: g.cohesion_energy_density,
                         })),
                     )
                 }
