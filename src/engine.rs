@@ -351,8 +351,15 @@ impl Simulation {
             return;
         }
         self.ready = true;
-        self.neighbors.rebuild(&self.particles, &self.walls, &self.pairs);
+        self.ensure_neighbors();
         self.compute_forces(false);
+    }
+
+    /// Builds the neighbour list if it does not match the particles yet.
+    fn ensure_neighbors(&mut self) {
+        if self.neighbors.needs_rebuild(&self.particles, &self.walls) {
+            self.neighbors.rebuild(&self.particles, &self.walls, &self.pairs);
+        }
     }
 
     /// Sets the time step. At step 0 the set-up forces are computed again
@@ -644,7 +651,9 @@ impl Simulation {
     /// with neither is given one contact with a twin of itself, and one with
     /// each wall. Infinite when nothing has stiffness.
     pub fn critical_time_step(&mut self) -> f64 {
-        self.initialize();
+        // Only the pairs are needed, not the forces: these are computed once
+        // the time step is known.
+        self.ensure_neighbors();
         let p = &self.particles;
         let n = p.len();
         let mut kt = vec![0.0f64; n];

@@ -1033,6 +1033,7 @@ impl Scene {
             }
         };
         sim.set_time_step(dt);
+        sim.initialize();
         let steps = match steps_or_duration {
             Ok(n) => n,
             Err(d) => (d / dt).round().max(1.0) as u64,
