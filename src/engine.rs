@@ -541,6 +541,21 @@ impl Simulation {
         Response::default()
     }
 
+    /// The pairs that carry something now, as `contacts.csv` lists them for
+    /// `pairs = "all"`: every bond (intact or broken), in bond-list order,
+    /// then every touching unbonded pair of the neighbour list, each as
+    /// `(id_a, id_b)` with `id_a < id_b`.
+    pub fn active_pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let bonds = self.bonds.iter().map(|b| (b.a as usize, b.b as usize));
+        let contacts = self
+            .neighbors
+            .pairs
+            .iter()
+            .map(|c| (c.a as usize, c.b as usize))
+            .filter(|&(a, b)| self.pair_kinematics(a, b).touching());
+        bonds.chain(contacts)
+    }
+
     /// The force and moment between two particles in their current state,
     /// and whether the pair is bonded, broken, in contact or neither.
     pub fn pair_report(&self, a: usize, b: usize) -> (PairStatus, Response) {

@@ -6,11 +6,13 @@
 //! kinematics of a pair, [`laws`] one contact or bond law per file behind the
 //! [`laws::Law`] trait, [`detect`] the neighbour and bond lists, [`integrate`]
 //! the time integrators, [`scene`] the TOML scene format and its validation,
-//! [`record`] the CSV/JSON writers and [`engine`] the time step itself.
+//! [`record`] the CSV/JSON writers, [`engine`] the time step itself and
+//! [`crosscheck`] the replay of peer-code cases and their comparison.
 //!
 //! Units are SI throughout: metres, kilograms, seconds, newtons, pascals,
 //! radians (angles given in degrees carry `_deg` in their name).
 
+pub mod crosscheck;
 pub mod detect;
 pub mod engine;
 pub mod error;

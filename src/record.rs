@@ -298,16 +298,14 @@ impl Recorder {
                         row(a as usize, b as usize)?;
                     }
                 }
-                PairSelection::Bonds | PairSelection::All => {
+                PairSelection::Bonds => {
                     for bond in &sim.bonds {
                         row(bond.a as usize, bond.b as usize)?;
                     }
-                    if self.plan.pairs == PairSelection::All {
-                        for c in &sim.neighbors.pairs {
-                            if sim.pair_kinematics(c.a as usize, c.b as usize).touching() {
-                                row(c.a as usize, c.b as usize)?;
-                            }
-                        }
+                }
+                PairSelection::All => {
+                    for (a, b) in sim.active_pairs() {
+                        row(a, b)?;
                     }
                 }
             }

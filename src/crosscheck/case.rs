@@ -1,0 +1,223 @@
+//! A cross-check case file (`fixtures/cases/<name>.toml`), as the Rust side
+//! reads it. `scripts/crosscheck/caseio.py` is the validator of record (the
+//! generators refuse a bad case before any peer runs); this reader only
+//! needs to turn a valid case into a bondlab scene, and names the key when a
+//! case is not what it expects, rather than panicking.
+
+use std::path::{Path, PathBuf};
+
+/// A parsed case file.
+#[derive(Clone, Debug)]
+pub struct Case {
+    /// File stem: the name the references are stored under.
+    pub name: String,
+    /// Where it was read from.
+    pub path: PathBuf,
+    /// `[case].law`: the law family (`liggghts_hooke`, `yade_frict`, ...).
+    pub law: String,
+    /// `[case].peers`.
+    pub peers: Vec<String>,
+    /// The whole document, for the family's scene builder.
+    pub doc: toml::Value,
+}
+
+/// Reads one key of a case, naming it (and the file) when it is missing or
+/// of the wrong kind.
+pub(crate) struct Reader<'a> {
+    pub(crate) case: &'a Case,
+}
+
+impl Case {
+    /// Reads `path`.
+    pub fn load(path: &Path) -> Result<Case, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let doc: toml::Value = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        let name = path
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .ok_or_else(|| format!("{}: not a case file name", path.display()))?
+            .to_string();
+        let mut case = Case {
+            name,
+            path: path.to_path_buf(),
+            law: String::new(),
+            peers: Vec::new(),
+            doc,
+        };
+        let r = Reader { case: &case };
+        let law = r.str_at(&["case", "law"])?.to_string();
+        let peers = r
+            .array_at(&["case", "peers"])?
+            .iter()
+            .map(|p| {
+                p.as_str()
+                    .map(str::to_string)
+                    .ok_or_else(|| r.bad("case.peers", "a list of names"))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        case.law = law;
+        case.peers = peers;
+        Ok(case)
+    }
+
+    /// `fixtures/cases/<name>.toml` under `root`.
+    pub fn find(root: &Path, name: &str) -> Result<Case, String> {
+        Case::load(&root.join("fixtures/cases").join(format!("{name}.toml")))
+    }
+
+    /// Every case file under `root/fixtures/cases`, by name.
+    pub fn all(root: &Path) -> Result<Vec<Case>, String> {
+        let dir = root.join("fixtures/cases");
+        let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
+            .map_err(|e| format!("{}: {e}", dir.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+            .collect();
+        paths.sort();
+        paths.iter().map(|p| Case::load(p)).collect()
+    }
+
+    pub(crate) fn reader(&self) -> Reader<'_> {
+        Reader { case: self }
+    }
+}
+
+impl<'a> Reader<'a> {
+    pub(crate) fn bad(&self, key: &str, want: &str) -> String {
+        format!("{}: `{key}` must be {want}", self.case.path.display())
+    }
+
+    /// The value at a path of keys, if present.
+    pub(crate) fn get(&self, keys: &[&str]) -> Option<&'a toml::Value> {
+        let mut v = &self.case.doc;
+        for k in keys {
+            v = v.get(k)?;
+        }
+        Some(v)
+    }
+
+    fn required(&self, keys: &[&str]) -> Result<&'a toml::Value, String> {
+        self.get(keys)
+            .ok_or_else(|| format!("{}: `{}` is required", self.case.path.display(), keys.join(".")))
+    }
+
+    pub(crate) fn str_at(&self, keys: &[&str]) -> Result<&'a str, String> {
+        self.required(keys)?
+            .as_str()
+            .ok_or_else(|| self.bad(&keys.join("."), "a string"))
+    }
+
+    pub(crate) fn array_at(&self, keys: &[&str]) -> Result<&'a Vec<toml::Value>, String> {
+        self.required(keys)?
+            .as_array()
+            .ok_or_else(|| self.bad(&keys.join("."), "an array"))
+    }
+
+    pub(crate) fn num_at(&self, keys: &[&str]) -> Result<f64, String> {
+        number(self.required(keys)?).ok_or_else(|| self.bad(&keys.join("."), "a number"))
+    }
+
+    /// An optional number, `None` when absent.
+    pub(crate) fn opt_num(&self, keys: &[&str]) -> Result<Option<f64>, String> {
+        match self.get(keys) {
+            None => Ok(None),
+            Some(v) => number(v).map(Some).ok_or_else(|| self.bad(&keys.join("."), "a number")),
+        }
+    }
+
+    pub(crate) fn opt_bool(&self, keys: &[&str]) -> Result<Option<bool>, String> {
+        match self.get(keys) {
+            None => Ok(None),
+            Some(v) => v
+                .as_bool()
+                .map(Some)
+                .ok_or_else(|| self.bad(&keys.join("."), "true or false")),
+        }
+    }
+
+    pub(crate) fn opt_str(&self, keys: &[&str]) -> Result<Option<&'a str>, String> {
+        match self.get(keys) {
+            None => Ok(None),
+            Some(v) => v
+                .as_str()
+                .map(Some)
+                .ok_or_else(|| self.bad(&keys.join("."), "a string")),
+        }
+    }
+
+    pub(crate) fn vec3(&self, key: &str, v: &toml::Value) -> Result<[f64; 3], String> {
+        let a = v.as_array().filter(|a| a.len() == 3);
+        let a = a.ok_or_else(|| self.bad(key, "a 3-vector"))?;
+        let mut out = [0.0; 3];
+        for (o, x) in out.iter_mut().zip(a) {
+            *o = number(x).ok_or_else(|| self.bad(key, "a 3-vector of numbers"))?;
+        }
+        Ok(out)
+    }
+
+    /// The `[[particle]]` tables.
+    pub(crate) fn particles(&self) -> Result<&'a Vec<toml::Value>, String> {
+        self.array_at(&["particle"])
+    }
+
+    /// The `[[phase]]` tables.
+    pub(crate) fn phases(&self) -> Result<&'a Vec<toml::Value>, String> {
+        self.array_at(&["phase"])
+    }
+
+    /// Steps of phase `k`.
+    pub(crate) fn phase_steps(&self, k: usize, phase: &toml::Value) -> Result<u64, String> {
+        phase
+            .get("steps")
+            .and_then(|s| s.as_integer())
+            .filter(|&s| s > 0)
+            .map(|s| s as u64)
+            .ok_or_else(|| self.bad(&format!("phase[{k}].steps"), "a positive integer"))
+    }
+
+    /// Total steps over all phases.
+    pub(crate) fn total_steps(&self) -> Result<u64, String> {
+        let mut n = 0;
+        for (k, ph) in self.phases()?.iter().enumerate() {
+            n += self.phase_steps(k, ph)?;
+        }
+        Ok(n)
+    }
+
+    /// `[output].every` (default 1).
+    pub(crate) fn every(&self) -> Result<u64, String> {
+        match self.get(&["output", "every"]) {
+            None => Ok(1),
+            Some(v) => v
+                .as_integer()
+                .filter(|&e| e > 0)
+                .map(|e| e as u64)
+                .ok_or_else(|| self.bad("output.every", "a positive integer")),
+        }
+    }
+
+    /// Whether particle `i` is integrated by the peer (`motion = "free"`)
+    /// rather than driven by the phases.
+    pub(crate) fn is_free(&self, p: &toml::Value) -> bool {
+        p.get("motion").and_then(|m| m.as_str()) == Some("free")
+    }
+
+    /// The velocity or spin a phase prescribes for particle `i` (zero when
+    /// it names none).
+    pub(crate) fn phase_vector(
+        &self,
+        k: usize,
+        phase: &toml::Value,
+        table: &str,
+        i: usize,
+    ) -> Result<[f64; 3], String> {
+        match phase.get(table).and_then(|t| t.get(i.to_string())) {
+            None => Ok([0.0; 3]),
+            Some(v) => self.vec3(&format!("phase[{k}].{table}.{i}"), v),
+        }
+    }
+}
+
+fn number(v: &toml::Value) -> Option<f64> {
+    v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
+}

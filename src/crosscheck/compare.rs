@@ -1,0 +1,384 @@
+//! Replaying a case through bondlab and comparing it with a peer's
+//! reference (`reference/<peer>/<case>.{contacts,particles}.csv`, bondlab's
+//! own schema), recorded step by recorded step.
+
+use super::{Case, Replay, Tolerance, scene_for};
+use crate::scene::Scene;
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+/// One compared value: bondlab's and the peer's, at a recorded step.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample {
+    /// Step number.
+    pub step: u64,
+    /// Time, s.
+    pub time: f64,
+    /// The pair (`id_a < id_b`) or, for particle quantities, `(id, id)`.
+    pub ids: (usize, usize),
+    /// What it is: `fn`, `fs`, `mt`, `mb` (pair: N, N, N m, N m; `fn`
+    /// compression positive) or `x`, `y`, `z` (particle position, m).
+    pub quantity: &'static str,
+    /// bondlab's value.
+    pub ours: f64,
+    /// The peer's value.
+    pub theirs: f64,
+}
+
+/// The largest error of one family of quantities over a history.
+#[derive(Clone, Debug)]
+pub struct FamilyError {
+    /// `pair force`, `pair fn`, `pair fs`, `pair moment`, `force`,
+    /// `torque`, `position`, `velocity`, `spin`.
+    pub family: &'static str,
+    /// Largest absolute difference, in the family's SI unit.
+    pub max_abs: f64,
+    /// Largest of abs(ours - theirs) / max(abs(theirs), floor), where the
+    /// floor is 1e-3 of the family's scale (for pair and particle forces, of
+    /// the largest pair force; for moments and torques, that times the
+    /// largest radius): a value that is physically zero (the shear force of
+    /// a pure normal load) is compared with what it could be, not with its
+    /// own round-off.
+    pub max_rel: f64,
+    /// The step where `max_rel` is reached.
+    pub at_step: u64,
+    /// The floor used, in the family's unit.
+    pub floor: f64,
+}
+
+/// The result of replaying one case against one peer's reference.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// Case name.
+    pub case: String,
+    /// Peer name.
+    pub peer: String,
+    /// Recorded steps compared.
+    pub steps_compared: usize,
+    /// Pair rows compared (over all steps).
+    pub pair_rows: usize,
+    /// The tolerance of this case against this peer.
+    pub tolerance: Tolerance,
+    /// Error per family, over the steps compared.
+    pub families: Vec<FamilyError>,
+    /// Disagreements that are not numbers: a pair bonded in one and broken
+    /// in the other, a contact one code has and the other has not.
+    pub mismatches: Vec<String>,
+    /// The last recorded step up to which every family is within the
+    /// tolerance and nothing mismatches (`None`: not even step 0).
+    pub agrees_until: Option<u64>,
+    /// The pair and particle histories, for overlays.
+    pub samples: Vec<Sample>,
+}
+
+impl Outcome {
+    /// Largest relative error over all families.
+    pub fn max_rel(&self) -> f64 {
+        self.families.iter().map(|f| f.max_rel).fold(0.0, f64::max)
+    }
+    /// Largest absolute error over the pair-force families, N.
+    pub fn max_abs_force(&self) -> f64 {
+        self.families
+            .iter()
+            .filter(|f| f.family.starts_with("pair f") || f.family == "pair force")
+            .map(|f| f.max_abs)
+            .fold(0.0, f64::max)
+    }
+    /// Whether every family is within the tolerance and nothing mismatches.
+    pub fn passed(&self) -> bool {
+        self.mismatches.is_empty() && self.max_rel() <= self.tolerance.relative
+    }
+}
+
+/// Rows of a reference CSV, by step.
+struct Table {
+    header: Vec<String>,
+    rows: BTreeMap<u64, Vec<csv::StringRecord>>,
+}
+
+impl Table {
+    fn read(path: &Path) -> Result<Table, String> {
+        let mut r = csv::Reader::from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let header = r
+            .headers()
+            .map_err(|e| format!("{}: {e}", path.display()))?
+            .iter()
+            .map(str::to_string)
+            .collect();
+        let mut rows: BTreeMap<u64, Vec<csv::StringRecord>> = BTreeMap::new();
+        for (line, row) in r.records().enumerate() {
+            let row = row.map_err(|e| format!("{}: {e}", path.display()))?;
+            let step = row
+                .get(0)
+                .and_then(|s| s.parse().ok())
+                .ok_or_else(|| format!("{}: row {}: no step", path.display(), line + 2))?;
+            rows.entry(step).or_default().push(row);
+        }
+        Ok(Table { header, rows })
+    }
+    fn column(&self, name: &str, path: &Path) -> Result<usize, String> {
+        self.header
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| format!("{}: no column {name}", path.display()))
+    }
+}
+
+fn field<T: std::str::FromStr>(row: &csv::StringRecord, k: usize, path: &Path) -> Result<T, String> {
+    row.get(k)
+        .and_then(|s| s.parse().ok())
+        .ok_or_else(|| format!("{}: bad field {k} in {:?}", path.display(), row))
+}
+
+/// Values of one family over a history: (step, ours, theirs).
+#[derive(Default)]
+struct Family {
+    values: Vec<(u64, f64, f64)>,
+}
+
+impl Family {
+    fn scale(&self) -> f64 {
+        self.values.iter().map(|v| v.2.abs()).fold(0.0, f64::max)
+    }
+}
+
+const FAMILIES: [&str; 9] = [
+    "pair force",
+    "pair fn",
+    "pair fs",
+    "pair moment",
+    "force",
+    "torque",
+    "position",
+    "velocity",
+    "spin",
+];
+
+/// Replays `case` through bondlab as it mirrors `peer`, and compares every
+/// recorded step with `reference_dir/<peer>/<case>.*`.
+pub fn replay(case: &Case, peer: &str, reference_dir: &Path) -> Result<Outcome, String> {
+    let Replay {
+        scene,
+        steps,
+        every,
+        tolerance,
+    } = scene_for(case, peer)?;
+    let built = Scene::parse(&scene)
+        .and_then(|s| s.build(false))
+        .map_err(|e| format!("{}: the generated scene is refused: {e}", case.name))?;
+    let mut sim = built.sim;
+    let stem = reference_dir.join(peer).join(&case.name);
+    let contacts_path = stem.with_extension("contacts.csv");
+    let particles_path = stem.with_extension("particles.csv");
+    let contacts = Table::read(&contacts_path)?;
+    let particles = Table::read(&particles_path)?;
+    let c = |name| contacts.column(name, &contacts_path);
+    let (ca, cb, cstate) = (c("id_a")?, c("id_b")?, c("state")?);
+    let cforce = [c("fx")?, c("fy")?, c("fz")?];
+    let cmoment = [c("mx")?, c("my")?, c("mz")?];
+    let (cfn, cfs, cmt, cmb) = (c("fn")?, c("fs")?, c("mt")?, c("mb")?);
+    let pid = particles.column("id", &particles_path)?;
+    let particle_families: [(&'static str, [&str; 3]); 5] = [
+        ("force", ["fx", "fy", "fz"]),
+        ("torque", ["tx", "ty", "tz"]),
+        ("position", ["x", "y", "z"]),
+        ("velocity", ["vx", "vy", "vz"]),
+        ("spin", ["wx", "wy", "wz"]),
+    ];
+    let mut pcols = Vec::new();
+    for (family, names) in particle_families {
+        let mut k = [0; 3];
+        for (slot, name) in k.iter_mut().zip(names) {
+            *slot = particles.column(name, &particles_path)?;
+        }
+        pcols.push((family, k));
+    }
+
+    let mut families: BTreeMap<&'static str, Family> = BTreeMap::new();
+    let mut mismatches: Vec<(u64, String)> = Vec::new();
+    let mut samples = Vec::new();
+    let mut steps_compared = 0;
+    let mut pair_rows = 0;
+    for step in 0..=steps {
+        if step > 0 {
+            sim.advance()
+                .map_err(|e| format!("{}: bondlab failed at step {step}: {e}", case.name))?;
+        }
+        if !(step.is_multiple_of(every) || step == steps) {
+            continue;
+        }
+        let rows = contacts.rows.get(&step).map(Vec::as_slice).unwrap_or(&[]);
+        let time = sim.time;
+        let mut theirs_active = BTreeSet::new();
+        for row in rows {
+            let (a, b): (usize, usize) = (field(row, ca, &contacts_path)?, field(row, cb, &contacts_path)?);
+            let state = row.get(cstate).unwrap_or("");
+            if state != "none" {
+                theirs_active.insert((a, b));
+            }
+            let (status, r) = sim.pair_report(a, b);
+            if status.name() != state {
+                mismatches.push((
+                    step,
+                    format!(
+                        "step {step}: pair ({a}, {b}) is {} in bondlab, {state} in {peer}",
+                        status.name()
+                    ),
+                ));
+            }
+            for (k, ours) in cforce.iter().zip([r.force_on_b.x, r.force_on_b.y, r.force_on_b.z]) {
+                families
+                    .entry("pair force")
+                    .or_default()
+                    .values
+                    .push((step, ours, field(row, *k, &contacts_path)?));
+            }
+            for (k, ours) in cmoment.iter().zip([r.moment_on_b.x, r.moment_on_b.y, r.moment_on_b.z]) {
+                families
+                    .entry("pair moment")
+                    .or_default()
+                    .values
+                    .push((step, ours, field(row, *k, &contacts_path)?));
+            }
+            let fn_theirs: f64 = field(row, cfn, &contacts_path)?;
+            let fs_theirs: f64 = field(row, cfs, &contacts_path)?;
+            families
+                .entry("pair fn")
+                .or_default()
+                .values
+                .push((step, r.normal_force, fn_theirs));
+            families
+                .entry("pair fs")
+                .or_default()
+                .values
+                .push((step, r.shear_force, fs_theirs));
+            for (quantity, ours, theirs) in [
+                ("fn", r.normal_force, fn_theirs),
+                ("fs", r.shear_force, fs_theirs),
+                ("mt", r.twist_moment, field(row, cmt, &contacts_path)?),
+                ("mb", r.bending_moment, field(row, cmb, &contacts_path)?),
+            ] {
+                samples.push(Sample {
+                    step,
+                    time,
+                    ids: (a, b),
+                    quantity,
+                    ours,
+                    theirs,
+                });
+            }
+            pair_rows += 1;
+        }
+        for (a, b) in sim.active_pairs() {
+            if !theirs_active.contains(&(a, b)) {
+                mismatches.push((
+                    step,
+                    format!("step {step}: pair ({a}, {b}) is active in bondlab, not in {peer}"),
+                ));
+            }
+        }
+        for row in particles.rows.get(&step).map(Vec::as_slice).unwrap_or(&[]) {
+            let id: usize = field(row, pid, &particles_path)?;
+            if id >= sim.particles.len() {
+                return Err(format!(
+                    "{}: particle {id} is not in the case",
+                    particles_path.display()
+                ));
+            }
+            let p = &sim.particles;
+            let ours = |family: &str| match family {
+                "force" => p.force[id],
+                "torque" => p.torque[id],
+                "position" => p.position[id],
+                "velocity" => p.velocity[id],
+                _ => p.angular_velocity[id],
+            };
+            for (family, k) in &pcols {
+                let v = ours(family);
+                for (j, &col) in k.iter().enumerate() {
+                    let theirs: f64 = field(row, col, &particles_path)?;
+                    families.entry(family).or_default().values.push((step, v[j], theirs));
+                    if *family == "position" {
+                        samples.push(Sample {
+                            step,
+                            time,
+                            ids: (id, id),
+                            quantity: ["x", "y", "z"][j],
+                            ours: v[j],
+                            theirs,
+                        });
+                    }
+                }
+            }
+        }
+        steps_compared += 1;
+    }
+    if steps_compared != contacts.rows.len() {
+        return Err(format!(
+            "{}: {} recorded steps in the reference, {steps_compared} replayed (steps {steps}, every {every})",
+            case.name,
+            contacts.rows.len()
+        ));
+    }
+
+    let force_floor = 1e-3 * families.get("pair force").map_or(0.0, Family::scale);
+    let radius = case
+        .reader()
+        .particles()?
+        .iter()
+        .filter_map(|p| p.get("radius").and_then(|r| r.as_float()))
+        .fold(0.0, f64::max);
+    let mut errors = Vec::new();
+    // The first step at which something exceeds the tolerance.
+    let mut first_bad: Option<u64> = mismatches.first().map(|m| m.0);
+    for name in FAMILIES {
+        let Some(f) = families.get(name) else { continue };
+        let floor = match name {
+            "pair force" | "pair fn" | "pair fs" | "force" => force_floor,
+            "pair moment" | "torque" => force_floor * radius,
+            _ => 1e-3 * f.scale(),
+        };
+        let mut e = FamilyError {
+            family: name,
+            max_abs: 0.0,
+            max_rel: 0.0,
+            at_step: 0,
+            floor,
+        };
+        for &(step, ours, theirs) in &f.values {
+            let abs = (ours - theirs).abs();
+            let rel = if floor > 0.0 || theirs != 0.0 {
+                abs / theirs.abs().max(floor)
+            } else {
+                abs
+            };
+            // NaN in either code is a disagreement, never a pass.
+            let rel = if rel.is_nan() { f64::INFINITY } else { rel };
+            e.max_abs = e.max_abs.max(abs);
+            if rel > e.max_rel {
+                e.max_rel = rel;
+                e.at_step = step;
+            }
+            if rel > tolerance.relative && first_bad.is_none_or(|s| step < s) {
+                first_bad = Some(step);
+            }
+        }
+        errors.push(e);
+    }
+    let recorded: Vec<u64> = contacts.rows.keys().copied().collect();
+    let agrees_until = match first_bad {
+        None => recorded.last().copied(),
+        Some(bad) => recorded.iter().copied().take_while(|&s| s < bad).last(),
+    };
+    Ok(Outcome {
+        case: case.name.clone(),
+        peer: peer.to_string(),
+        steps_compared,
+        pair_rows,
+        tolerance,
+        families: errors,
+        mismatches: mismatches.into_iter().map(|m| m.1).collect(),
+        agrees_until,
+        samples,
+    })
+}
