@@ -53,6 +53,29 @@ enum Command {
         #[arg(long)]
         print_scene: bool,
     },
+    /// Replay the cross-check cases through bondlab and compare them with
+    /// the peers' references; write a report (table and histories).
+    Crosscheck {
+        /// Case names (file stems in the cases directory); all when none.
+        cases: Vec<String>,
+        /// Only this peer (yade, liggghts, lammps).
+        #[arg(long)]
+        peer: Option<String>,
+        /// Directory of the case files.
+        #[arg(long, default_value = "fixtures/cases")]
+        cases_dir: PathBuf,
+        /// Directory of the references (`<peer>/<case>.*`): the committed
+        /// ones by default, or fresh ones from `scripts/crosscheck/live.sh`.
+        #[arg(long, default_value = "reference")]
+        reference: PathBuf,
+        /// Where the report goes.
+        #[arg(long, default_value = "out/crosscheck")]
+        out: PathBuf,
+        /// Fail on cases whose law bondlab does not mirror yet (by default
+        /// they are listed as skipped).
+        #[arg(long)]
+        strict: bool,
+    },
 }
 
 /// Prints a line on standard output; a closed pipe (`bondlab ... | head`) is
@@ -109,6 +132,14 @@ fn main() -> ExitCode {
                 Err(e) => fail(&label, &e),
             }
         }
+        Command::Crosscheck {
+            cases,
+            peer,
+            cases_dir,
+            reference,
+            out,
+            strict,
+        } => crosscheck(&cases, peer.as_deref(), &cases_dir, &reference, &out, strict),
         Command::Demo {
             out,
             quiet,
@@ -162,5 +193,82 @@ fn finish(r: Result<runner::RunReport, bondlab::error::RunError>, out: &std::pat
             );
             ExitCode::from(1)
         }
+    }
+}
+
+fn crosscheck(
+    names: &[String],
+    only_peer: Option<&str>,
+    cases_dir: &std::path::Path,
+    reference: &std::path::Path,
+    out: &std::path::Path,
+    strict: bool,
+) -> ExitCode {
+    use bondlab::crosscheck::{self, Case};
+    let cases = if names.is_empty() {
+        let mut paths: Vec<PathBuf> = match std::fs::read_dir(cases_dir) {
+            Ok(d) => d
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+                .collect(),
+            Err(e) => return fail(&cases_dir.display().to_string(), &e),
+        };
+        paths.sort();
+        paths.iter().map(|p| Case::load(p)).collect::<Result<Vec<_>, _>>()
+    } else {
+        names
+            .iter()
+            .map(|n| Case::load(&cases_dir.join(format!("{n}.toml"))))
+            .collect()
+    };
+    let cases = match cases {
+        Ok(c) => c,
+        Err(e) => return fail("crosscheck", &e),
+    };
+    let (mut outcomes, mut failures, mut skipped) = (Vec::new(), Vec::new(), Vec::new());
+    for case in &cases {
+        for peer in case.peers.iter().filter(|p| only_peer.is_none_or(|o| o == p.as_str())) {
+            if !crosscheck::is_mirrored(peer, &case.law) {
+                skipped.push((case.name.clone(), peer.clone()));
+                if strict {
+                    failures.push((case.name.clone(), peer.clone(), "law not mirrored by bondlab".to_string()));
+                }
+                continue;
+            }
+            match crosscheck::replay(case, peer, reference) {
+                Ok(o) => {
+                    say!(
+                        "{:<44} {:<9} {} steps, max rel {:.2e} (tolerance {:.0e}){}",
+                        o.case,
+                        o.peer,
+                        o.steps_compared,
+                        o.max_rel(),
+                        o.tolerance.relative,
+                        if o.passed() { "" } else { "  FAIL" }
+                    );
+                    outcomes.push(o);
+                }
+                Err(e) => {
+                    say!("{:<44} {:<9} FAIL: {e}", case.name, peer);
+                    failures.push((case.name.clone(), peer.clone(), e));
+                }
+            }
+        }
+    }
+    if let Err(e) = crosscheck::report::write(out, &outcomes, &failures, &skipped) {
+        return fail(&out.display().to_string(), &e);
+    }
+    let passed = outcomes.iter().filter(|o| o.passed()).count();
+    say!(
+        "{passed} of {} comparisons pass, {} could not be compared, {} skipped (law not mirrored); report in {}/report.md",
+        outcomes.len() + failures.len(),
+        failures.len(),
+        skipped.len(),
+        out.display()
+    );
+    if passed == outcomes.len() && failures.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
     }
 }

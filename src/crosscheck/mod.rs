@@ -42,6 +42,20 @@ pub struct Tolerance {
     pub why: &'static str,
 }
 
+/// The scene builder that mirrors `peer` running law family `law`, if
+/// bondlab mirrors it.
+fn builder(peer: &str, law: &str) -> Option<fn(&Case) -> Result<Replay, String>> {
+    match (peer, law) {
+        ("liggghts", "liggghts_hooke" | "liggghts_hertz") => Some(liggghts::scene),
+        _ => None,
+    }
+}
+
+/// Whether bondlab mirrors `peer` running the law family `law`.
+pub fn is_mirrored(peer: &str, law: &str) -> bool {
+    builder(peer, law).is_some()
+}
+
 /// The bondlab scene that mirrors `peer` on `case`.
 pub fn scene_for(case: &Case, peer: &str) -> Result<Replay, String> {
     if !case.peers.iter().any(|p| p == peer) {
@@ -51,9 +65,9 @@ pub fn scene_for(case: &Case, peer: &str) -> Result<Replay, String> {
             case.peers
         ));
     }
-    match (peer, case.law.as_str()) {
-        ("liggghts", "liggghts_hooke" | "liggghts_hertz") => liggghts::scene(case),
-        _ => Err(format!(
+    match builder(peer, &case.law) {
+        Some(build) => build(case),
+        None => Err(format!(
             "{}: law {} in {peer} is not mirrored by bondlab yet",
             case.path.display(),
             case.law

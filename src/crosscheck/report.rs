@@ -16,7 +16,12 @@ pub const HISTORY_HEADER: &str = "step,time_s,id_a,id_b,quantity,bondlab,peer";
 /// be compared at all, with the reason) and every outcome's history under
 /// `dir`. Rows are written as they come, so a failed write keeps the rows
 /// before it.
-pub fn write(dir: &Path, outcomes: &[Outcome], failures: &[(String, String, String)]) -> std::io::Result<()> {
+pub fn write(
+    dir: &Path,
+    outcomes: &[Outcome],
+    failures: &[(String, String, String)],
+    skipped: &[(String, String)],
+) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     let mut csv = std::io::BufWriter::new(std::fs::File::create(dir.join("report.csv"))?);
     let mut md = std::io::BufWriter::new(std::fs::File::create(dir.join("report.md"))?);
@@ -25,9 +30,10 @@ pub fn write(dir: &Path, outcomes: &[Outcome], failures: &[(String, String, Stri
     writeln!(md, "# Cross-check report\n")?;
     writeln!(
         md,
-        "{passed} of {} comparisons pass; {} could not be compared.\n",
+        "{passed} of {} comparisons pass; {} could not be compared; {} skipped (law not mirrored yet).\n",
         outcomes.len() + failures.len(),
-        failures.len()
+        failures.len(),
+        skipped.len()
     )?;
     writeln!(
         md,
@@ -86,6 +92,12 @@ pub fn write(dir: &Path, outcomes: &[Outcome], failures: &[(String, String, Stri
             "| {case} | {peer} | - | - | - | {} | - | - | **no** |",
             why.replace('|', "/")
         )?;
+    }
+    if !skipped.is_empty() {
+        writeln!(md, "\n## Skipped: laws bondlab does not mirror yet\n")?;
+        for (case, peer) in skipped {
+            writeln!(md, "- {case} ({peer})")?;
+        }
     }
     let mismatched: Vec<&Outcome> = outcomes.iter().filter(|o| !o.mismatches.is_empty()).collect();
     if !mismatched.is_empty() {
