@@ -231,7 +231,11 @@ fn crosscheck(
             if !crosscheck::is_mirrored(peer, &case.law) {
                 skipped.push((case.name.clone(), peer.clone()));
                 if strict {
-                    failures.push((case.name.clone(), peer.clone(), "law not mirrored by bondlab".to_string()));
+                    failures.push((
+                        case.name.clone(),
+                        peer.clone(),
+                        "law not mirrored by bondlab".to_string(),
+                    ));
                 }
                 continue;
             }

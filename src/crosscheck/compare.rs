@@ -313,11 +313,24 @@ pub fn replay(case: &Case, peer: &str, reference_dir: &Path) -> Result<Outcome, 
         }
         steps_compared += 1;
     }
-    if steps_compared != contacts.rows.len() {
+    // The particles file has a row per particle at every recorded step (the
+    // contacts file none at a step where nothing touches).
+    let extra: Vec<u64> = contacts
+        .rows
+        .keys()
+        .filter(|s| !particles.rows.contains_key(s))
+        .copied()
+        .collect();
+    if steps_compared != particles.rows.len() || !extra.is_empty() {
         return Err(format!(
-            "{}: {} recorded steps in the reference, {steps_compared} replayed (steps {steps}, every {every})",
+            "{}: {} recorded steps in the reference, {steps_compared} replayed (steps {steps}, every {every}){}",
             case.name,
-            contacts.rows.len()
+            particles.rows.len(),
+            if extra.is_empty() {
+                String::new()
+            } else {
+                format!("; contact rows at unrecorded steps {extra:?}")
+            }
         ));
     }
 
@@ -365,7 +378,7 @@ pub fn replay(case: &Case, peer: &str, reference_dir: &Path) -> Result<Outcome, 
         }
         errors.push(e);
     }
-    let recorded: Vec<u64> = contacts.rows.keys().copied().collect();
+    let recorded: Vec<u64> = particles.rows.keys().copied().collect();
     let agrees_until = match first_bad {
         None => recorded.last().copied(),
         Some(bad) => recorded.iter().copied().take_while(|&s| s < bad).last(),
