@@ -42,9 +42,12 @@ pub struct Tolerance {
     pub why: &'static str,
 }
 
+/// Turns a case into the scene that mirrors one peer.
+type SceneBuilder = fn(&Case) -> Result<Replay, String>;
+
 /// The scene builder that mirrors `peer` running law family `law`, if
 /// bondlab mirrors it.
-fn builder(peer: &str, law: &str) -> Option<fn(&Case) -> Result<Replay, String>> {
+fn builder(peer: &str, law: &str) -> Option<SceneBuilder> {
     match (peer, law) {
         ("liggghts", "liggghts_hooke" | "liggghts_hertz") => Some(liggghts::scene),
         _ => None,
