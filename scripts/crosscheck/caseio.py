@@ -113,7 +113,7 @@ class CaseError(Exception):
 class Case:
     """A validated case. Attributes: name, path, sha256, description, law, peers, dt, gravity,
     local_damping, damp_gravity, particles (list of dicts), bonds, params, particle_1, phases,
-    every, expect, nsteps."""
+    every, expect, nsteps, assembly (more than two particles)."""
 
     def phase_starts(self):
         s, out = 0, []
@@ -236,8 +236,11 @@ def load(path):
     c.damp_gravity = _kind(path, "simulation.damp_gravity", BOOL, sim.get("damp_gravity", True))
 
     parts = doc["particle"]
-    if not isinstance(parts, list) or len(parts) != 2:
-        _err(path, "particle", "exactly two [[particle]] tables are supported (single-contact and single-bond cases)")
+    if not isinstance(parts, list) or not 2 <= len(parts) <= MAX_PARTICLES:
+        _err(path, "particle", "2 to %d [[particle]] tables are supported (two: a single contact or bond; "
+                               "more: an assembly), not %s" % (MAX_PARTICLES, len(parts) if isinstance(parts, list) else 0))
+    n = len(parts)
+    c.assembly = n > 2
     c.particles = []
     for i, p in enumerate(parts):
         w = "particle[%d]" % i
@@ -261,13 +264,17 @@ def load(path):
     if "bonds" in doc:
         _table(path, doc["bonds"], "bonds", {"pairs"})
         pairs = doc["bonds"].get("pairs", [])
-        if pairs not in ([], [[0, 1]]):
-            _err(path, "bonds.pairs", "must be [] or [[0, 1]]")
-        c.bonds = [tuple(x) for x in pairs]
+        if not c.assembly:
+            if pairs not in ([], [[0, 1]]):
+                _err(path, "bonds.pairs", "must be [] or [[0, 1]]")
+            c.bonds = [tuple(x) for x in pairs]
+        else:
+            c.bonds = _bond_pairs(path, pairs, n)
     if c.bonds and c.law not in BONDED_FAMILIES:
         _err(path, "bonds.pairs", "law %s has no bonds" % c.law)
     if c.law in ("yade_cohfrict", "lammps_bpm_rotational") and not c.bonds:
-        _err(path, "bonds.pairs", "law %s needs the bond [[0, 1]]" % c.law)
+        _err(path, "bonds.pairs", "law %s needs the bond [[0, 1]]" % c.law if not c.assembly
+             else "law %s needs at least one bond" % c.law)
 
     law = dict(doc["law"])
     p1 = law.pop("particle_1", None)
@@ -284,6 +291,8 @@ def load(path):
         if (c.law, k) in CHOICES and c.params[k] not in CHOICES[(c.law, k)]:
             _err(path, "law." + k, "must be one of %s" % ", ".join(CHOICES[(c.law, k)]))
     c.particle_1 = {}
+    if p1 is not None and c.assembly:
+        _err(path, "law.particle_1", "an assembly has one material (law.particle_1 is for two-particle cases)")
     if p1 is not None:
         allowed = [k for k in YADE_MATERIAL_KEYS if k in keys]
         _table(path, p1, "law.particle_1", set(allowed))
@@ -303,15 +312,15 @@ def load(path):
         steps = _kind(path, w + ".steps", INT, ph["steps"])
         if steps < 1:
             _err(path, w + ".steps", "must be >= 1")
-        v = _per_particle(path, w + ".velocity", ph.get("velocity", {}), 2)
-        om = _per_particle(path, w + ".angular_velocity", ph.get("angular_velocity", {}), 2)
+        v = _per_particle(path, w + ".velocity", ph.get("velocity", {}), n)
+        om = _per_particle(path, w + ".angular_velocity", ph.get("angular_velocity", {}), n)
         for i in list(v) + list(om):
             if c.particles[i]["motion"] != "driven":
                 _err(path, w, "particle %d is free: its motion cannot be prescribed" % i)
         cont = _kind(path, w + ".continue_run", BOOL, ph.get("continue_run", False))
         c.phases.append({"steps": steps,
-                         "velocity": [v.get(i, [0.0, 0.0, 0.0]) for i in range(2)],
-                         "angular_velocity": [om.get(i, [0.0, 0.0, 0.0]) for i in range(2)],
+                         "velocity": [v.get(i, [0.0, 0.0, 0.0]) for i in range(n)],
+                         "angular_velocity": [om.get(i, [0.0, 0.0, 0.0]) for i in range(n)],
                          "continue_run": cont})
         if cont and k == 0:
             _err(path, w + ".continue_run", "the first phase starts the first run")
@@ -341,7 +350,36 @@ def load(path):
             c.expect["breaks"].append({"step": _kind(path, w + ".step", INT, b["step"]), "mode": b["mode"]})
         if len(c.expect["breaks"]) > 1:
             _err(path, "expect.breaks", "a single bond breaks at most once")
+        if c.assembly and c.expect["breaks"]:
+            _err(path, "expect.breaks", "an assembly can only declare breaks = [] (no bond breaks); the placement "
+                                        "check of a break is written for a single bond")
     return c
+
+
+MAX_PARTICLES = 100
+
+
+def _bond_pairs(path, pairs, n):
+    """An assembly's bonds: a list of distinct [i, j], i != j, ids in 0..n-1; returned as sorted (min, max) tuples
+    in the order given."""
+    if not isinstance(pairs, list):
+        _err(path, "bonds.pairs", "must be a list of [i, j] pairs")
+    out, seen = [], set()
+    for k, pr in enumerate(pairs):
+        w = "bonds.pairs[%d]" % k
+        if not isinstance(pr, list) or len(pr) != 2 or any(isinstance(x, bool) or not isinstance(x, int) for x in pr):
+            _err(path, w, "must be a pair of particle ids [i, j], not %r" % (pr,))
+        i, j = pr
+        if not (0 <= i < n and 0 <= j < n):
+            _err(path, w, "not a pair of particle ids (0..%d): %r" % (n - 1, pr))
+        if i == j:
+            _err(path, w, "a particle cannot be bonded to itself: %r" % (pr,))
+        key = (min(i, j), max(i, j))
+        if key in seen:
+            _err(path, w, "the bond %r is listed twice" % (list(key),))
+        seen.add(key)
+        out.append(key)
+    return out
 
 
 POSITIVE = ("young", "kr", "ks", "kt", "kb", "fcr", "fcs", "tct", "tcb", "normal_stiffness", "tangential_stiffness",

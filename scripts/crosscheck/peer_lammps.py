@@ -100,6 +100,9 @@ def check_supported(case):
 
 
 def generate(case, outdir):
+    if case.assembly:
+        import assembly
+        return assembly.lammps_generate(case, outdir)
     import gen_lammps
     check_supported(case)
     os.makedirs(outdir, exist_ok=True)
@@ -140,6 +143,9 @@ def command(case):
 
 
 def run(case, workdir):
+    if case.assembly:
+        import assembly
+        return None, assembly.lammps_run(case, workdir, command(case), _env()), command(case)
     import lmpcommon
     generate(case, workdir)
     cmd = command(case)
@@ -163,6 +169,9 @@ def mirror(case, dump):
 
 
 def steps(case, header, dump):
+    if case.assembly:
+        import assembly
+        return assembly.lammps_steps(case, dump)
     ra, rb = case.particles[0]["radius"], case.particles[1]["radius"]
     bpm = case.law == "lammps_bpm_rotational"
     pure_moment = bpm or case.params.get("rolling") != "none" or case.params.get("twisting") != "none"

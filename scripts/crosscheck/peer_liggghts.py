@@ -61,6 +61,9 @@ def check_supported(case):
 
 
 def generate(case, outdir):
+    if case.assembly:
+        import assembly
+        return assembly.liggghts_generate(case, outdir)
     import run_liggghts
     check_supported(case)
     os.makedirs(outdir, exist_ok=True)
@@ -88,6 +91,9 @@ def command(case):
 
 
 def run(case, workdir):
+    if case.assembly:
+        import assembly
+        return None, assembly.liggghts_run(case, workdir, command(case)), command(case)
     import run_liggghts
     generate(case, workdir)
     cmd = command(case)
@@ -112,7 +118,10 @@ def mirror(case, header):
 
 
 def steps(case, header, data):
-    """Rows [step, (x, v, f, omega, tq) of atom 1, the same of atom 2] -> schema Steps."""
+    """Rows [step, (x, v, f, omega, tq) of atom 1, the same of atom 2] -> schema Steps (an assembly: assembly.AStep)."""
+    if case.assembly:
+        import assembly
+        return assembly.liggghts_steps(case, data)
     ri, rj = case.particles[0]["radius"], case.particles[1]["radius"]
     pure_moment = case.params["rolling"] != "off"
     out = []

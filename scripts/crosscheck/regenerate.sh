@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerate every reference: each case of fixtures/cases/ in each peer its
 # [case].peers lists, written to reference/<peer>/<case>.{contacts,particles}.csv
-# and .provenance.json, each checked against the peer's Python mirror.
+# and .provenance.json, each checked against the peer's Python mirror
+# (assemblies, which have no mirror: by their balance and integration checks).
 #
 #   scripts/crosscheck/regenerate.sh [CASE ...]      (default: all cases)
 #

@@ -50,7 +50,113 @@ def adapter(peer):
     return __import__(ADAPTERS[peer])
 
 
+TORQUES = {"yade": "yade_torques", "liggghts": "liggghts_torques", "lammps": "lammps_torques"}
+# The worst relative residual of the per-particle balance (assembly.balance) that an assembly reference may have:
+# the pair forces are the applied ones, so the balance holds to round-off (YADE's contact point and LIGGGHTS'
+# lever-arm ratio are rebuilt from the positions: a few ulps of the distance).
+BALANCE_BOUND = 1e-9
+
+
+def run_assembly(case, peer, out_root, work=None, quiet=False):
+    """An assembly (more than two particles): run, convert, check the balance of every particle, write the
+    reference. The peers' Python mirrors are two-particle (scripts/peers/*): no mirror check."""
+    import assembly
+    ad = adapter(peer)
+    wd = work or tempfile.mkdtemp(prefix="crosscheck_%s_%s_" % (peer, case.name))
+    if work:
+        if os.path.exists(wd):
+            shutil.rmtree(wd)
+        os.makedirs(wd)
+    t0 = datetime.datetime.now(datetime.timezone.utc)
+    header, raw, cmd = ad.run(case, wd)
+    t_peer = (datetime.datetime.now(datetime.timezone.utc) - t0).total_seconds()
+    steps = ad.steps(case, header, raw)
+    if [s.step for s in steps] != list(range(case.nsteps + 1)):
+        common.fail(case, peer, "the converted output does not hold steps 0..%d" % case.nsteps)
+    crow = assembly.contact_rows(case, steps)
+    prow = schema.particle_rows(steps, case.dt)
+    bal = assembly.balance(case, steps, getattr(assembly, TORQUES[peer])(case))
+    bal["bound"] = BALANCE_BOUND
+    integ = assembly.integration(case, peer, steps)
+    integ["bound"] = BALANCE_BOUND
+    prov = {
+        "case": case.name,
+        "case_file": os.path.relpath(case.path, common.ROOT),
+        "case_sha256": case.sha256,
+        "description": case.description,
+        "law": case.law,
+        "peer": peer,
+        "peer_version": ad.version(),
+        "command": cmd,
+        "command_cwd": "the generated input's directory (scripts/crosscheck/generate.py %s %s DIR)" % (case.name, peer),
+        "date": t0.isoformat(timespec="seconds"),
+        "peer_seconds": round(t_peer, 2),
+        "generator": common.git_revision(),
+        "assembly": {"particles": len(case.particles), "driven": len(case.driven()), "free": len(case.free()),
+                     "bonds": len(case.bonds)},
+        "dt": case.dt,
+        "steps": case.nsteps,
+        "phases": [ph["steps"] for ph in case.phases],
+        "record_every": case.every,
+        "columns_notes": assembly.NOTES[peer],
+        "events": assembly.pair_events(case, crow),
+        "balance": bal,
+        "integration": integ,
+        "mirror_agreement": None,
+        "mirror_skipped": "no mirror for assemblies: the Python mirrors of scripts/peers/ reproduce two-particle "
+                          "runs only (one pair, one bond); an assembly is checked instead by the balance of every "
+                          "particle's force (and torque) against the sum of its pairs' (key balance)",
+    }
+    if case.law == "lammps_bpm_rotational":
+        prov["bpm_angles"] = assembly.bpm_angles(case, steps)
+        prov["bpm_angles_note"] = ("free atoms start from rest, so the angles of the interior bonds grow from 0 "
+                                   "through 1e-6..1e-3 rad, the acos trap of docs/peers/lammps.md section 7, "
+                                   "which an assembly cannot avoid (two-particle cases must); measured here with "
+                                   "atan2 as a diagnostic, not a failure")
+    problems = []
+    if case.expect is not None and not case.expect["breaks"] and prov["events"]["breaks"]:
+        problems.append("expected no break, got %s" % prov["events"]["breaks"][:3])
+    if not bal["force_residual"] <= BALANCE_BOUND or not bal.get("torque_residual", 0.0) <= BALANCE_BOUND:
+        problems.append("the pair forces do not add up to the particles' forces: residual %.3g (torque %s), bound %g"
+                        % (bal["force_residual"], bal.get("torque_residual"), BALANCE_BOUND))
+    if not max(integ["velocity_residual"], integ["angular_velocity_residual"]) <= BALANCE_BOUND:
+        problems.append("the free particles do not move by the recorded forces: velocity residual %.3g, angular "
+                        "%.3g (bound %g)" % (integ["velocity_residual"], integ["angular_velocity_residual"],
+                                             BALANCE_BOUND))
+    prov["expect"] = {"declared": case.expect, "problems": problems}
+    d = os.path.join(out_root, peer)
+    os.makedirs(d, exist_ok=True)
+    files = {}
+    for kind, hdr, rows in (("contacts", schema.CONTACT_COLS, crow), ("particles", schema.PARTICLE_COLS, prow)):
+        p = os.path.join(d, "%s.%s.csv" % (case.name, kind))
+        schema.write_csv(p, hdr, schema.subsample(rows, case.nsteps, case.every))
+        files[kind] = {"path": os.path.relpath(p, common.ROOT) if p.startswith(common.ROOT) else p,
+                       "sha256": common.sha256_file(p)}
+    prov["outputs"] = files
+    prov["work_dir"] = wd if work else None
+    with open(os.path.join(d, "%s.provenance.json" % case.name), "w") as fh:
+        json.dump(prov, fh, indent=1, sort_keys=False)
+        fh.write("\n")
+    if not work:
+        shutil.rmtree(wd, ignore_errors=True)
+    if not quiet:
+        ev = prov["events"]
+        print("%-40s %-8s steps %4d  %d particles, contacts %d..%d, breaks %d, peer %.1f s, balance f %.1e t %s, "
+              "integration v %.1e w %.1e" % (
+                  case.name, peer, case.nsteps, len(case.particles), ev["contacts_min"], ev["contacts_max"],
+                  len(ev["breaks"]), t_peer, bal["force_residual"],
+                  "%.1e" % bal["torque_residual"] if "torque_residual" in bal else "-",
+                  integ["velocity_residual"], integ["angular_velocity_residual"]))
+    if problems:
+        common.fail(case, peer, "; ".join(problems))
+    return prov
+
+
 def run_one(case, peer, out_root, work=None, with_mirror=True, quiet=False):
+    if case.assembly:
+        if peer not in case.peers:
+            common.fail(case, peer, "the case does not list this peer (peers = %s)" % case.peers)
+        return run_assembly(case, peer, out_root, work, quiet)
     ad = adapter(peer)
     if peer not in case.peers:
         common.fail(case, peer, "the case does not list this peer (peers = %s)" % case.peers)

@@ -7,7 +7,9 @@ One row per reference/<peer>/<case>.provenance.json: case, peer, steps
 (recorded every k), what happens (breaks, contact changes), the agreement of
 the reference with the peer's Python mirror in bondlab's schema (largest
 error over contact forces, moments, overlap, kinematics and particle forces;
-"bitwise" when every value is identical), and where a break lies in its step.
+"bitwise" when every value is identical), and where a break lies in its step. An assembly has no
+mirror: its column shows the worst balance residual (pair forces and torques against the particles')
+and integration residual (free particles against their recorded forces).
 """
 import glob
 import json
@@ -19,6 +21,14 @@ ROOT = os.path.dirname(os.path.dirname(HERE))
 
 
 def what(d):
+    a = d.get("assembly")
+    if a:
+        ev = d["events"]
+        s = "assembly: %d particles (%d free), %d bonds; %d..%d unbonded contacts" % (
+            a["particles"], a["free"], a["bonds"], ev["contacts_min"], ev["contacts_max"])
+        if ev["breaks"]:
+            s += "; %d bonds break (first @%d)" % (len(ev["breaks"]), ev["breaks"][0]["step"])
+        return s
     out = []
     b = d.get("break")
     if b:
@@ -33,6 +43,11 @@ def what(d):
 
 def mirror(d):
     m = d.get("mirror_agreement")
+    if d.get("assembly"):
+        b, i = d["balance"], d["integration"]
+        return "no mirror (assembly); balance %.0e, integration %.0e" % (
+            max(b["force_residual"], b.get("torque_residual", 0.0)),
+            max(i["velocity_residual"], i["angular_velocity_residual"]))
     if not m:
         return "not checked"
     if m["bitwise"]:
