@@ -191,8 +191,8 @@ def all_cases():
 not touch each other), held still (no [[phase]] velocity: zero), and %d free spheres (ids 16-%d, radii
 R (1 - U[0, 0.03]), density 2500) stacked loosely on it: a 3 x 3, 2 x 2, 1 pyramid over the hollows
 (spacing 2.1 R, lateral offsets up to 0.03 R) and two spheres on top (offsets up to 0.4 R), from
-random.Random(7), each lowered until it clears everything below it by 10 um. Gravity -9.81 z: the stack falls the 10 um, collides and settles into
-itself.""" % (nfree, len(parts) - 1)
+random.Random(7), each lowered until it clears everything below it by 10 um. Gravity -9.81 z: the
+stack falls the 10 um, collides and settles into itself.""" % (nfree, len(parts) - 1)
     out["liggghts_hooke_pile"] = case_file(
         MADE % "pile, seed 7" + """
 
@@ -203,8 +203,9 @@ LIGGGHTS hooke, an assembly: a loose stack settling under gravity on a held floo
 Restitution is 1 (no damping) on purpose: an assembly's pair forces come from compute pair/gran/local,
 which LIGGGHTS re-evaluates at dump time with the end-of-step velocities; only without velocity-dependent
 terms are they the applied forces (scripts/crosscheck/assembly.py refuses anything else). Energy leaves
-through Coulomb sliding only, so the stack keeps jostling (it does not come to rest in 3000 steps). sjkr
-and rolling off. kn (hooke, V_c 1 m/s) is about 2e4 N/m: a collision lasts about 28 steps of 2e-5 s.
+through Coulomb sliding only, so the stack keeps jostling: the first contacts form at about step 90, up to
+38 at once (around 30 from step 2500; 12 at the last step), 0.01 to 0.1 m/s left in the pyramid at the end
+and the two top spheres rolling off it. sjkr and rolling off. kn (hooke, V_c 1 m/s) is about 2e4 N/m: a collision lasts about 28 steps of 2e-5 s.
 Exercises: many simultaneous hooke contacts with history (stick and slip), contacts made and lost, a
 neighbour list of 32 atoms with a 2 mm skin, gravity on the free atoms (fix gravity), fix move atoms
 held still, velocity Verlet (nve/sphere) for the free ones.""",
@@ -227,8 +228,10 @@ gravity on a held floor.
 
 kn = 2 E R1 R2 / (R1 + R2), about 5e4 N/m (E = 1e7 Pa), ks = 0.3 kn, friction angle 0.5 rad. YADE's
 NewtonIntegrator damping is set explicitly: local_damping = 0.3 (it acts on the free spheres only, on
-gravity too: damp_gravity true), so the stack comes close to rest within the run. dt = 1e-5 s (a
-collision lasts about 36 steps). Exercises: many simultaneous frictional contacts, interactions made and
+gravity too: damp_gravity true). The first contacts form at about step 200; by step 3000 the pyramid is
+nearly at rest (speeds below 2 mm/s, 33 contacts, up to 35 on the way) while the two top spheres, slower
+to fall under the damping, still roll down its side at 0.03 to 0.05 m/s. dt = 1e-5 s (a collision lasts
+about 36 steps). Exercises: many simultaneous frictional contacts, interactions made and
 erased, leap-frog with local damping and gravity, the fixed (driven) floor.""",
         "yade_frict assembly: 16 free spheres stacked loosely on a held 4x4 floor, settling under gravity with local damping 0.3",
         "yade_frict", "yade", [("dt", "1.0e-5"), ("gravity", "[0.0, 0.0, -9.81]"), ("local_damping", "0.3")],
