@@ -27,6 +27,18 @@ pub struct Settings {
     /// Steps (sorted) at whose positions the neighbour list is rebuilt
     /// whatever the skin says, as LIGGGHTS does at each `run` set-up.
     pub rebuild_at_steps: Vec<u64>,
+    /// Whether the forces of step 0 advance every history by one increment
+    /// from the velocities the particles have at step 0, as YADE's
+    /// iteration 0 counts the velocities set before `O.run` although nothing
+    /// has moved yet (docs/peers/yade.md, trap 1). Off: step 0 only
+    /// evaluates the forces.
+    pub increment_at_setup: bool,
+    /// Whether gravity is part of the force of a fixed (or driven) degree
+    /// of freedom, as it is by default. Off, as in YADE's NewtonIntegrator
+    /// (a blocked DOF gets no gravity), the recorded force of a fixed
+    /// component is only what the contacts and bonds apply. The motion is
+    /// the same either way: a fixed component does not feel its force.
+    pub gravity_on_fixed_dofs: bool,
 }
 
 /// A bond break, as written to `breaks.csv`.
@@ -254,6 +266,9 @@ fn contact_load(
     let mut k = geometry::sphere_sphere_at_rest(&body_a, &body_b, dt);
     if advance && (k.touching() || law.reads_increments_apart()) {
         geometry::sphere_sphere_increments_with(scheme, &mut k, &body_a, &body_b, Some(c.normal));
+        if scheme.is_yade() {
+            yade_orientations(&mut k, p, c.a as usize, c.b as usize);
+        }
     } else if !advance && k.touching() && law.reads_velocity() {
         geometry::with_relative_velocity(&mut k, &body_a, &body_b);
     }
@@ -276,6 +291,9 @@ fn bond_load(
 ) -> (PairLoad, Option<Failure>) {
     let (a, b) = (bond.a as usize, bond.b as usize);
     let mut k = geometry::sphere_sphere_with(scheme, &body(p, a), &body(p, b), Some(bond.normal), dt, advance);
+    if scheme.is_yade() {
+        yade_orientations(&mut k, p, a, b);
+    }
     if !advance
         && bond
             .contact_law
@@ -286,9 +304,10 @@ fn bond_load(
     bond.normal = k.normal;
     let mut r = Response::default();
     let mut failure = None;
-    if bond.intact {
-        r = bond_laws[bond.law as usize].apply(&k, &mut bond.bond);
-        if r.failure.is_some() {
+    let law = &bond_laws[bond.law as usize];
+    if bond.intact || law.acts_when_broken() {
+        r = law.apply(&k, &mut bond.bond);
+        if bond.intact && r.failure.is_some() {
             bond.intact = false;
             failure = r.failure;
         }
@@ -301,6 +320,17 @@ fn bond_load(
         r.moment_on_b += rc.moment_on_b;
     }
     (PairLoad::new(bond.a, bond.b, &k, &r), failure)
+}
+
+/// The orientations of `a` and `b`, for YADE's total-form moments.
+#[inline(never)]
+fn yade_orientations(k: &mut PairKinematics, p: &Particles, a: usize, b: usize) {
+    let q = |i: usize| {
+        let c = p.orientation[i].into_inner().coords;
+        [c.w, c.x, c.y, c.z]
+    };
+    k.yade.orientation_a = q(a);
+    k.yade.orientation_b = q(b);
 }
 
 impl Simulation {
@@ -352,7 +382,7 @@ impl Simulation {
         }
         self.ready = true;
         self.ensure_neighbors();
-        self.compute_forces(false);
+        self.compute_forces(self.settings.increment_at_setup);
     }
 
     /// Builds the neighbour list if it does not match the particles yet.
@@ -366,7 +396,14 @@ impl Simulation {
     /// with it (they may depend on it: LIGGGHTS's rolling torque adds one
     /// increment at set-up); no history is advanced, so for every other law
     /// this changes nothing.
+    ///
+    /// With `increment_at_setup`, step 0 advanced the histories: setting the
+    /// time step after that would count that increment twice, so it panics.
     pub fn set_time_step(&mut self, dt: f64) {
+        assert!(
+            !(self.ready && self.step == 0 && self.settings.increment_at_setup),
+            "set_time_step after the forces of step 0 were computed with increment_at_setup"
+        );
         self.settings.dt = dt;
         if self.ready && self.step == 0 {
             self.compute_forces(false);
@@ -438,6 +475,15 @@ impl Simulation {
         for i in 0..p.len() {
             p.force[i] = g * p.mass[i];
             p.torque[i] = Vec3::zeros();
+        }
+        if !self.settings.gravity_on_fixed_dofs {
+            for i in 0..p.len() {
+                for k in 0..3 {
+                    if p.fixed[i].translation(k) {
+                        p.force[i][k] = 0.0;
+                    }
+                }
+            }
         }
         for w in &mut self.walls {
             w.force = Vec3::zeros();
@@ -543,17 +589,39 @@ impl Simulation {
 
     /// The pairs that carry something now, as `contacts.csv` lists them for
     /// `pairs = "all"`: every bond (intact or broken), in bond-list order,
-    /// then every touching unbonded pair of the neighbour list, each as
-    /// `(id_a, id_b)` with `id_a < id_b`.
+    /// then every unbonded pair of the neighbour list in contact
+    /// ([`ContactModel::is_active`]: touching, for all but YADE's JCFpm),
+    /// each as `(id_a, id_b)` with `id_a < id_b`.
     pub fn active_pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
         let bonds = self.bonds.iter().map(|b| (b.a as usize, b.b as usize));
         let contacts = self
             .neighbors
             .pairs
             .iter()
-            .map(|c| (c.a as usize, c.b as usize))
-            .filter(|&(a, b)| self.pair_kinematics(a, b).touching());
+            .filter(|c| {
+                let k = self.pair_kinematics(c.a as usize, c.b as usize);
+                self.contact_laws[c.law as usize].is_active(&k, &c.state)
+            })
+            .map(|c| (c.a as usize, c.b as usize));
         bonds.chain(contacts)
+    }
+
+    /// Whether the unbonded pair (a, b), a < b, of the neighbour list is in
+    /// contact now, as its law says ([`ContactModel::is_active`]: the spheres
+    /// overlap, for every law but YADE's JCFpm).
+    pub fn contact_active(&self, a: usize, b: usize) -> bool {
+        let key = ((a as u64) << 32) | b as u64;
+        match self
+            .neighbors
+            .pairs
+            .binary_search_by_key(&key, |c| ((c.a as u64) << 32) | c.b as u64)
+        {
+            Ok(i) => {
+                let c = &self.neighbors.pairs[i];
+                self.contact_laws[c.law as usize].is_active(&self.pair_kinematics(a, b), &c.state)
+            }
+            Err(_) => false,
+        }
     }
 
     /// The force and moment between two particles in their current state,
@@ -569,8 +637,9 @@ impl Simulation {
             .map(|i| &self.bonds[i]);
         let mut out = if let Some(bond) = bond {
             let mut r = Response::default();
-            if bond.intact {
-                r = self.bond_laws[bond.law as usize].report(&k, &bond.bond);
+            let law = &self.bond_laws[bond.law as usize];
+            if bond.intact || law.acts_when_broken() {
+                r = law.report(&k, &bond.bond);
             }
             if let Some(cl) = bond.contact_law {
                 r = r.parallel(self.contact_laws[cl as usize].report(&k, &bond.contact), k.normal);
@@ -589,7 +658,7 @@ impl Simulation {
                 .ok()
                 .map(|i| &self.neighbors.pairs[i]);
             match found {
-                Some(c) if k.touching() => {
+                Some(c) if self.contact_laws[c.law as usize].is_active(&k, &c.state) => {
                     let law = &self.contact_laws[c.law as usize];
                     let r = if law.reads_velocity() {
                         // Damped: what the last step applied, from its loads
@@ -646,8 +715,11 @@ impl Simulation {
             if let Some(cl) = bond.contact_law {
                 e.contact_strain += self.contact_laws[cl as usize].strain_energy(&k, &bond.contact);
             }
-            if bond.intact {
-                let el = self.bond_laws[bond.law as usize].elastic();
+            let law = &self.bond_laws[bond.law as usize];
+            if let Some(strain) = law.yade_strain_energy(&k, &bond.bond) {
+                e.bond_strain += strain;
+            } else if bond.intact {
+                let el = law.elastic().expect("parallel-bond laws have an elastic part");
                 let s = el.section(k.radius_a, k.radius_b);
                 let (kn, ks) = el.stiffness_per_area(k.radius_a, k.radius_b);
                 let st = &bond.bond;
@@ -681,8 +753,11 @@ impl Simulation {
             let (a, b) = (bond.a as usize, bond.b as usize);
             let k = self.pair_kinematics(a, b);
             let (mut trans, mut shear, mut rot) = (0.0, 0.0, 0.0);
-            if bond.intact {
-                let el = self.bond_laws[bond.law as usize].elastic();
+            let law = &self.bond_laws[bond.law as usize];
+            if let Some((t, s, r)) = law.yade_stiffness(&k) {
+                (trans, shear, rot) = (t, s, r);
+            } else if bond.intact {
+                let el = law.elastic().expect("parallel-bond laws have an elastic part");
                 let s = el.section(k.radius_a, k.radius_b);
                 let (kn, ks) = el.stiffness_per_area(k.radius_a, k.radius_b);
                 trans += (kn * s.area).max(ks * s.area);

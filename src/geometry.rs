@@ -44,8 +44,46 @@ pub struct PairKinematics {
     /// Rotation that carries vectors stored in the previous contact frame
     /// into the current one.
     pub frame: FrameTransport,
+    /// YADE's ScGeom view of the step (only with the `yade_scgeom`
+    /// increment geometries; the identity otherwise).
+    pub yade: YadeGeometry,
     /// Time step, s.
     pub dt: f64,
+}
+
+/// What YADE's `ScGeom`/`ScGeom6D` add to a pair's kinematics, filled only
+/// under [`IncrementGeometry::YadeScGeom`] and
+/// [`IncrementGeometry::YadeScGeomContactPoint`] (docs/peers/yade.md,
+/// section 3): the two first-order rotations its `rotate` applies to stored
+/// vectors, and the orientations the total-form moments read.
+#[derive(Clone, Copy, Debug)]
+pub struct YadeGeometry {
+    /// `orthonormal_axis` = old normal x new normal (not normalised).
+    pub ortho: Vec3,
+    /// `twist_axis` = (dt/2) (old normal . (w_A + w_B)) old normal.
+    pub twist_axis: Vec3,
+    /// Orientation of A, (w, x, y, z).
+    pub orientation_a: [f64; 4],
+    /// Orientation of B, (w, x, y, z).
+    pub orientation_b: [f64; 4],
+}
+
+impl YadeGeometry {
+    /// No rotation, identity orientations.
+    pub const IDENTITY: YadeGeometry = YadeGeometry {
+        ortho: Vec3::new(0.0, 0.0, 0.0),
+        twist_axis: Vec3::new(0.0, 0.0, 0.0),
+        orientation_a: [1.0, 0.0, 0.0, 0.0],
+        orientation_b: [1.0, 0.0, 0.0, 0.0],
+    };
+
+    /// `ScGeom::rotate`: F - F x ortho, then minus that x twist_axis (two
+    /// sequential first-order rotations, no renormalisation).
+    #[inline]
+    pub fn rotate(&self, f: Vec3) -> Vec3 {
+        let f = f - f.cross(&self.ortho);
+        f - f.cross(&self.twist_axis)
+    }
 }
 
 impl PairKinematics {
@@ -160,6 +198,28 @@ pub enum IncrementGeometry {
     /// rotation. A rigid rotation on exact chords then gives an exactly zero
     /// normal increment and a shear increment of third order per step.
     Midstep,
+    /// YADE's `Ig2_Sphere_Sphere_ScGeom` with `avoidGranularRatcheting`
+    /// (its default): the shear increment is
+    /// (v_rel - (n . v_rel) n) dt with v_rel = alpha (v_B - v_A)
+    /// + w_B x (-R_B n) - w_A x (R_A n), alpha = (R_A + R_B)/(R_A + R_B - un)
+    /// (full radii, not the contact-point arms), and stored vectors are
+    /// carried by [`YadeGeometry::rotate`]. Also fills the orientations.
+    /// Walls are measured as with `Current`.
+    YadeScGeom,
+    /// The same with `avoidGranularRatcheting = false`: v_rel is the
+    /// velocity of B's material point at the contact point minus A's.
+    YadeScGeomContactPoint,
+}
+
+impl IncrementGeometry {
+    /// Whether this is one of YADE's ScGeom schemes.
+    #[inline]
+    pub fn is_yade(self) -> bool {
+        matches!(
+            self,
+            IncrementGeometry::YadeScGeom | IncrementGeometry::YadeScGeomContactPoint
+        )
+    }
 }
 
 /// Kinematics of two spheres. `old_normal` is the normal stored at the
@@ -204,6 +264,7 @@ pub fn sphere_sphere_at_rest(a: &BodyState, b: &BodyState, dt: f64) -> PairKinem
         shear_increment: Vec3::zeros(),
         rotation_increment: Vec3::zeros(),
         frame: FrameTransport::identity(normal),
+        yade: YadeGeometry::IDENTITY,
         dt,
     }
 }
@@ -259,6 +320,7 @@ pub fn wall_sphere(
         shear_increment: Vec3::zeros(),
         rotation_increment: Vec3::zeros(),
         frame: FrameTransport::identity(wall_normal),
+        yade: YadeGeometry::IDENTITY,
         dt,
     };
     if advance {
@@ -326,6 +388,39 @@ pub fn sphere_sphere_increments_with(
                 (b.velocity + b.angular_velocity.cross(&branch_b)) - (a.velocity + a.angular_velocity.cross(&branch_a));
             fill_midstep_increments(k, vc, a.angular_velocity, b.angular_velocity, n_mid, old_normal);
         }
+        IncrementGeometry::YadeScGeom => yade_increments(k, a, b, old_normal, true),
+        IncrementGeometry::YadeScGeomContactPoint => yade_increments(k, a, b, old_normal, false),
+    }
+}
+
+/// `Ig2_Sphere_Sphere_ScGeom::go` and `ScGeom::precompute` after the
+/// distance and normal (docs/peers/yade.md, section 3), in YADE's order of
+/// operations. A pair without an old normal is a new geometry: no rotation.
+#[inline(never)]
+fn yade_increments(k: &mut PairKinematics, a: &BodyState, b: &BodyState, old_normal: Option<Vec3>, ratchet: bool) {
+    let n = k.normal;
+    let (wa, wb) = (a.angular_velocity, b.angular_velocity);
+    if let Some(old) = old_normal {
+        k.yade.ortho = old.cross(&n);
+        k.yade.twist_axis = old * (k.dt * 0.5 * old.dot(&(wa + wb)));
+    }
+    let (ra, rb, un) = (a.radius, b.radius, k.overlap);
+    let rv = if ratchet {
+        let alpha = (ra + rb) / (ra + rb - un);
+        (b.velocity - a.velocity) * alpha + wb.cross(&(n * -rb)) - wa.cross(&(n * ra))
+    } else {
+        let cp = a.position + n * (ra - 0.5 * un);
+        (b.velocity + wb.cross(&(cp - b.position))) - (a.velocity + wa.cross(&(cp - a.position)))
+    };
+    let vn = n.dot(&rv);
+    k.relative_velocity = rv;
+    k.relative_angular_velocity = wb - wa;
+    k.advance = true;
+    k.normal_increment = vn * k.dt;
+    k.shear_increment = (rv - n * vn) * k.dt;
+    k.rotation_increment = (wb - wa) * k.dt;
+    if let Some(old) = old_normal {
+        k.frame = FrameTransport::new(old, n, 0.5 * (wa + wb).dot(&n) * k.dt);
     }
 }
 
@@ -343,7 +438,9 @@ pub fn wall_sphere_with(
     advance: bool,
 ) -> PairKinematics {
     match scheme {
-        IncrementGeometry::Current => wall_sphere(point, wall_normal, wall_velocity, b, old_normal, dt, advance),
+        IncrementGeometry::Current | IncrementGeometry::YadeScGeom | IncrementGeometry::YadeScGeomContactPoint => {
+            wall_sphere(point, wall_normal, wall_velocity, b, old_normal, dt, advance)
+        }
         IncrementGeometry::Midstep => {
             let mut k = wall_sphere(point, wall_normal, wall_velocity, b, old_normal, dt, false);
             if advance {

@@ -72,7 +72,9 @@ fn report(built: &Built, label: &str, steps: u64, wall: Duration, error: Option<
         .neighbors
         .pairs
         .iter()
-        .filter(|c| sim.pair_kinematics(c.a as usize, c.b as usize).touching())
+        .filter(|c| {
+            sim.contact_laws[c.law as usize].is_active(&sim.pair_kinematics(c.a as usize, c.b as usize), &c.state)
+        })
         .count();
     let mut laws: Vec<String> = sim.contact_laws.iter().map(|l| l.name().to_string()).collect();
     laws.extend(sim.bond_laws.iter().map(|l| l.name().to_string()));

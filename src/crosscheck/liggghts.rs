@@ -81,7 +81,7 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
     // comes from `fix move`, only from step 1).
     let phases = r.phases()?;
     s += &particle_blocks(&r, &material_of, |i| {
-        r.phase_vector(0, &phases[0], "angular_velocity", i)
+        Ok(([0.0; 3], r.phase_vector(0, &phases[0], "angular_velocity", i)?))
     })?;
     let family = case.law.as_str();
     let mut law = format!(

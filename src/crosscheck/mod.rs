@@ -12,6 +12,7 @@ mod case;
 mod compare;
 mod liggghts;
 pub mod report;
+mod yade;
 
 pub use case::Case;
 pub use compare::{FamilyError, Outcome, Sample, replay};
@@ -53,6 +54,7 @@ pub fn scene_for(case: &Case, peer: &str) -> Result<Replay, String> {
     }
     match (peer, case.law.as_str()) {
         ("liggghts", "liggghts_hooke" | "liggghts_hertz") => liggghts::scene(case),
+        ("yade", "yade_frict" | "yade_cohfrict" | "yade_jcfpm") => yade::scene(case),
         _ => Err(format!(
             "{}: law {} in {peer} is not mirrored by bondlab yet",
             case.path.display(),
@@ -89,11 +91,11 @@ fn v3(v: [f64; 3]) -> String {
 }
 
 /// `[[particle]]` blocks. A free particle starts with its own velocity and
-/// spin; a driven one with zero velocity and `initial_spin(i)`.
+/// spin; a driven one with the velocity and spin `initial_motion(i)` gives.
 fn particle_blocks(
     r: &Reader,
     material_of: &[usize],
-    initial_spin: impl Fn(usize) -> Result<[f64; 3], String>,
+    initial_motion: impl Fn(usize) -> Result<([f64; 3], [f64; 3]), String>,
 ) -> Result<String, String> {
     let mut s = String::new();
     for (i, p) in r.particles()?.iter().enumerate() {
@@ -113,7 +115,7 @@ fn particle_blocks(
             };
             (get("velocity")?, get("angular_velocity")?)
         } else {
-            ([0.0; 3], initial_spin(i)?)
+            initial_motion(i)?
         };
         s += &format!(
             "\n[[particle]]\nposition = {}\nradius = {radius:e}\nmaterial = \"m{}\"\nvelocity = {}\nangular_velocity = {}\n",

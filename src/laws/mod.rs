@@ -13,6 +13,9 @@ pub mod liggghts_hertz;
 pub mod liggghts_hooke;
 pub mod linear;
 pub mod parallel_bond;
+pub mod yade_cohfrict;
+pub mod yade_frict;
+pub mod yade_jcfpm;
 
 use crate::Vec3;
 use crate::geometry::PairKinematics;
@@ -22,6 +25,40 @@ pub use liggghts_hertz::LiggghtsHertz;
 pub use liggghts_hooke::LiggghtsHooke;
 pub use linear::Linear;
 pub use parallel_bond::{BondSection, BondState, NormalUpdate, ParallelBond};
+pub use yade_cohfrict::YadeCohFrict;
+pub use yade_frict::YadeFrict;
+pub use yade_jcfpm::{YadeJcfpm, YadeJcfpmBond};
+
+/// The switches of a YADE interaction (docs/peers/yade.md, section 2): what
+/// its `Interaction` and `phys` say beyond the numbers.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct YadeFlags {
+    /// The interaction is real (has geom and phys); false once erased.
+    pub real: bool,
+    /// Made real and not yet seen by the law (`isFresh`).
+    pub fresh: bool,
+    /// Cohesion intact (CohFrict: not `cohesionBroken`; JCFpm: `isCohesive`).
+    pub cohesive: bool,
+    /// The phys was made cohesive (JCFpm: keeps the intact friction angle).
+    pub made_cohesive: bool,
+    /// The phys is `fragile` (CohFrict).
+    pub fragile: bool,
+}
+
+/// What a YADE bond law keeps beyond [`BondState`]'s forces (zero and
+/// unused for the other laws).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct YadeHistory {
+    /// CohFrict's `moment_twist` on B, N m (a vector: the incremental form
+    /// rotates it with the contact).
+    pub moment_twist: Vec3,
+    /// CohFrict: `unp`, m; JCFpm: `initD`, m.
+    pub offset: f64,
+    /// CohFrict: the phys's `unpMax`, m.
+    pub unp_max: f64,
+    /// The interaction's switches.
+    pub flags: YadeFlags,
+}
 
 /// The history a frictional contact keeps between steps, one flat record for
 /// every contact law (as LAMMPS's granular sub-models share one history
@@ -83,6 +120,8 @@ pub enum FailureMode {
     Tension,
     /// The shear stress reached the shear strength.
     Shear,
+    /// A non-fragile YADE CohFrict bond whose plastic opening exceeded unpMax.
+    PlasticTension,
 }
 
 impl FailureMode {
@@ -91,6 +130,7 @@ impl FailureMode {
         match self {
             FailureMode::Tension => "tension",
             FailureMode::Shear => "shear",
+            FailureMode::PlasticTension => "plastic_tension",
         }
     }
 }
@@ -133,6 +173,10 @@ pub enum ContactModel {
     LiggghtsHooke(LiggghtsHooke),
     /// LIGGGHTS 3.8.0 hertz with tangential history (and sjkr cohesion).
     LiggghtsHertz(LiggghtsHertz),
+    /// YADE 2023.02a FrictMat, CundallStrack.
+    YadeFrict(YadeFrict),
+    /// YADE 2023.02a JCFpm, the frictional (never cohesive) interaction.
+    YadeJcfpm(YadeJcfpm),
 }
 
 impl ContactModel {
@@ -143,6 +187,8 @@ impl ContactModel {
             ContactModel::Linear(l) => l.stiffness(kin.radius_a, kin.radius_b),
             ContactModel::LiggghtsHooke(l) => l.stiffness(kin),
             ContactModel::LiggghtsHertz(l) => l.stiffness(kin),
+            ContactModel::YadeFrict(l) => l.stiffness(kin),
+            ContactModel::YadeJcfpm(l) => l.stiffness(kin),
         }
     }
     /// Strain energy stored in the pair, J.
@@ -157,6 +203,8 @@ impl ContactModel {
             }
             ContactModel::LiggghtsHooke(l) => l.strain_energy(kin, state),
             ContactModel::LiggghtsHertz(l) => l.strain_energy(kin, state),
+            ContactModel::YadeFrict(l) => l.strain_energy(kin, state),
+            ContactModel::YadeJcfpm(l) => l.contact_energy(kin, state),
         }
     }
     /// Name of the law.
@@ -165,16 +213,32 @@ impl ContactModel {
             ContactModel::Linear(_) => Linear::NAME,
             ContactModel::LiggghtsHooke(_) => LiggghtsHooke::NAME,
             ContactModel::LiggghtsHertz(_) => LiggghtsHertz::NAME,
+            ContactModel::YadeFrict(_) => YadeFrict::NAME,
+            ContactModel::YadeJcfpm(_) => YadeJcfpm::NAME,
         }
     }
     /// Whether [`ContactModel::apply`] reads the increments and the frame
-    /// transport of a pair that does not touch. Neither law does: apart, the
-    /// linear contact clears its history and LIGGGHTS's keep it, so the
-    /// engine need not compute them.
+    /// transport of a pair that does not touch. No law does: apart, the
+    /// linear contact clears its history, LIGGGHTS's keep it and YADE's
+    /// erase the interaction, so the engine need not compute them.
     #[inline]
     pub fn reads_increments_apart(&self) -> bool {
         match self {
-            ContactModel::Linear(_) | ContactModel::LiggghtsHooke(_) | ContactModel::LiggghtsHertz(_) => false,
+            ContactModel::Linear(_)
+            | ContactModel::LiggghtsHooke(_)
+            | ContactModel::LiggghtsHertz(_)
+            | ContactModel::YadeFrict(_)
+            | ContactModel::YadeJcfpm(_) => false,
+        }
+    }
+    /// Whether the pair is in contact: the spheres overlap, except for
+    /// YADE's JCFpm, whose interaction is erased when the overlap falls
+    /// below the one it was made at (and exists while it does not).
+    #[inline]
+    pub fn is_active(&self, kin: &PairKinematics, state: &ContactHistory) -> bool {
+        match self {
+            ContactModel::YadeJcfpm(_) => YadeJcfpm::contact_active(state),
+            _ => kin.touching(),
         }
     }
     /// Whether the law reads the relative velocity (damping), so that the
@@ -182,7 +246,7 @@ impl ContactModel {
     #[inline]
     pub fn reads_velocity(&self) -> bool {
         match self {
-            ContactModel::Linear(_) => false,
+            ContactModel::Linear(_) | ContactModel::YadeFrict(_) | ContactModel::YadeJcfpm(_) => false,
             ContactModel::LiggghtsHooke(_) | ContactModel::LiggghtsHertz(_) => true,
         }
     }
@@ -193,6 +257,8 @@ impl ContactModel {
             ContactModel::Linear(l) => l.apply(kin, state),
             ContactModel::LiggghtsHooke(l) => l.apply(kin, state),
             ContactModel::LiggghtsHertz(l) => l.apply(kin, state),
+            ContactModel::YadeFrict(l) => l.apply(kin, state),
+            ContactModel::YadeJcfpm(l) => l.apply(kin, state),
         }
     }
     /// Reports one pair without advancing it.
@@ -201,6 +267,8 @@ impl ContactModel {
             ContactModel::Linear(l) => l.report(kin, state),
             ContactModel::LiggghtsHooke(l) => l.report(kin, state),
             ContactModel::LiggghtsHertz(l) => l.report(kin, state),
+            ContactModel::YadeFrict(l) => l.report(kin, state),
+            ContactModel::YadeJcfpm(l) => l.report(kin, state),
         }
     }
 }
@@ -212,6 +280,10 @@ pub enum BondModel {
     ParallelBond(ParallelBond),
     /// Ding & Zhang (2014) bond: moment contribution and Mohr-Coulomb.
     DingZhang(DingZhang),
+    /// YADE 2023.02a CohFrictMat bond, CohesionMoment.
+    YadeCohFrict(YadeCohFrict),
+    /// YADE 2023.02a JCFpm bond.
+    YadeJcfpm(YadeJcfpmBond),
 }
 
 impl BondModel {
@@ -220,13 +292,55 @@ impl BondModel {
         match self {
             BondModel::ParallelBond(_) => ParallelBond::NAME,
             BondModel::DingZhang(_) => DingZhang::NAME,
+            BondModel::YadeCohFrict(_) => YadeCohFrict::NAME,
+            BondModel::YadeJcfpm(_) => YadeJcfpmBond::NAME,
         }
     }
-    /// The elastic part shared by both laws.
-    pub fn elastic(&self) -> &parallel_bond::BondElastic {
+    /// The elastic part shared by the parallel-bond laws (`None` for YADE's).
+    pub fn elastic(&self) -> Option<&parallel_bond::BondElastic> {
         match self {
-            BondModel::ParallelBond(b) => &b.elastic,
-            BondModel::DingZhang(b) => &b.elastic,
+            BondModel::ParallelBond(b) => Some(&b.elastic),
+            BondModel::DingZhang(b) => Some(&b.elastic),
+            BondModel::YadeCohFrict(_) | BondModel::YadeJcfpm(_) => None,
+        }
+    }
+    /// Whether the law goes on acting on its bond after the bond broke (in
+    /// place of a parallel contact law). YADE's laws do: a broken YADE bond
+    /// is the same interaction, now frictional, until YADE erases it, and a
+    /// later one between the same spheres is YADE's too.
+    #[inline]
+    pub fn acts_when_broken(&self) -> bool {
+        matches!(self, BondModel::YadeCohFrict(_) | BondModel::YadeJcfpm(_))
+    }
+    /// Sets up the state of a bond made at step 0 (YADE's switches; nothing
+    /// for the other laws).
+    pub fn init_state(&self, state: &mut BondState) {
+        match self {
+            BondModel::ParallelBond(_) | BondModel::DingZhang(_) => {}
+            BondModel::YadeCohFrict(b) => b.init(state),
+            BondModel::YadeJcfpm(b) => b.init(state),
+        }
+    }
+    /// (translational, shear, rotational) stiffness of a YADE bond for the
+    /// time-step estimate (`None` for the parallel-bond laws, which the
+    /// engine reads from [`BondModel::elastic`]).
+    pub fn yade_stiffness(&self, kin: &PairKinematics) -> Option<(f64, f64, f64)> {
+        match self {
+            BondModel::ParallelBond(_) | BondModel::DingZhang(_) => None,
+            BondModel::YadeCohFrict(b) => Some(b.stiffness(kin)),
+            BondModel::YadeJcfpm(b) => {
+                let (kn, ks) = b.0.stiffness(kin);
+                Some((kn.max(ks), ks, 0.0))
+            }
+        }
+    }
+    /// Strain energy of a YADE bond's interaction, J (`None` for the
+    /// parallel-bond laws).
+    pub fn yade_strain_energy(&self, kin: &PairKinematics, state: &BondState) -> Option<f64> {
+        match self {
+            BondModel::ParallelBond(_) | BondModel::DingZhang(_) => None,
+            BondModel::YadeCohFrict(b) => Some(b.strain_energy(kin, state)),
+            BondModel::YadeJcfpm(b) => Some(b.0.bond_energy(kin, state)),
         }
     }
     /// Advances one bond.
@@ -235,6 +349,8 @@ impl BondModel {
         match self {
             BondModel::ParallelBond(b) => b.apply(kin, state),
             BondModel::DingZhang(b) => b.apply(kin, state),
+            BondModel::YadeCohFrict(b) => b.apply(kin, state),
+            BondModel::YadeJcfpm(b) => b.apply(kin, state),
         }
     }
     /// Reports one bond without advancing it.
@@ -242,6 +358,8 @@ impl BondModel {
         match self {
             BondModel::ParallelBond(b) => b.report(kin, state),
             BondModel::DingZhang(b) => b.report(kin, state),
+            BondModel::YadeCohFrict(b) => b.report(kin, state),
+            BondModel::YadeJcfpm(b) => b.report(kin, state),
         }
     }
 }

@@ -79,6 +79,8 @@ pub struct BondState {
     pub tensile_strength: f64,
     /// Shear strength (parallel bond) or cohesion (Ding & Zhang), Pa.
     pub shear_strength: f64,
+    /// What YADE's bond laws keep besides (unused by the others).
+    pub yade: super::YadeHistory,
 }
 
 impl BondState {
@@ -92,6 +94,7 @@ impl BondState {
             reference_distance: distance,
             tensile_strength,
             shear_strength,
+            yade: super::YadeHistory::default(),
         }
     }
 }

@@ -12,7 +12,8 @@ use crate::laws::liggghts_gran::Switches;
 use crate::laws::parallel_bond::BondElastic;
 use crate::laws::{
     BondModel, BondState, ContactHistory, ContactModel, DingZhang, LiggghtsHertz, LiggghtsHooke, Linear,
-    NormalStressForShear, NormalUpdate, ParallelBond,
+    NormalStressForShear, NormalUpdate, ParallelBond, YadeCohFrict, YadeFrict, YadeJcfpm, YadeJcfpmBond, yade_cohfrict,
+    yade_frict, yade_jcfpm,
 };
 use crate::model::{DofMask, Material, MotionSegment, Particles, Schedule, Wall};
 use rand::{RngExt, SeedableRng};
@@ -107,6 +108,65 @@ fn vec3(field: &str, v: [f64; 3]) -> R<Vec3> {
         finite(&format!("{field}[{k}]"), *c)?;
     }
     Ok(Vec3::from(v))
+}
+
+/// The two values of a YADE material key, each checked by `check` (the
+/// error names `field.key` or `field.key[i]`).
+fn yade_values<T: Copy>(field: &str, key: &str, v: &PerMaterial<T>, check: impl Fn(&str, T) -> R<T>) -> R<[T; 2]> {
+    let pair = v.pair();
+    let name = |i: usize| match v {
+        PerMaterial::Both(_) => format!("{field}.{key}"),
+        PerMaterial::Each(_) => format!("{field}.{key}[{i}]"),
+    };
+    Ok([check(&name(0), pair[0])?, check(&name(1), pair[1])?])
+}
+
+fn friction_angle(field: &str, v: f64) -> R<f64> {
+    finite(field, v)?;
+    if (0.0..std::f64::consts::FRAC_PI_2).contains(&v) {
+        Ok(v)
+    } else {
+        Err(SceneError::new(field, format!("must lie in [0, pi/2) rad, got {v}")))
+    }
+}
+
+fn any_number(field: &str, v: f64) -> R<f64> {
+    finite(field, v)
+}
+
+/// YADE's young, poisson, friction angle of both materials (`poisson` is
+/// YADE's k_s/k_n ratio: >= 0, or > 0 when `positive_ratio`).
+fn yade_elastic(
+    f: &str,
+    young: &PerMaterial<f64>,
+    poisson: &PerMaterial<f64>,
+    phi: &PerMaterial<f64>,
+    positive_ratio: bool,
+) -> R<([f64; 2], [f64; 2], [f64; 2])> {
+    let ratio = |field: &str, v: f64| {
+        if positive_ratio {
+            positive(field, v).map_err(|e| {
+                SceneError::new(
+                    field,
+                    format!("{e}: YADE's k_s/k_n ratio must be > 0 here (k_s is 0/0 otherwise)"),
+                )
+            })
+        } else {
+            non_negative(field, v)
+        }
+    };
+    Ok((
+        yade_values(f, "young", young, positive)?,
+        yade_values(f, "poisson", poisson, ratio)?,
+        yade_values(f, "friction_angle", phi, friction_angle)?,
+    ))
+}
+
+/// A YADE law between `materials[0]` and `materials[1]`, and the same law
+/// seen from the other side (YADE's Ip2 takes material 1 from the lower
+/// id): `make(i, j)` builds it with side A from value index i.
+fn both_ways<L>(make: impl Fn(usize, usize) -> L) -> (L, L) {
+    (make(0, 1), make(1, 0))
 }
 
 /// The validated material values a LIGGGHTS granular law shares.
@@ -562,8 +622,10 @@ impl Scene {
         };
         let mut contact_given = vec![false; n_mat * n_mat];
         let mut contact_laws = Vec::new();
+        let mut yade_law: Option<String> = None;
         for (i, c) in self.contact_law.iter().enumerate() {
             let f = format!("contact_law[{i}]");
+            let mut swapped = None;
             let (pair, model) = match c {
                 ContactLawSpec::Linear {
                     materials: m,
@@ -644,6 +706,51 @@ impl Scene {
                         })),
                     )
                 }
+                ContactLawSpec::YadeFrict {
+                    materials: m,
+                    young,
+                    poisson,
+                    friction_angle: phi,
+                } => {
+                    let (e, nu, phi) = yade_elastic(&f, young, poisson, phi, true)?;
+                    let side = |k: usize| yade_frict::FrictMat {
+                        young: e[k],
+                        poisson: nu[k],
+                        friction_angle: phi[k],
+                    };
+                    let (ab, ba) = both_ways(|i, j| ContactModel::YadeFrict(YadeFrict::new(side(i), side(j))));
+                    swapped = Some(ba);
+                    yade_law.get_or_insert(f.clone());
+                    (m, Some(ab))
+                }
+                ContactLawSpec::YadeJcfpm {
+                    materials: m,
+                    young,
+                    poisson,
+                    friction_angle: phi,
+                    residual_friction_angle,
+                } => {
+                    let (e, nu, phi) = yade_elastic(&f, young, poisson, phi, false)?;
+                    let res = yade_values(&f, "residual_friction_angle", residual_friction_angle, |field, v| {
+                        if v < 0.0 {
+                            any_number(field, v)
+                        } else {
+                            friction_angle(field, v)
+                        }
+                    })?;
+                    let side = |k: usize| yade_jcfpm::JcfpmMat {
+                        young: e[k],
+                        poisson: nu[k],
+                        friction_angle: phi[k],
+                        residual_friction_angle: res[k],
+                        tensile_strength: 0.0,
+                        cohesion: 0.0,
+                    };
+                    let (ab, ba) = both_ways(|i, j| ContactModel::YadeJcfpm(YadeJcfpm::new(side(i), side(j))));
+                    swapped = Some(ba);
+                    yade_law.get_or_insert(f.clone());
+                    (m, Some(ab))
+                }
                 ContactLawSpec::None { materials: m } => (m, None),
             };
             let a = mats.get(&format!("{f}.materials[0]"), &pair[0])? as usize;
@@ -664,6 +771,10 @@ impl Scene {
                 contact_laws.push(model);
                 table.contact[a * n_mat + b] = Some(id);
                 table.contact[b * n_mat + a] = Some(id);
+                if let Some(ba) = swapped.filter(|_| a != b) {
+                    table.contact[b * n_mat + a] = Some(contact_laws.len() as u16);
+                    contact_laws.push(ba);
+                }
             }
         }
         // Every pair of materials that can meet must say how it interacts.
@@ -708,6 +819,7 @@ impl Scene {
                     },
                 })
             };
+            let mut swapped = None;
             let (pair, model, strengths) = match bl {
                 BondLawSpec::ParallelBond {
                     materials: m,
@@ -767,6 +879,120 @@ impl Scene {
                         ),
                     )
                 }
+                BondLawSpec::YadeCohfrict {
+                    materials: m,
+                    young,
+                    poisson,
+                    friction_angle: phi,
+                    normal_cohesion,
+                    shear_cohesion,
+                    alpha_kr,
+                    alpha_ktw,
+                    eta_roll,
+                    eta_twist,
+                    fragile,
+                    moment_rotation_law,
+                    incremental_form,
+                    unp_max,
+                } => {
+                    let (e, nu, phi) = yade_elastic(&f, young, poisson, phi, false)?;
+                    let nc = yade_values(&f, "normal_cohesion", normal_cohesion, non_negative)?;
+                    let sc = yade_values(&f, "shear_cohesion", shear_cohesion, non_negative)?;
+                    let akr = yade_values(&f, "alpha_kr", alpha_kr, non_negative)?;
+                    let aktw = yade_values(&f, "alpha_ktw", alpha_ktw, non_negative)?;
+                    let er = yade_values(&f, "eta_roll", eta_roll, any_number)?;
+                    let et = yade_values(&f, "eta_twist", eta_twist, any_number)?;
+                    let fr = fragile.pair();
+                    let mrl = moment_rotation_law.pair();
+                    let unp_max = finite(&format!("{f}.unp_max"), *unp_max)?;
+                    let side = |k: usize| yade_cohfrict::CohFrictMat {
+                        young: e[k],
+                        poisson: nu[k],
+                        friction_angle: phi[k],
+                        normal_cohesion: nc[k],
+                        shear_cohesion: sc[k],
+                        alpha_kr: akr[k],
+                        alpha_ktw: aktw[k],
+                        eta_roll: er[k],
+                        eta_twist: et[k],
+                        fragile: fr[k],
+                        moment_rotation_law: mrl[k],
+                    };
+                    let (ab, ba) = both_ways(|i, j| {
+                        BondModel::YadeCohFrict(YadeCohFrict {
+                            sides: [side(i), side(j)],
+                            incremental_form: *incremental_form,
+                            unp_max,
+                        })
+                    });
+                    swapped = Some(ba);
+                    yade_law.get_or_insert(f.clone());
+                    (
+                        m,
+                        ab,
+                        (
+                            StrengthSpec::Value(nc[0].min(nc[1])),
+                            StrengthSpec::Value(sc[0].min(sc[1])),
+                        ),
+                    )
+                }
+                BondLawSpec::YadeJcfpm {
+                    materials: m,
+                    young,
+                    poisson,
+                    friction_angle: phi,
+                    residual_friction_angle,
+                    tensile_strength,
+                    cohesion,
+                    material_type,
+                } => {
+                    let (e, nu, phi) = yade_elastic(&f, young, poisson, phi, false)?;
+                    let res = yade_values(&f, "residual_friction_angle", residual_friction_angle, |field, v| {
+                        if v < 0.0 {
+                            any_number(field, v)
+                        } else {
+                            friction_angle(field, v)
+                        }
+                    })?;
+                    let st = yade_values(&f, "tensile_strength", tensile_strength, non_negative)?;
+                    let c = yade_values(&f, "cohesion", cohesion, non_negative)?;
+                    let types = material_type.pair();
+                    if types[0] != types[1] {
+                        return Err(SceneError::new(
+                            format!("{f}.type"),
+                            format!(
+                                "differs between the materials ({} and {}): YADE never makes such an interaction                                  cohesive, so it is no bond (use a yade_jcfpm contact law for the pair)",
+                                types[0], types[1]
+                            ),
+                        ));
+                    }
+                    if !(st[0].min(st[1]) > 0.0 || c[0].min(c[1]) > 0.0) {
+                        return Err(SceneError::new(
+                            format!("{f}.tensile_strength"),
+                            "and cohesion are both 0 (for one material at least): YADE never makes such an                              interaction cohesive, so it is no bond",
+                        ));
+                    }
+                    let side = |k: usize| yade_jcfpm::JcfpmMat {
+                        young: e[k],
+                        poisson: nu[k],
+                        friction_angle: phi[k],
+                        residual_friction_angle: res[k],
+                        tensile_strength: st[k],
+                        cohesion: c[k],
+                    };
+                    let (ab, ba) =
+                        both_ways(|i, j| BondModel::YadeJcfpm(YadeJcfpmBond(YadeJcfpm::new(side(i), side(j)))));
+                    swapped = Some(ba);
+                    yade_law.get_or_insert(f.clone());
+                    (
+                        m,
+                        ab,
+                        (
+                            StrengthSpec::Value(st[0].min(st[1])),
+                            StrengthSpec::Value(c[0].min(c[1])),
+                        ),
+                    )
+                }
             };
             let a = mats.get(&format!("{f}.materials[0]"), &pair[0])? as usize;
             let b = mats.get(&format!("{f}.materials[1]"), &pair[1])? as usize;
@@ -781,9 +1007,27 @@ impl Scene {
             }
             let id = bond_laws.len() as u16;
             bond_laws.push(model);
-            bond_strengths.push(strengths);
+            bond_strengths.push(strengths.clone());
             table.bond[a * n_mat + b] = Some(id);
             table.bond[b * n_mat + a] = Some(id);
+            if let Some(ba) = swapped.filter(|_| a != b) {
+                table.bond[b * n_mat + a] = Some(bond_laws.len() as u16);
+                bond_laws.push(ba);
+                bond_strengths.push(strengths);
+            }
+        }
+        if let Some(f) = &yade_law
+            && !matches!(
+                sim_spec.increment_geometry,
+                IncrementGeometrySpec::YadeScgeom | IncrementGeometrySpec::YadeScgeomContactPoint
+            )
+        {
+            return Err(SceneError::new(
+                "simulation.increment_geometry",
+                format!(
+                    "must be \"yade_scgeom\" or \"yade_scgeom_contact_point\" with the YADE law of {f}                      (it reads ScGeom's shear increment and rotations)"
+                ),
+            ));
         }
 
         // Bonds.
@@ -856,14 +1100,23 @@ impl Scene {
                 let delta = particles.position[b as usize] - particles.position[a as usize];
                 let tensile = draw(ts, &mut rng);
                 let shear = draw(ss, &mut rng);
+                let model = &bond_laws[law as usize];
+                let mut state = BondState::new(delta.norm(), tensile, shear);
+                model.init_state(&mut state);
                 Bond {
                     a,
                     b,
                     law,
-                    contact_law: table.sphere_law(ma, mb),
+                    // A YADE bond law is the pair's whole interaction, broken
+                    // or not: no contact law acts in parallel.
+                    contact_law: if model.acts_when_broken() {
+                        None
+                    } else {
+                        table.sphere_law(ma, mb)
+                    },
                     intact: true,
                     normal: delta.normalize(),
-                    bond: BondState::new(delta.norm(), tensile, shear),
+                    bond: state,
                     contact: ContactHistory::default(),
                 }
             })
@@ -987,7 +1240,11 @@ impl Scene {
             increments: match sim_spec.increment_geometry {
                 IncrementGeometrySpec::Current => IncrementGeometry::Current,
                 IncrementGeometrySpec::Midstep => IncrementGeometry::Midstep,
+                IncrementGeometrySpec::YadeScgeom => IncrementGeometry::YadeScGeom,
+                IncrementGeometrySpec::YadeScgeomContactPoint => IncrementGeometry::YadeScGeomContactPoint,
             },
+            increment_at_setup: sim_spec.increment_at_setup,
+            gravity_on_fixed_dofs: sim_spec.gravity_on_fixed_dofs,
         };
         let mut sim = Simulation::new(
             particles,

@@ -67,9 +67,18 @@ pub struct SimulationSpec {
     /// Whether local damping acts on gravity too.
     #[serde(default = "yes")]
     pub damp_gravity: bool,
-    /// Where the increments of a step are measured: "current" (default) or "midstep".
+    /// Where the increments of a step are measured: "current" (default),
+    /// "midstep", "yade_scgeom" or "yade_scgeom_contact_point".
     #[serde(default)]
     pub increment_geometry: IncrementGeometrySpec,
+    /// The forces of step 0 advance the histories by one increment from the
+    /// velocities at step 0 (YADE's iteration 0).
+    #[serde(default)]
+    pub increment_at_setup: bool,
+    /// Whether gravity enters the force of fixed degrees of freedom (YADE:
+    /// no).
+    #[serde(default = "yes")]
+    pub gravity_on_fixed_dofs: bool,
     /// Steps at whose positions the neighbour list is rebuilt whatever the
     /// skin says (LIGGGHTS rebuilds at every `run` set-up).
     #[serde(default)]
@@ -144,6 +153,44 @@ pub enum IncrementGeometrySpec {
     Current,
     /// Mid-step geometry.
     Midstep,
+    /// YADE's ScGeom with `avoidGranularRatcheting`.
+    YadeScgeom,
+    /// YADE's ScGeom without it (contact-point velocities).
+    YadeScgeomContactPoint,
+}
+
+/// A YADE material value: one for both materials of the law, or
+/// `[first, second]` in the order of `materials`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum PerMaterial<T> {
+    /// The same for both materials.
+    Both(T),
+    /// For `materials[0]` and `materials[1]`.
+    Each([T; 2]),
+}
+
+impl<T: Copy> PerMaterial<T> {
+    /// The values for `materials[0]` and `materials[1]`.
+    pub fn pair(&self) -> [T; 2] {
+        match *self {
+            PerMaterial::Both(v) => [v, v],
+            PerMaterial::Each(v) => v,
+        }
+    }
+}
+
+fn minus_one() -> PerMaterial<f64> {
+    PerMaterial::Both(-1.0)
+}
+fn two() -> PerMaterial<f64> {
+    PerMaterial::Both(2.0)
+}
+fn both_true() -> PerMaterial<bool> {
+    PerMaterial::Both(true)
+}
+fn type_zero() -> PerMaterial<i64> {
+    PerMaterial::Both(0)
 }
 
 /// `[[material]]`.
@@ -329,6 +376,32 @@ pub enum ContactLawSpec {
         #[serde(default = "yes")]
         tangential_damping: bool,
     },
+    /// YADE 2023.02a FrictMat with `Law2_ScGeom_FrictPhys_CundallStrack`.
+    YadeFrict {
+        /// The two materials.
+        materials: [String; 2],
+        /// `young`, Pa.
+        young: PerMaterial<f64>,
+        /// `poisson`: YADE's k_s/k_n ratio, > 0.
+        poisson: PerMaterial<f64>,
+        /// `frictionAngle`, rad.
+        friction_angle: PerMaterial<f64>,
+    },
+    /// YADE 2023.02a JCFpm, the frictional interaction (never cohesive: the
+    /// cohesive one is the bond law).
+    YadeJcfpm {
+        /// The two materials.
+        materials: [String; 2],
+        /// `young`, Pa.
+        young: PerMaterial<f64>,
+        /// `poisson`: YADE's k_s/k_n ratio.
+        poisson: PerMaterial<f64>,
+        /// `frictionAngle`, rad.
+        friction_angle: PerMaterial<f64>,
+        /// `residualFrictionAngle`, rad (negative: the friction angle).
+        #[serde(default = "minus_one")]
+        residual_friction_angle: PerMaterial<f64>,
+    },
     /// No interaction: the materials pass through each other.
     None {
         /// The two materials.
@@ -433,6 +506,65 @@ pub enum BondLawSpec {
         /// Cap the Mohr-Coulomb normal stress at -sigma_t.
         #[serde(default = "yes")]
         tension_cap: bool,
+    },
+    /// YADE 2023.02a CohFrictMat with `Law2_ScGeom6D_CohFrictPhys_CohesionMoment`.
+    YadeCohfrict {
+        /// The two materials.
+        materials: [String; 2],
+        /// `young`, Pa.
+        young: PerMaterial<f64>,
+        /// `poisson`: YADE's k_s/k_n ratio.
+        poisson: PerMaterial<f64>,
+        /// `frictionAngle`, rad.
+        friction_angle: PerMaterial<f64>,
+        /// `normalCohesion`, Pa (adhesion = min * min(R)^2).
+        normal_cohesion: PerMaterial<f64>,
+        /// `shearCohesion`, Pa.
+        shear_cohesion: PerMaterial<f64>,
+        /// `alphaKr`.
+        #[serde(default = "two")]
+        alpha_kr: PerMaterial<f64>,
+        /// `alphaKtw`.
+        #[serde(default = "two")]
+        alpha_ktw: PerMaterial<f64>,
+        /// `etaRoll` (negative: elastic).
+        #[serde(default = "minus_one")]
+        eta_roll: PerMaterial<f64>,
+        /// `etaTwist` (negative: elastic).
+        #[serde(default = "minus_one")]
+        eta_twist: PerMaterial<f64>,
+        /// `fragile`.
+        #[serde(default = "both_true")]
+        fragile: PerMaterial<bool>,
+        /// `momentRotationLaw`.
+        moment_rotation_law: PerMaterial<bool>,
+        /// Law2 `useIncrementalForm`.
+        #[serde(default)]
+        incremental_form: bool,
+        /// `phys.unpMax` of the bonds, m (negative: no limit).
+        #[serde(default)]
+        unp_max: f64,
+    },
+    /// YADE 2023.02a JCFpm, the cohesive interaction made at step 0.
+    YadeJcfpm {
+        /// The two materials.
+        materials: [String; 2],
+        /// `young`, Pa.
+        young: PerMaterial<f64>,
+        /// `poisson`: YADE's k_s/k_n ratio.
+        poisson: PerMaterial<f64>,
+        /// `frictionAngle`, rad.
+        friction_angle: PerMaterial<f64>,
+        /// `residualFrictionAngle`, rad (negative: the friction angle).
+        #[serde(default = "minus_one")]
+        residual_friction_angle: PerMaterial<f64>,
+        /// `tensileStrength`, Pa.
+        tensile_strength: PerMaterial<f64>,
+        /// `cohesion`, Pa.
+        cohesion: PerMaterial<f64>,
+        /// The materials' `type` (bonds only between equal types).
+        #[serde(default = "type_zero", rename = "type")]
+        material_type: PerMaterial<i64>,
     },
 }
 

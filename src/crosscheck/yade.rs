@@ -1,0 +1,270 @@
+//! YADE cases (`yade_frict`, `yade_cohfrict`, `yade_jcfpm`) as bondlab scenes.
+//!
+//! What is mirrored, and how (docs/peers/yade.md; docs/crosscheck.md, "YADE
+//! on the Rust side"):
+//!
+//! - NewtonIntegrator's kick-drift as `integrator = "leapfrog"` (a free
+//!   sphere's velocity is v(-1/2)), its local damping as `local_damping` and
+//!   `damp_gravity`, gravity as `gravity`, with `gravity_on_fixed_dofs =
+//!   false` (YADE blocks gravity with a DOF, so a fixed sphere's recorded
+//!   force holds no weight);
+//! - a driven (`fixed`) sphere as a `[[motion]]` segment per phase, which
+//!   sets the velocity that moves it over each interval, as the PyRunner
+//!   does before NewtonIntegrator; it starts with the first phase's velocity
+//!   and spin, as YADE's spheres do before `O.run`;
+//! - iteration 0 counting those velocities as an increment as
+//!   `increment_at_setup = true`;
+//! - `Ig2_Sphere_Sphere_ScGeom(6D)` as `increment_geometry = "yade_scgeom"`
+//!   (`avoidGranularRatcheting`, the default) or
+//!   `"yade_scgeom_contact_point"`;
+//! - the laws as `yade_frict` (contact), `yade_cohfrict` (bond) and
+//!   `yade_jcfpm` (bond for the cohesive interaction made at iteration 0,
+//!   contact otherwise), each material's values per side
+//!   (`[law.particle_1]` gives particle 1 its own material).
+//!
+//! Interactions are created and erased by the laws themselves (a YADE bond
+//! law goes on acting on its broken bond): nothing else is needed for
+//! YADE's interaction life.
+
+use super::{Case, Replay, Tolerance, motion_blocks, particle_blocks, v3};
+
+/// 1e-9 is the issue's tolerance for single-contact histories. The laws
+/// follow YADE's formulas in its order of operations, and the YADE-specific
+/// offsets (iteration 0's increment, ScGeom's increment and rotations) are
+/// scene options, so what is left is round-off: the mirror
+/// (`scripts/peers/yade/mirror_yade.py`) agrees with YADE to 4e-12, and
+/// bondlab's arithmetic differs from both by a few ulps per operation where
+/// nalgebra and Eigen order a sum differently, or the engine forms a value
+/// in another way (the mass as density 4/3 pi r^3, the lever arm from the
+/// branch vector, the quaternion of a drift). Those ulps reach the forces
+/// through the overlap, a difference of the centre distance and the radii
+/// (about 2e-2 m against 1e-6 m: a factor of 1e4) and stay near 1e-12, well
+/// inside 1e-9.
+const SINGLE_CONTACT: Tolerance = Tolerance {
+    relative: 1e-9,
+    why: "issue 3's single-contact bound; YADE's arithmetic is mirrored in order, so only ulps remain (x the 1e4 cancellation in the overlap: ~1e-12)",
+};
+
+/// The material keys of each family, with YADE's defaults (`None`: required
+/// by the case file; caseio.py has checked it is there).
+fn material_keys(family: &str) -> &'static [(&'static str, Option<Fallback>)] {
+    use Fallback::*;
+    match family {
+        "yade_frict" => &[("young", None), ("poisson", None), ("friction_angle", None)],
+        "yade_cohfrict" => &[
+            ("young", None),
+            ("poisson", None),
+            ("friction_angle", None),
+            ("normal_cohesion", None),
+            ("shear_cohesion", None),
+            ("alpha_kr", Some(Num(2.0))),
+            ("alpha_ktw", Some(Num(2.0))),
+            ("eta_roll", Some(Num(-1.0))),
+            ("eta_twist", Some(Num(-1.0))),
+            ("fragile", Some(Bool(true))),
+            ("is_cohesive", Some(Bool(true))),
+            ("moment_rotation_law", None),
+        ],
+        _ => &[
+            ("young", None),
+            ("poisson", None),
+            ("friction_angle", None),
+            ("residual_friction_angle", Some(Num(-1.0))),
+            ("tensile_strength", None),
+            ("cohesion", None),
+            ("type", Some(Int(0))),
+        ],
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Fallback {
+    Num(f64),
+    Bool(bool),
+    Int(i64),
+}
+
+/// A material value of particle 0 and particle 1, as TOML text.
+fn per_material(r: &super::case::Reader, key: &str, default: Option<Fallback>) -> Result<(String, String), String> {
+    let text = |v: &toml::Value, k: &str| -> Result<String, String> {
+        match v {
+            toml::Value::Float(x) => Ok(format!("{x:e}")),
+            toml::Value::Integer(i) if key == "type" => Ok(i.to_string()),
+            toml::Value::Integer(i) => Ok(format!("{:e}", *i as f64)),
+            toml::Value::Boolean(b) => Ok(b.to_string()),
+            _ => Err(r.bad(k, "a number or a boolean")),
+        }
+    };
+    let p0 = match (r.get(&["law", key]), default) {
+        (Some(v), _) => text(v, &format!("law.{key}"))?,
+        (None, Some(Fallback::Num(x))) => format!("{x:e}"),
+        (None, Some(Fallback::Bool(b))) => b.to_string(),
+        (None, Some(Fallback::Int(i))) => i.to_string(),
+        (None, None) => return Err(r.bad(&format!("law.{key}"), "given")),
+    };
+    let p1 = match r.get(&["law", "particle_1", key]) {
+        Some(v) => text(v, &format!("law.particle_1.{key}"))?,
+        None => p0.clone(),
+    };
+    Ok((p0, p1))
+}
+
+pub(super) fn scene(case: &Case) -> Result<Replay, String> {
+    let r = case.reader();
+    let family = case.law.as_str();
+    let dt = r.num_at(&["simulation", "dt"])?;
+    let steps = r.total_steps()?;
+    let every = r.every()?;
+    let gravity = match r.get(&["simulation", "gravity"]) {
+        Some(g) => r.vec3("simulation.gravity", g)?,
+        None => [0.0; 3],
+    };
+    let damping = r.opt_num(&["simulation", "local_damping"])?.unwrap_or(0.0);
+    let damp_gravity = r.opt_bool(&["simulation", "damp_gravity"])?.unwrap_or(true);
+    let geometry = if r.opt_bool(&["law", "avoid_granular_ratcheting"])?.unwrap_or(true) {
+        "yade_scgeom"
+    } else {
+        "yade_scgeom_contact_point"
+    };
+    let particles = r.particles()?;
+    if particles.len() != 2 {
+        return Err(r.bad("particle", "exactly two [[particle]] tables"));
+    }
+    let num = |p: &toml::Value, i: usize, k: &str| {
+        p.get(k)
+            .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
+            .ok_or_else(|| r.bad(&format!("particle[{i}].{k}"), "a number"))
+    };
+    let densities = [num(&particles[0], 0, "density")?, num(&particles[1], 1, "density")?];
+    // Particle 1 has its own material when [law.particle_1] says so or its
+    // density differs.
+    let own = r.get(&["law", "particle_1"]).is_some() || densities[1] != densities[0];
+    let material_of = [0, usize::from(own)];
+
+    let mut s = format!(
+        "[simulation]\nsteps = {steps}\ntime_step = {dt:e}\nallow_supercritical = true\n\
+         integrator = \"leapfrog\"\nincrement_geometry = \"{geometry}\"\nincrement_at_setup = true\n\
+         gravity_on_fixed_dofs = false\n\
+         gravity = {}\nlocal_damping = {damping:e}\ndamp_gravity = {damp_gravity}\n",
+        v3(gravity)
+    );
+    for (k, rho) in densities.iter().enumerate().take(if own { 2 } else { 1 }) {
+        s += &format!("\n[[material]]\nname = \"m{k}\"\ndensity = {rho:e}\n");
+    }
+    let phases = r.phases()?;
+    s += &particle_blocks(&r, &material_of, |i| {
+        Ok((
+            r.phase_vector(0, &phases[0], "velocity", i)?,
+            r.phase_vector(0, &phases[0], "angular_velocity", i)?,
+        ))
+    })?;
+
+    // The law's material values, per side.
+    let mut values = std::collections::BTreeMap::new();
+    for &(key, default) in material_keys(family) {
+        values.insert(key, per_material(&r, key, default)?);
+    }
+    let pair = |key: &str| {
+        let (a, b) = &values[key];
+        if a == b {
+            format!("{key} = {a}\n")
+        } else {
+            format!("{key} = [{a}, {b}]\n")
+        }
+    };
+    let materials = format!("materials = [\"m0\", \"m{}\"]\n", material_of[1]);
+    let elastic = pair("young") + &pair("poisson") + &pair("friction_angle");
+    let listed = !r
+        .get(&["bonds", "pairs"])
+        .and_then(|p| p.as_array())
+        .is_none_or(|a| a.is_empty());
+    match family {
+        "yade_frict" => {
+            if listed {
+                return Err(r.bad("bonds.pairs", "empty for yade_frict (a contact law)"));
+            }
+            s += &format!("\n[[contact_law]]\nlaw = \"yade_frict\"\n{materials}{elastic}");
+        }
+        "yade_cohfrict" => {
+            if !listed {
+                return Err(r.bad(
+                    "bonds.pairs",
+                    "[[0, 1]] for yade_cohfrict (bondlab mirrors its bond only)",
+                ));
+            }
+            if values["is_cohesive"] != ("true".into(), "true".into()) {
+                return Err(r.bad(
+                    "law.is_cohesive",
+                    "true for both materials: bondlab mirrors CohFrict's bond, not its frictional contact",
+                ));
+            }
+            s += &format!("\n[[contact_law]]\nlaw = \"none\"\n{materials}");
+            s += &format!("\n[[bond_law]]\nlaw = \"yade_cohfrict\"\n{materials}{elastic}");
+            for key in [
+                "normal_cohesion",
+                "shear_cohesion",
+                "alpha_kr",
+                "alpha_ktw",
+                "eta_roll",
+                "eta_twist",
+                "fragile",
+                "moment_rotation_law",
+            ] {
+                s += &pair(key);
+            }
+            s += &format!(
+                "incremental_form = {}\nunp_max = {:e}\n",
+                r.opt_bool(&["law", "incremental_form"])?.unwrap_or(false),
+                r.opt_num(&["law", "unp_max"])?.unwrap_or(0.0)
+            );
+            s += "\n[bonds]\ncreate = \"listed\"\npairs = [[0, 1]]\n";
+        }
+        _ => {
+            // JCFpm makes cohesive only the interactions real at iteration 0
+            // between equal types with some strength: the bond. Any other is
+            // the contact law's.
+            let number = |key: &str| -> [f64; 2] {
+                let (a, b) = &values[key];
+                [a.parse().unwrap_or(0.0), b.parse().unwrap_or(0.0)]
+            };
+            let (t0, t1) = &values["type"];
+            let strong = number("tensile_strength").iter().fold(f64::INFINITY, |m, &x| m.min(x)) > 0.0
+                || number("cohesion").iter().fold(f64::INFINITY, |m, &x| m.min(x)) > 0.0;
+            let radii = [num(&particles[0], 0, "radius")?, num(&particles[1], 1, "radius")?];
+            let position = |i: usize| -> Result<[f64; 3], String> {
+                let p = particles[i]
+                    .get("position")
+                    .ok_or_else(|| r.bad(&format!("particle[{i}].position"), "given"))?;
+                r.vec3(&format!("particle[{i}].position"), p)
+            };
+            let (x0, x1) = (position(0)?, position(1)?);
+            let d2: f64 = (0..3).map(|k| (x1[k] - x0[k]) * (x1[k] - x0[k])).sum();
+            // createInteraction (listed) makes it at any distance; the
+            // collider only when touching.
+            let made_at_0 = listed || (radii[0] + radii[1]).powi(2) - d2 >= 0.0;
+            let residual = pair("residual_friction_angle");
+            s += &format!("\n[[contact_law]]\nlaw = \"yade_jcfpm\"\n{materials}{elastic}{residual}");
+            if made_at_0 && t0 == t1 && strong {
+                s += &format!(
+                    "\n[[bond_law]]\nlaw = \"yade_jcfpm\"\n{materials}{elastic}{residual}{}{}{}",
+                    pair("tensile_strength"),
+                    pair("cohesion"),
+                    pair("type")
+                );
+                s += "\n[bonds]\ncreate = \"listed\"\npairs = [[0, 1]]\n";
+            } else if listed && (radii[0] + radii[1]).powi(2) - d2 < 0.0 {
+                return Err(r.bad(
+                    "bonds.pairs",
+                    "a non-cohesive JCFpm interaction made apart by createInteraction is not mirrored",
+                ));
+            }
+        }
+    }
+    s += &motion_blocks(&r, dt)?;
+    Ok(Replay {
+        scene: s,
+        steps,
+        every,
+        tolerance: SINGLE_CONTACT,
+    })
+}

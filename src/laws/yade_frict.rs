@@ -1,0 +1,124 @@
+//! YADE 2023.02a's FrictMat contact: `Ip2_FrictMat_FrictMat_FrictPhys` and
+//! `Law2_ScGeom_FrictPhys_CundallStrack`, mirrored from its source
+//! (docs/peers/yade.md, sections 4 and 5; `scripts/peers/yade/mirror_yade.py`)
+//! in YADE's order of operations and in bondlab's conventions (force on B,
+//! B the higher id, YADE's `id2`).
+//!
+//! - k_n = 2 (E_A R_A)(E_B R_B) / (E_A R_A + E_B R_B); k_s the same harmonic
+//!   form of k_n,i nu_i (`poisson` is YADE's k_s/k_n ratio, not a Poisson
+//!   ratio); tan(min(phi_A, phi_B));
+//! - F_n = k_n un n; F_s = rotate(F_s) - k_s shearInc, scaled back to
+//!   tan(phi) |F_n| when |F_s|^2 > |F_n|^2 tan(phi)^2;
+//! - the interaction is erased (history cleared, no force) as soon as
+//!   un < 0, and a new one starts from zero shear.
+//!
+//! The shear increment and `rotate` are YADE's ScGeom ones: the scene needs
+//! `increment_geometry = "yade_scgeom"` (or `"yade_scgeom_contact_point"`),
+//! which [`crate::scene`] checks.
+
+use super::{ContactHistory, Law, Response};
+use crate::Vec3;
+use crate::geometry::PairKinematics;
+
+/// One side's FrictMat values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrictMat {
+    /// `young`, Pa.
+    pub young: f64,
+    /// `poisson`: YADE's k_s/k_n ratio.
+    pub poisson: f64,
+    /// `frictionAngle`, rad.
+    pub friction_angle: f64,
+}
+
+/// YADE's harmonic stiffness 2 a b / (a + b) of the two sides, in its order.
+#[inline]
+pub(crate) fn harmonic(a: f64, b: f64) -> f64 {
+    2.0 * a * b / (a + b)
+}
+
+/// The FrictMat contact between the material of A (`sides[0]`) and of B.
+#[derive(Clone, Debug, PartialEq)]
+pub struct YadeFrict {
+    /// Materials of A and B.
+    pub sides: [FrictMat; 2],
+    /// tan(min(phi_A, phi_B)).
+    pub tan_phi: f64,
+}
+
+impl YadeFrict {
+    /// The law between `a` (the lower id's material) and `b`.
+    pub fn new(a: FrictMat, b: FrictMat) -> Self {
+        Self {
+            sides: [a, b],
+            tan_phi: a.friction_angle.min(b.friction_angle).tan(),
+        }
+    }
+
+    /// (k_n, k_s), N/m, as the Ip2 computes them.
+    #[inline]
+    pub fn stiffness(&self, kin: &PairKinematics) -> (f64, f64) {
+        let [a, b] = self.sides;
+        let kna = a.young * kin.radius_a;
+        let knb = b.young * kin.radius_b;
+        let ksa = kna * a.poisson;
+        let ksb = knb * b.poisson;
+        (harmonic(kna, knb), harmonic(ksa, ksb))
+    }
+
+    /// Strain energy, J: k_n un^2 / 2 + |F_s|^2 / (2 k_s).
+    pub fn strain_energy(&self, kin: &PairKinematics, state: &ContactHistory) -> f64 {
+        if kin.overlap < 0.0 {
+            return 0.0;
+        }
+        let (kn, ks) = self.stiffness(kin);
+        0.5 * kn * kin.overlap * kin.overlap + 0.5 * state.tangential.norm_squared() / ks
+    }
+
+    fn response(kin: &PairKinematics, kn: f64, shear: Vec3) -> Response {
+        let fn_ = kn * kin.overlap.max(0.0);
+        Response {
+            force_on_b: kin.normal * fn_ + shear,
+            normal_force: fn_,
+            shear_force: shear.norm(),
+            ..Response::default()
+        }
+    }
+}
+
+impl Law for YadeFrict {
+    type State = ContactHistory;
+    const NAME: &'static str = "yade_frict";
+    const HISTORY: &'static [&'static str] = &["tangential: YADE's shearForce, the shear force on B, N"];
+
+    #[inline]
+    fn apply(&self, kin: &PairKinematics, state: &mut ContactHistory) -> Response {
+        if kin.overlap < 0.0 {
+            // Erased (or never made): a new interaction starts from zero.
+            state.tangential = Vec3::zeros();
+            return Response::default();
+        }
+        let (kn, ks) = self.stiffness(kin);
+        let normal = kin.normal * (kn * kin.overlap.max(0.0));
+        let mut shear = kin.yade.rotate(state.tangential) - kin.shear_increment * ks;
+        let max_fs = normal.norm_squared() * self.tan_phi.powi(2);
+        if shear.norm_squared() > max_fs {
+            shear *= max_fs.sqrt() / shear.norm();
+        }
+        state.tangential = shear;
+        Response {
+            force_on_b: normal + shear,
+            normal_force: kn * kin.overlap.max(0.0),
+            shear_force: shear.norm(),
+            ..Response::default()
+        }
+    }
+
+    fn report(&self, kin: &PairKinematics, state: &ContactHistory) -> Response {
+        if kin.overlap < 0.0 {
+            return Response::default();
+        }
+        let (kn, _) = self.stiffness(kin);
+        Self::response(kin, kn, state.tangential)
+    }
+}

@@ -1,0 +1,154 @@
+//! bondlab's `yade_frict`, `yade_cohfrict` and `yade_jcfpm` against YADE 2023.02a itself: the
+//! committed references (`reference/yade/`, made by `scripts/crosscheck/`
+//! from the case files in `fixtures/cases/`) replayed through the engine from
+//! the same case description (`bondlab::crosscheck`), force history by force
+//! history. No peer is needed. The tolerance (1e-9 relative, the issue's
+//! bound for single contacts) and why it holds are documented where it is
+//! defined, in `src/crosscheck/yade.rs`.
+
+use bondlab::crosscheck::{Case, replay};
+use std::path::PathBuf;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn assert_agrees(case_name: &str) {
+    let case = Case::find(&root(), case_name).unwrap();
+    let o = replay(&case, "yade", &root().join("reference")).unwrap_or_else(|e| panic!("{e}"));
+    for f in &o.families {
+        println!(
+            "{case_name}: {:<12} max rel {:.3e} (step {})",
+            f.family, f.max_rel, f.at_step
+        );
+    }
+    assert!(
+        o.mismatches.is_empty(),
+        "{case_name}: {:?}",
+        &o.mismatches[..o.mismatches.len().min(5)]
+    );
+    for f in &o.families {
+        assert!(
+            f.max_rel <= o.tolerance.relative,
+            "{case_name}: {} differs from YADE by {:e} (relative) at step {}",
+            f.family,
+            f.max_rel,
+            f.at_step
+        );
+    }
+}
+
+#[test]
+fn frict_normal_approach_load_unload_and_erase_matches_yade() {
+    assert_agrees("yade_frict_normal");
+}
+
+#[test]
+fn frict_shear_to_coulomb_slip_and_reverse_matches_yade() {
+    assert_agrees("yade_frict_slip");
+}
+
+#[test]
+fn frict_gear_rolling_makes_no_shear_with_full_radii_matches_yade() {
+    assert_agrees("yade_frict_rolling");
+}
+
+#[test]
+fn frict_stored_shear_turns_with_the_mean_spin_matches_yade() {
+    assert_agrees("yade_frict_twist");
+}
+
+#[test]
+fn frict_two_materials_slide_erase_and_new_contact_matches_yade() {
+    assert_agrees("yade_frict_combined");
+}
+
+#[test]
+fn frict_without_ratcheting_correction_matches_yade() {
+    assert_agrees("yade_frict_noratchet");
+}
+
+#[test]
+fn frict_free_sphere_impact_with_gravity_and_local_damping_matches_yade() {
+    assert_agrees("yade_frict_impact");
+}
+
+#[test]
+fn cohfrict_bond_pulled_and_pushed_matches_yade() {
+    assert_agrees("yade_cohfrict_normal");
+}
+
+#[test]
+fn cohfrict_not_fragile_plastic_shear_and_reverse_matches_yade() {
+    assert_agrees("yade_cohfrict_shear");
+}
+
+#[test]
+fn cohfrict_total_form_bending_by_gear_rolling_matches_yade() {
+    assert_agrees("yade_cohfrict_rolling");
+}
+
+#[test]
+fn cohfrict_total_form_twisting_matches_yade() {
+    assert_agrees("yade_cohfrict_twist");
+}
+
+#[test]
+fn cohfrict_two_materials_total_form_everything_at_once_matches_yade() {
+    assert_agrees("yade_cohfrict_combined");
+}
+
+#[test]
+fn cohfrict_incremental_form_everything_at_once_matches_yade() {
+    assert_agrees("yade_cohfrict_combined_incremental");
+}
+
+#[test]
+fn cohfrict_incremental_moments_capped_by_eta_roll_and_twist_match_yade() {
+    assert_agrees("yade_cohfrict_moments_plastic");
+}
+
+#[test]
+fn cohfrict_fragile_tensile_break_then_frictional_recontact_matches_yade() {
+    assert_agrees("yade_cohfrict_break_tension");
+}
+
+#[test]
+fn cohfrict_fragile_shear_break_sliding_then_erased_in_tension_matches_yade() {
+    assert_agrees("yade_cohfrict_break_shear");
+}
+
+#[test]
+fn cohfrict_not_fragile_plastic_opening_and_unp_max_break_matches_yade() {
+    assert_agrees("yade_cohfrict_break_plastic");
+}
+
+#[test]
+fn jcfpm_bond_compressed_pulled_and_released_matches_yade() {
+    assert_agrees("yade_jcfpm_normal");
+}
+
+#[test]
+fn jcfpm_bond_sheared_twisted_and_rolled_matches_yade() {
+    assert_agrees("yade_jcfpm_combined");
+}
+
+#[test]
+fn jcfpm_tensile_break_then_residual_friction_recontact_matches_yade() {
+    assert_agrees("yade_jcfpm_break_tension");
+}
+
+#[test]
+fn jcfpm_shear_break_sliding_and_erase_recreate_flicker_matches_yade() {
+    assert_agrees("yade_jcfpm_break_shear");
+}
+
+#[test]
+fn jcfpm_bond_at_a_gap_sheared_in_tension_breaks_and_is_erased_matches_yade() {
+    assert_agrees("yade_jcfpm_break_shear_tension");
+}
+
+#[test]
+fn jcfpm_different_types_are_frictional_from_the_start_matches_yade() {
+    assert_agrees("yade_jcfpm_not_cohesive");
+}
