@@ -152,3 +152,27 @@ fn jcfpm_bond_at_a_gap_sheared_in_tension_breaks_and_is_erased_matches_yade() {
 fn jcfpm_different_types_are_frictional_from_the_start_matches_yade() {
     assert_agrees("yade_jcfpm_not_cohesive");
 }
+
+/// bondlab against the Python mirror of YADE (`scripts/peers/yade/mirror_yade.py`)
+/// rather than YADE: what is left is bondlab's own round-off, without YADE's
+/// (Eigen's summation order in the overlap). Needs the mirror's references:
+/// `python3 scripts/peers/yade/mirror_reference.py DIR`, then
+/// `YADE_MIRROR_REF=DIR cargo test --release --test crosscheck_yade -- --ignored`.
+#[test]
+#[ignore]
+fn agrees_with_the_python_mirror_to_round_off() {
+    let dir = PathBuf::from(
+        std::env::var("YADE_MIRROR_REF")
+            .expect("YADE_MIRROR_REF=DIR, with DIR written by python3 scripts/peers/yade/mirror_reference.py DIR"),
+    );
+    for case in Case::all(&root())
+        .unwrap()
+        .iter()
+        .filter(|c| c.law.starts_with("yade_"))
+    {
+        let o = replay(case, "yade", &dir).unwrap_or_else(|e| panic!("{e}"));
+        println!("{}: max rel {:.3e} against the mirror", case.name, o.max_rel());
+        assert!(o.mismatches.is_empty(), "{}: {:?}", case.name, &o.mismatches);
+        assert!(o.max_rel() <= 1e-12, "{}: {:e} from the mirror", case.name, o.max_rel());
+    }
+}

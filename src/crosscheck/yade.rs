@@ -28,21 +28,26 @@
 
 use super::{Case, Replay, Tolerance, motion_blocks, particle_blocks, v3};
 
-/// 1e-9 is the issue's tolerance for single-contact histories. The laws
-/// follow YADE's formulas in its order of operations, and the YADE-specific
-/// offsets (iteration 0's increment, ScGeom's increment and rotations) are
-/// scene options, so what is left is round-off: the mirror
-/// (`scripts/peers/yade/mirror_yade.py`) agrees with YADE to 4e-12, and
-/// bondlab's arithmetic differs from both by a few ulps per operation where
-/// nalgebra and Eigen order a sum differently, or the engine forms a value
-/// in another way (the mass as density 4/3 pi r^3, the lever arm from the
-/// branch vector, the quaternion of a drift). Those ulps reach the forces
-/// through the overlap, a difference of the centre distance and the radii
-/// (about 2e-2 m against 1e-6 m: a factor of 1e4) and stay near 1e-12, well
-/// inside 1e-9.
+/// 1e-9 is the issue's tolerance for single-contact histories, and what is
+/// left below it is measured round-off, not a difference of law. The laws
+/// follow YADE's formulas in its order of operations and the YADE-specific
+/// offsets (iteration 0's increment, ScGeom's increment and rotations, the
+/// unweighted fixed spheres) are scene options, so:
+/// - against the Python mirror (`scripts/peers/yade/mirror_yade.py`, which
+///   reproduces YADE to 4e-12), bondlab agrees to 1.5e-13 relative, pair
+///   forces within 4e-15 N: a few ulps where nalgebra and the mirror order
+///   an operation differently (the ignored test
+///   `agrees_with_the_python_mirror_to_round_off` measures it);
+/// - against YADE itself the pair forces differ by up to 5.8e-12 N: k_n
+///   (1e6 N/m here) times one ulp of the centre distance (3.5e-18 m at
+///   0.021 m), because Eigen sums |d|^2 in another order (docs/peers/yade.md,
+///   trap 8). Relative to the compared value that is 5e-11 at most here
+///   (the smallest loaded normal forces are about 0.1 N); it would reach
+///   1e-9 only on a force within a few floors (1e-3 of the largest pair
+///   force) of zero, which is why the cases keep their loads well above it.
 const SINGLE_CONTACT: Tolerance = Tolerance {
     relative: 1e-9,
-    why: "issue 3's single-contact bound; YADE's arithmetic is mirrored in order, so only ulps remain (x the 1e4 cancellation in the overlap: ~1e-12)",
+    why: "issue 3's single-contact bound; bondlab is the mirror to 1.5e-13, and YADE differs from both by k_n x 1 ulp of the centre distance (Eigen's summation order): <= 5e-11 measured",
 };
 
 /// The material keys of each family, with YADE's defaults (`None`: required
