@@ -199,12 +199,12 @@ pub enum IncrementGeometry {
     /// normal increment and a shear increment of third order per step.
     Midstep,
     /// YADE's `Ig2_Sphere_Sphere_ScGeom` with `avoidGranularRatcheting`
-    /// (its default): the shear increment is
-    /// (v_rel - (n . v_rel) n) dt with v_rel = alpha (v_B - v_A)
-    /// + w_B x (-R_B n) - w_A x (R_A n), alpha = (R_A + R_B)/(R_A + R_B - un)
-    /// (full radii, not the contact-point arms), and stored vectors are
-    /// carried by [`YadeGeometry::rotate`]. Also fills the orientations.
-    /// Walls are measured as with `Current`.
+    /// (its default): the shear increment is (v_rel - (n . v_rel) n) dt
+    /// with v_rel = alpha (v_B - v_A) plus w_B x (-R_B n) minus
+    /// w_A x (R_A n), alpha = (R_A + R_B)/(R_A + R_B - un) (full radii, not
+    /// the contact-point arms), and stored vectors are carried by
+    /// [`YadeGeometry::rotate`]. Also fills the orientations. Walls are
+    /// measured as with `Current`.
     YadeScGeom,
     /// The same with `avoidGranularRatcheting = false`: v_rel is the
     /// velocity of B's material point at the contact point minus A's.

@@ -6,7 +6,7 @@
 //! bound for single contacts) and why it holds are documented where it is
 //! defined, in `src/crosscheck/yade.rs`.
 
-use bondlab::crosscheck::{Case, replay};
+use bondlab::crosscheck::{Case, native_mapping_for, replay, replay_scene};
 use std::path::PathBuf;
 
 fn root() -> PathBuf {
@@ -175,4 +175,72 @@ fn agrees_with_the_python_mirror_to_round_off() {
         assert!(o.mismatches.is_empty(), "{}: {:?}", case.name, &o.mismatches);
         assert!(o.max_rel() <= 1e-12, "{}: {:e} from the mirror", case.name, o.max_rel());
     }
+}
+
+/// The native mapping of item 7 (`ding_zhang` with zero betas for JCFpm,
+/// `parallel_bond` for CohFrict; docs/crosscheck.md) against YADE's
+/// reference, up to step `until` (where the two laws are meant to agree).
+fn assert_native_agrees(case_name: &str, until: Option<u64>) {
+    let case = Case::find(&root(), case_name).unwrap();
+    let mut r = native_mapping_for(&case, "yade").unwrap_or_else(|e| panic!("{e}"));
+    if let Some(u) = until {
+        r.compare_until = u;
+    }
+    let o = replay_scene(&case, "yade", &root().join("reference"), r).unwrap_or_else(|e| panic!("{e}"));
+    for f in &o.families {
+        println!(
+            "{case_name} (native): {:<12} max rel {:.3e} (step {})",
+            f.family, f.max_rel, f.at_step
+        );
+    }
+    assert!(
+        o.mismatches.is_empty(),
+        "{case_name}: {:?}",
+        &o.mismatches[..o.mismatches.len().min(5)]
+    );
+    for f in &o.families {
+        assert!(
+            f.max_rel <= o.tolerance.relative,
+            "{case_name}: the native law's {} differs from YADE by {:e} (relative) at step {}",
+            f.family,
+            f.max_rel,
+            f.at_step
+        );
+    }
+}
+
+#[test]
+fn ding_zhang_with_zero_betas_matches_yade_jcfpm_in_compression_and_tension() {
+    assert_native_agrees("yade_jcfpm_normal", None);
+}
+
+#[test]
+fn ding_zhang_with_zero_betas_matches_yade_jcfpm_tensile_break() {
+    // Both carry nothing from the break (step 170) on; YADE's frictional
+    // re-contact at step 493 has no counterpart in a bond without a contact law.
+    assert_native_agrees("yade_jcfpm_break_tension", Some(490));
+}
+
+#[test]
+fn ding_zhang_with_zero_betas_matches_yade_jcfpm_shear_break_in_tension() {
+    // A bond across a gap, sheared in tension: YADE erases it at the shear
+    // break (step 250), the native bond carries nothing: the whole history.
+    assert_native_agrees("yade_jcfpm_break_shear_tension", None);
+}
+
+#[test]
+fn parallel_bond_matches_yade_cohfrict_pulled_and_pushed() {
+    assert_native_agrees("yade_cohfrict_normal", None);
+}
+
+#[test]
+fn parallel_bond_matches_yade_cohfrict_bending() {
+    assert_native_agrees("yade_cohfrict_rolling", None);
+}
+
+#[test]
+fn parallel_bond_matches_yade_cohfrict_shear_until_slip() {
+    // Not fragile: CohFrict slips from about step 210 (shear adhesion plus
+    // friction reached); the parallel bond is elastic.
+    assert_native_agrees("yade_cohfrict_shear", Some(200));
 }

@@ -435,6 +435,7 @@ fn assert_breaks_as_predicted(
     let strength = match mode {
         FailureMode::Tension => o.tensile,
         FailureMode::Shear => o.shear,
+        FailureMode::PlasticTension => unreachable!("a YADE CohFrict mode"),
     };
     assert_break(
         &sim.breaks[0],

@@ -35,10 +35,11 @@ pub struct FamilyError {
     pub max_abs: f64,
     /// Largest of abs(ours - theirs) / max(abs(theirs), floor), where the
     /// floor is 1e-3 of the family's scale (for pair and particle forces, of
-    /// the largest pair force; for moments and torques, that times the
-    /// largest radius): a value that is physically zero (the shear force of
-    /// a pure normal load) is compared with what it could be, not with its
-    /// own round-off.
+    /// the pair's load scale: the largest pair force, or the largest pair
+    /// moment over the largest radius if that is larger; for moments and
+    /// torques, that times the largest radius): a value that is physically
+    /// zero (the shear force of a pure normal load, the force of a bond only
+    /// bent) is compared with what it could be, not with its own round-off.
     pub max_rel: f64,
     /// The step where `max_rel` is reached.
     pub at_step: u64,
@@ -157,12 +158,21 @@ const FAMILIES: [&str; 9] = [
 /// Replays `case` through bondlab as it mirrors `peer`, and compares every
 /// recorded step with `reference_dir/<peer>/<case>.*`.
 pub fn replay(case: &Case, peer: &str, reference_dir: &Path) -> Result<Outcome, String> {
+    replay_scene(case, peer, reference_dir, scene_for(case, peer)?)
+}
+
+/// Replays `case` as the scene `replay` gives (the mirror of `peer`, or
+/// another bondlab law mapped onto the peer's) and compares every recorded
+/// step up to `replay.compare_until` with `reference_dir/<peer>/<case>.*`.
+pub fn replay_scene(case: &Case, peer: &str, reference_dir: &Path, replay: Replay) -> Result<Outcome, String> {
     let Replay {
         scene,
         steps,
+        compare_until,
         every,
         tolerance,
-    } = scene_for(case, peer)?;
+    } = replay;
+    let last = compare_until.min(steps);
     let built = Scene::parse(&scene)
         .and_then(|s| s.build(false))
         .map_err(|e| format!("{}: the generated scene is refused: {e}", case.name))?;
@@ -199,7 +209,7 @@ pub fn replay(case: &Case, peer: &str, reference_dir: &Path) -> Result<Outcome, 
     let mut samples = Vec::new();
     let mut steps_compared = 0;
     let mut pair_rows = 0;
-    for step in 0..=steps {
+    for step in 0..=last {
         if step > 0 {
             sim.advance()
                 .map_err(|e| format!("{}: bondlab failed at step {step}: {e}", case.name))?;
@@ -313,21 +323,30 @@ pub fn replay(case: &Case, peer: &str, reference_dir: &Path) -> Result<Outcome, 
         }
         steps_compared += 1;
     }
-    if steps_compared != contacts.rows.len() {
+    let recorded_until = contacts.rows.range(..=last).count();
+    if steps_compared != recorded_until {
         return Err(format!(
-            "{}: {} recorded steps in the reference, {steps_compared} replayed (steps {steps}, every {every})",
+            "{}: {recorded_until} recorded steps in the reference up to step {last}, {steps_compared} replayed \
+             (steps {steps}, every {every})",
             case.name,
-            contacts.rows.len()
         ));
     }
 
-    let force_floor = 1e-3 * families.get("pair force").map_or(0.0, Family::scale);
     let radius = case
         .reader()
         .particles()?
         .iter()
         .filter_map(|p| p.get("radius").and_then(|r| r.as_float()))
         .fold(0.0, f64::max);
+    // The pair's load scale: its largest force, or its largest pure moment
+    // over the largest radius when that is larger (a bond only bent or
+    // twisted carries forces that are round-off of the moments: they are
+    // compared with what they could be, not with their own noise).
+    let load_scale = families
+        .get("pair force")
+        .map_or(0.0, Family::scale)
+        .max(families.get("pair moment").map_or(0.0, Family::scale) / radius);
+    let force_floor = 1e-3 * load_scale;
     let mut errors = Vec::new();
     // The first step at which something exceeds the tolerance.
     let mut first_bad: Option<u64> = mismatches.first().map(|m| m.0);
@@ -365,7 +384,7 @@ pub fn replay(case: &Case, peer: &str, reference_dir: &Path) -> Result<Outcome, 
         }
         errors.push(e);
     }
-    let recorded: Vec<u64> = contacts.rows.keys().copied().collect();
+    let recorded: Vec<u64> = contacts.rows.range(..=last).map(|(k, _)| *k).collect();
     let agrees_until = match first_bad {
         None => recorded.last().copied(),
         Some(bad) => recorded.iter().copied().take_while(|&s| s < bad).last(),

@@ -105,6 +105,7 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
     Ok(Replay {
         scene: s,
         steps,
+        compare_until: steps,
         every,
         tolerance: SINGLE_CONTACT,
     })

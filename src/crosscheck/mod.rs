@@ -15,7 +15,7 @@ pub mod report;
 mod yade;
 
 pub use case::Case;
-pub use compare::{FamilyError, Outcome, Sample, replay};
+pub use compare::{FamilyError, Outcome, Sample, replay, replay_scene};
 
 use case::Reader;
 
@@ -26,6 +26,10 @@ pub struct Replay {
     pub scene: String,
     /// Steps to run.
     pub steps: u64,
+    /// The last step compared (`steps` for the whole history): a mapping of
+    /// one law onto another may hold only until a break or the onset of
+    /// slip, after which the two laws are not meant to agree.
+    pub compare_until: u64,
     /// The recording interval of the reference (every `every` steps and the
     /// last).
     pub every: u64,
@@ -57,6 +61,21 @@ pub fn scene_for(case: &Case, peer: &str) -> Result<Replay, String> {
         ("yade", "yade_frict" | "yade_cohfrict" | "yade_jcfpm") => yade::scene(case),
         _ => Err(format!(
             "{}: law {} in {peer} is not mirrored by bondlab yet",
+            case.path.display(),
+            case.law
+        )),
+    }
+}
+
+/// The case with a native bondlab law mapped onto the peer's (issue 3,
+/// item 7): for YADE, `ding_zhang` with zero betas for `yade_jcfpm` and
+/// `parallel_bond` for `yade_cohfrict` (docs/crosscheck.md). Compare it with
+/// [`replay_scene`].
+pub fn native_mapping_for(case: &Case, peer: &str) -> Result<Replay, String> {
+    match (peer, case.law.as_str()) {
+        ("yade", "yade_jcfpm" | "yade_cohfrict") => yade::scene_native(case),
+        _ => Err(format!(
+            "{}: no native mapping of {} in {peer}",
             case.path.display(),
             case.law
         )),

@@ -115,6 +115,55 @@ fn per_material(r: &super::case::Reader, key: &str, default: Option<Fallback>) -
 }
 
 pub(super) fn scene(case: &Case) -> Result<Replay, String> {
+    build(case, false)
+}
+
+/// The case with bondlab's native bond law mapped onto the YADE one (issue
+/// 3, item 7; docs/crosscheck.md, "Native laws mapped onto YADE's"):
+/// `ding_zhang` with beta_n = beta_s = 0 for `yade_jcfpm`, `parallel_bond`
+/// for `yade_cohfrict`, under the same YADE kinematics options. The whole
+/// history is compared; a caller limits it (`compare_until`) where the two
+/// laws are not meant to agree (after a shear break, from the onset of
+/// slip).
+pub(super) fn scene_native(case: &Case) -> Result<Replay, String> {
+    build(case, true)
+}
+
+/// How far `ding_zhang` (beta = 0) and `parallel_bond` may be from YADE's
+/// JCFpm and CohFrict under the mapping, with the same kinematics options
+/// (`yade_scgeom` increments, YADE's step offsets). The parameters map
+/// exactly (k_n A, k_s A, k_n I, strengths, section), so what separates the
+/// laws is how each carries a stored vector from step to step: the native
+/// bonds rotate it exactly (Rodrigues, then re-projected on the contact
+/// plane), YADE's ScGeom by two first-order rotations. They differ at
+/// second order in the normal's turn per step, d theta, accumulated over
+/// the turn since bonding, theta: about theta d theta relative. Measured:
+/// 2.8e-8 on `yade_jcfpm_break_shear_tension` (theta ~ 1e-3 rad, d theta ~
+/// 5e-6 rad), 3.9e-9 on `yade_cohfrict_shear`, 2e-10 and below on the
+/// others (a bending about a fixed axis gives CohFrict's total form and the
+/// incremental moment the same sum). 1e-6 leaves a factor 35 for faster
+/// turns and stays far below any error of mapping: with bondlab's own
+/// increments (`increment_geometry = "current"`, no ratcheting factor) the
+/// same cases differ by 1e-4 to 1e-2, and a stiffness or section off by a
+/// factor fails by that factor.
+const NATIVE_MAPPING: Tolerance = Tolerance {
+    relative: 1e-6,
+    why: "exact parameter mapping; exact vs first-order rotation of stored vectors differ by ~theta d theta: <= 2.8e-8 measured",
+};
+
+/// YADE's k_n and k_s of the pair: 2 E_0 R_0 E_1 R_1 / (E_0 R_0 + E_1 R_1),
+/// and the same with E_i R_i nu_i (0 if either ratio is 0).
+fn yade_stiffness(e: [f64; 2], nu: [f64; 2], radii: [f64; 2]) -> (f64, f64) {
+    let kn = 2.0 * e[0] * radii[0] * e[1] * radii[1] / (e[0] * radii[0] + e[1] * radii[1]);
+    let ks = if nu[0] == 0.0 || nu[1] == 0.0 {
+        0.0
+    } else {
+        2.0 * e[0] * radii[0] * nu[0] * e[1] * radii[1] * nu[1] / (e[0] * radii[0] * nu[0] + e[1] * radii[1] * nu[1])
+    };
+    (kn, ks)
+}
+
+fn build(case: &Case, native: bool) -> Result<Replay, String> {
     let r = case.reader();
     let family = case.law.as_str();
     let dt = r.num_at(&["simulation", "dt"])?;
@@ -183,6 +232,83 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
         .get(&["bonds", "pairs"])
         .and_then(|p| p.as_array())
         .is_none_or(|a| a.is_empty());
+    let number = |key: &str| -> Result<[f64; 2], String> {
+        let (a, b) = &values[key];
+        let parse = |t: &str| t.parse::<f64>().map_err(|_| r.bad(&format!("law.{key}"), "a number"));
+        Ok([parse(a)?, parse(b)?])
+    };
+    let radii = [num(&particles[0], 0, "radius")?, num(&particles[1], 1, "radius")?];
+    if native {
+        if !listed {
+            return Err(r.bad("bonds.pairs", "[[0, 1]]: the native mapping is of YADE's bonds"));
+        }
+        let (kn, ks) = yade_stiffness(number("young")?, number("poisson")?, radii);
+        let min_r = radii[0].min(radii[1]);
+        let min = |key: &str| -> Result<f64, String> { number(key).map(|v| v[0].min(v[1])) };
+        s += &format!("\n[[contact_law]]\nlaw = \"none\"\n{materials}");
+        match family {
+            "yade_jcfpm" => {
+                // A = pi min(R)^2 (lambda = 1); k_n A = YADE's k_n, k_s A its k_s.
+                let area = std::f64::consts::PI * min_r * min_r;
+                s += &format!(
+                    "\n[[bond_law]]\nlaw = \"ding_zhang\"\n{materials}modulus = {:e}\nstiffness_ratio = {:e}\n\
+                     radius_multiplier = 1.0\nnormal_update = \"absolute\"\ntensile_strength = {:e}\n\
+                     cohesion = {:e}\nfriction_angle_deg = {:e}\nbeta_n = 0.0\nbeta_s = 0.0\n\
+                     mohr_coulomb_stress = \"mean\"\ntension_cap = false\n",
+                    kn * (radii[0] + radii[1]) / area,
+                    kn / ks,
+                    min("tensile_strength")?,
+                    min("cohesion")?,
+                    min("friction_angle")?.to_degrees(),
+                );
+            }
+            "yade_cohfrict" => {
+                // k_n I = k_r fixes the section: I = A R_b^2 / 4, so
+                // R_b = 2 sqrt(k_r / k_n); then k_n A = YADE's k_n.
+                let hm = |key: &str| -> Result<f64, String> {
+                    let [a, b] = number(key)?;
+                    Ok(if a != 0.0 && b != 0.0 {
+                        2.0 * a * b / (a + b)
+                    } else {
+                        0.0
+                    })
+                };
+                let kr = radii[0] * radii[1] * ks * hm("alpha_kr")?;
+                let rb = 2.0 * (kr / kn).sqrt();
+                if rb.is_nan() || rb <= 0.0 {
+                    return Err(r.bad(
+                        "law.alpha_kr",
+                        "positive for the parallel-bond mapping (it sets the section)",
+                    ));
+                }
+                let area = std::f64::consts::PI * rb * rb;
+                // The parallel bond's moments are incremental: under
+                // increment_at_setup they take iteration 0's increment, which
+                // CohFrict's total-form moments (from orientations) do not.
+                if !r.opt_bool(&["law", "incremental_form"])?.unwrap_or(false) {
+                    s = s.replace("increment_at_setup = true", "increment_at_setup = false");
+                }
+                s += &format!(
+                    "\n[[bond_law]]\nlaw = \"parallel_bond\"\n{materials}modulus = {:e}\nstiffness_ratio = {:e}\n\
+                     radius_multiplier = {:e}\nnormal_update = \"absolute\"\n\
+                     tensile_strength = 1e30\nshear_strength = 1e30\n",
+                    kn * (radii[0] + radii[1]) / area,
+                    kn / ks,
+                    rb / min_r,
+                );
+            }
+            _ => return Err(r.bad("case.law", "yade_jcfpm or yade_cohfrict for a native mapping")),
+        }
+        s += "\n[bonds]\ncreate = \"listed\"\npairs = [[0, 1]]\n";
+        s += &motion_blocks(&r, dt)?;
+        return Ok(Replay {
+            scene: s,
+            steps,
+            compare_until: steps,
+            every,
+            tolerance: NATIVE_MAPPING,
+        });
+    }
     match family {
         "yade_frict" => {
             if listed {
@@ -228,14 +354,9 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
             // JCFpm makes cohesive only the interactions real at iteration 0
             // between equal types with some strength: the bond. Any other is
             // the contact law's.
-            let number = |key: &str| -> [f64; 2] {
-                let (a, b) = &values[key];
-                [a.parse().unwrap_or(0.0), b.parse().unwrap_or(0.0)]
-            };
             let (t0, t1) = &values["type"];
-            let strong = number("tensile_strength").iter().fold(f64::INFINITY, |m, &x| m.min(x)) > 0.0
-                || number("cohesion").iter().fold(f64::INFINITY, |m, &x| m.min(x)) > 0.0;
-            let radii = [num(&particles[0], 0, "radius")?, num(&particles[1], 1, "radius")?];
+            let strong = number("tensile_strength")?.iter().fold(f64::INFINITY, |m, &x| m.min(x)) > 0.0
+                || number("cohesion")?.iter().fold(f64::INFINITY, |m, &x| m.min(x)) > 0.0;
             let position = |i: usize| -> Result<[f64; 3], String> {
                 let p = particles[i]
                     .get("position")
@@ -269,6 +390,7 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
     Ok(Replay {
         scene: s,
         steps,
+        compare_until: steps,
         every,
         tolerance: SINGLE_CONTACT,
     })
