@@ -251,7 +251,7 @@ fn for_each_chunk<T: Send, S: ChunkScratch>(
 /// Kinematics, law and load of one candidate contact; no load when the law
 /// returns no force.
 #[inline]
-fn contact_load(
+fn contact_load<const YADE: bool>(
     c: &mut ContactPair,
     p: &Particles,
     laws: &[ContactModel],
@@ -265,14 +265,20 @@ fn contact_load(
     // frame (a sine and cosine per pair) only where the law reads them.
     let mut k = geometry::sphere_sphere_at_rest(&body_a, &body_b, dt);
     if advance && (k.touching() || law.reads_increments_apart()) {
-        geometry::sphere_sphere_increments_with(scheme, &mut k, &body_a, &body_b, Some(c.normal));
-        if scheme.is_yade() {
-            yade_orientations(&mut k, p, c.a as usize, c.b as usize);
+        if YADE {
+            geometry::sphere_sphere_increments_with(scheme, &mut k, &body_a, &body_b, Some(c.normal));
+        } else {
+            geometry::sphere_sphere_increments_native(scheme, &mut k, &body_a, &body_b, Some(c.normal));
         }
     } else if !advance && k.touching() && law.reads_velocity() {
         geometry::with_relative_velocity(&mut k, &body_a, &body_b);
     }
-    let r = law.apply(&k, &mut c.state);
+    let r = if YADE {
+        let y = yade_view(&k, p, c.a as usize, c.b as usize, c.normal);
+        law.apply_yade(&k, &y, &mut c.state)
+    } else {
+        law.apply_native(&k, &mut c.state)
+    };
     c.normal = k.normal;
     (r.force_on_b != Vec3::zeros()).then(|| PairLoad::new(c.a, c.b, &k, &r))
 }
@@ -280,7 +286,7 @@ fn contact_load(
 /// Kinematics, laws and load of one bond (and its parallel contact), with
 /// the failure if the bond breaks at this step.
 #[inline]
-fn bond_load(
+fn bond_load<const YADE: bool>(
     bond: &mut Bond,
     p: &Particles,
     bond_laws: &[BondModel],
@@ -290,10 +296,11 @@ fn bond_load(
     advance: bool,
 ) -> (PairLoad, Option<Failure>) {
     let (a, b) = (bond.a as usize, bond.b as usize);
-    let mut k = geometry::sphere_sphere_with(scheme, &body(p, a), &body(p, b), Some(bond.normal), dt, advance);
-    if scheme.is_yade() {
-        yade_orientations(&mut k, p, a, b);
-    }
+    let mut k = if YADE {
+        geometry::sphere_sphere_with(scheme, &body(p, a), &body(p, b), Some(bond.normal), dt, advance)
+    } else {
+        geometry::sphere_sphere_native(scheme, &body(p, a), &body(p, b), Some(bond.normal), dt, advance)
+    };
     if !advance
         && bond
             .contact_law
@@ -301,19 +308,38 @@ fn bond_load(
     {
         geometry::with_relative_velocity(&mut k, &body(p, a), &body(p, b));
     }
-    bond.normal = k.normal;
     let mut r = Response::default();
     let mut failure = None;
-    let law = &bond_laws[bond.law as usize];
-    if bond.intact || law.acts_when_broken() {
-        r = law.apply(&k, &mut bond.bond);
-        if bond.intact && r.failure.is_some() {
-            bond.intact = false;
-            failure = r.failure;
+    if YADE {
+        // A YADE bond law acts on its broken bond too (the scene refuses
+        // YADE laws outside the YADE schemes, so only this instance needs
+        // the test).
+        let law = &bond_laws[bond.law as usize];
+        if bond.intact || law.acts_when_broken() {
+            let y = yade_view(&k, p, a, b, bond.normal);
+            r = law.apply_yade(&k, &y, &mut bond.bond);
+            if bond.intact && r.failure.is_some() {
+                bond.intact = false;
+                failure = r.failure;
+            }
+        }
+        bond.normal = k.normal;
+    } else {
+        bond.normal = k.normal;
+        if bond.intact {
+            r = bond_laws[bond.law as usize].apply_native(&k, &mut bond.bond);
+            if r.failure.is_some() {
+                bond.intact = false;
+                failure = r.failure;
+            }
         }
     }
     if let Some(cl) = bond.contact_law {
-        let rc = contact_laws[cl as usize].apply(&k, &mut bond.contact);
+        let rc = if YADE {
+            contact_laws[cl as usize].apply(&k, &mut bond.contact)
+        } else {
+            contact_laws[cl as usize].apply_native(&k, &mut bond.contact)
+        };
         // Only the summed force and moment are scattered: the same sums as
         // `Response::parallel`, without its diagnostics.
         r.force_on_b += rc.force_on_b;
@@ -322,15 +348,19 @@ fn bond_load(
     (PairLoad::new(bond.a, bond.b, &k, &r), failure)
 }
 
-/// The orientations of `a` and `b`, for YADE's total-form moments.
+/// YADE's ScGeom view of the pair (`a`, `b`) at this step: its first-order
+/// rotations from the old normal and the orientations (the YADE increment
+/// geometries only).
 #[inline(never)]
-fn yade_orientations(k: &mut PairKinematics, p: &Particles, a: usize, b: usize) {
+fn yade_view(k: &PairKinematics, p: &Particles, a: usize, b: usize, old_normal: Vec3) -> geometry::YadeGeometry {
+    let mut y = geometry::yade_rotations(k, p.angular_velocity[a], p.angular_velocity[b], Some(old_normal));
     let q = |i: usize| {
         let c = p.orientation[i].into_inner().coords;
         [c.w, c.x, c.y, c.z]
     };
-    k.yade.orientation_a = q(a);
-    k.yade.orientation_b = q(b);
+    y.orientation_a = q(a);
+    y.orientation_b = q(b);
+    y
 }
 
 impl Simulation {
@@ -494,17 +524,33 @@ impl Simulation {
         // bonds next, so the sums are the same whatever the thread count.
         let shared = &*p;
         let laws = &self.contact_laws;
+        // The YADE increment geometries hand the laws ScGeom's view of the
+        // step too: a separate instance of the loop, so the native one
+        // carries nothing for them.
+        let yade = scheme.is_yade();
         for_each_chunk(&mut self.neighbors.pairs, &mut self.contact_loads, |_, pairs, loads| {
-            loads.extend(
-                pairs
-                    .iter_mut()
-                    .filter_map(|c| contact_load(c, shared, laws, scheme, dt, advance)),
-            );
+            if yade {
+                loads.extend(
+                    pairs
+                        .iter_mut()
+                        .filter_map(|c| contact_load::<true>(c, shared, laws, scheme, dt, advance)),
+                );
+            } else {
+                loads.extend(
+                    pairs
+                        .iter_mut()
+                        .filter_map(|c| contact_load::<false>(c, shared, laws, scheme, dt, advance)),
+                );
+            }
         });
         let bond_laws = &self.bond_laws;
         for_each_chunk(&mut self.bonds, &mut self.bond_loads, |start, bonds, chunk| {
             for (j, bond) in bonds.iter_mut().enumerate() {
-                let (load, failure) = bond_load(bond, shared, bond_laws, laws, scheme, dt, advance);
+                let (load, failure) = if yade {
+                    bond_load::<true>(bond, shared, bond_laws, laws, scheme, dt, advance)
+                } else {
+                    bond_load::<false>(bond, shared, bond_laws, laws, scheme, dt, advance)
+                };
                 chunk.loads.push(load);
                 if let Some(f) = failure {
                     chunk.failures.push((start + j, f));

@@ -44,18 +44,18 @@ pub struct PairKinematics {
     /// Rotation that carries vectors stored in the previous contact frame
     /// into the current one.
     pub frame: FrameTransport,
-    /// YADE's ScGeom view of the step (only with the `yade_scgeom`
-    /// increment geometries; the identity otherwise).
-    pub yade: YadeGeometry,
     /// Time step, s.
     pub dt: f64,
 }
 
-/// What YADE's `ScGeom`/`ScGeom6D` add to a pair's kinematics, filled only
-/// under [`IncrementGeometry::YadeScGeom`] and
-/// [`IncrementGeometry::YadeScGeomContactPoint`] (docs/peers/yade.md,
-/// section 3): the two first-order rotations its `rotate` applies to stored
-/// vectors, and the orientations the total-form moments read.
+/// What YADE's `ScGeom`/`ScGeom6D` add to a pair's kinematics
+/// (docs/peers/yade.md, section 3): the two first-order rotations its
+/// `rotate` applies to stored vectors, and the orientations the total-form
+/// moments read. Not part of [`PairKinematics`], so the native laws' pair
+/// loops do not carry it: the engine builds it ([`yade_rotations`] and the
+/// orientations) only under [`IncrementGeometry::YadeScGeom`] and
+/// [`IncrementGeometry::YadeScGeomContactPoint`], and hands it to the YADE
+/// laws alongside the kinematics.
 #[derive(Clone, Copy, Debug)]
 pub struct YadeGeometry {
     /// `orthonormal_axis` = old normal x new normal (not normalised).
@@ -264,7 +264,6 @@ pub fn sphere_sphere_at_rest(a: &BodyState, b: &BodyState, dt: f64) -> PairKinem
         shear_increment: Vec3::zeros(),
         rotation_increment: Vec3::zeros(),
         frame: FrameTransport::identity(normal),
-        yade: YadeGeometry::IDENTITY,
         dt,
     }
 }
@@ -320,7 +319,6 @@ pub fn wall_sphere(
         shear_increment: Vec3::zeros(),
         rotation_increment: Vec3::zeros(),
         frame: FrameTransport::identity(wall_normal),
-        yade: YadeGeometry::IDENTITY,
         dt,
     };
     if advance {
@@ -376,21 +374,75 @@ pub fn sphere_sphere_increments_with(
 ) {
     match scheme {
         IncrementGeometry::Current => sphere_sphere_increments(k, a, b, old_normal),
-        IncrementGeometry::Midstep => {
-            // Positions moved by v dt this step, so the centre line at the
-            // middle of the step is exactly the current one less half of it.
-            let r_mid = (b.position - a.position) - (b.velocity - a.velocity) * (0.5 * k.dt);
-            let d_mid = r_mid.norm();
-            let n_mid = if d_mid > 0.0 { r_mid / d_mid } else { k.normal };
-            let branch_a = n_mid * (a.radius - 0.5 * (a.radius + b.radius - d_mid));
-            let branch_b = branch_a - r_mid;
-            let vc =
-                (b.velocity + b.angular_velocity.cross(&branch_b)) - (a.velocity + a.angular_velocity.cross(&branch_a));
-            fill_midstep_increments(k, vc, a.angular_velocity, b.angular_velocity, n_mid, old_normal);
-        }
+        IncrementGeometry::Midstep => midstep_increments(k, a, b, old_normal),
         IncrementGeometry::YadeScGeom => yade_increments(k, a, b, old_normal, true),
         IncrementGeometry::YadeScGeomContactPoint => yade_increments(k, a, b, old_normal, false),
     }
+}
+
+/// [`sphere_sphere_with`] for the native schemes only (see
+/// [`sphere_sphere_increments_native`]).
+#[inline]
+pub fn sphere_sphere_native(
+    scheme: IncrementGeometry,
+    a: &BodyState,
+    b: &BodyState,
+    old_normal: Option<Vec3>,
+    dt: f64,
+    advance: bool,
+) -> PairKinematics {
+    let mut k = sphere_sphere_at_rest(a, b, dt);
+    if advance {
+        sphere_sphere_increments_native(scheme, &mut k, a, b, old_normal);
+    }
+    k
+}
+
+/// [`sphere_sphere_increments_with`] for the native schemes only
+/// (`Current`, `Midstep`; a YADE scheme is measured as `Current`): the pair
+/// loops of scenes without YADE's geometry use it, so they carry no branch
+/// for it.
+#[inline(always)]
+pub fn sphere_sphere_increments_native(
+    scheme: IncrementGeometry,
+    k: &mut PairKinematics,
+    a: &BodyState,
+    b: &BodyState,
+    old_normal: Option<Vec3>,
+) {
+    if scheme == IncrementGeometry::Midstep {
+        midstep_increments(k, a, b, old_normal);
+    } else {
+        sphere_sphere_increments(k, a, b, old_normal);
+    }
+}
+
+#[inline(always)]
+fn midstep_increments(k: &mut PairKinematics, a: &BodyState, b: &BodyState, old_normal: Option<Vec3>) {
+    // Positions moved by v dt this step, so the centre line at the
+    // middle of the step is exactly the current one less half of it.
+    let r_mid = (b.position - a.position) - (b.velocity - a.velocity) * (0.5 * k.dt);
+    let d_mid = r_mid.norm();
+    let n_mid = if d_mid > 0.0 { r_mid / d_mid } else { k.normal };
+    let branch_a = n_mid * (a.radius - 0.5 * (a.radius + b.radius - d_mid));
+    let branch_b = branch_a - r_mid;
+    let vc = (b.velocity + b.angular_velocity.cross(&branch_b)) - (a.velocity + a.angular_velocity.cross(&branch_a));
+    fill_midstep_increments(k, vc, a.angular_velocity, b.angular_velocity, n_mid, old_normal);
+}
+
+/// ScGeom's two first-order rotations of a step (`ScGeom::precompute`):
+/// `orthonormal_axis` = old normal x new normal and `twist_axis` =
+/// (dt/2)(old normal . (w_A + w_B)) old normal, with identity orientations
+/// (the caller sets them). None on a set-up evaluation (no increment) or
+/// for a pair without an old normal (a new geometry).
+#[inline(never)]
+pub fn yade_rotations(k: &PairKinematics, wa: Vec3, wb: Vec3, old_normal: Option<Vec3>) -> YadeGeometry {
+    let mut y = YadeGeometry::IDENTITY;
+    if let (true, Some(old)) = (k.advance, old_normal) {
+        y.ortho = old.cross(&k.normal);
+        y.twist_axis = old * (k.dt * 0.5 * old.dot(&(wa + wb)));
+    }
+    y
 }
 
 /// `Ig2_Sphere_Sphere_ScGeom::go` and `ScGeom::precompute` after the
@@ -400,10 +452,6 @@ pub fn sphere_sphere_increments_with(
 fn yade_increments(k: &mut PairKinematics, a: &BodyState, b: &BodyState, old_normal: Option<Vec3>, ratchet: bool) {
     let n = k.normal;
     let (wa, wb) = (a.angular_velocity, b.angular_velocity);
-    if let Some(old) = old_normal {
-        k.yade.ortho = old.cross(&n);
-        k.yade.twist_axis = old * (k.dt * 0.5 * old.dot(&(wa + wb)));
-    }
     let (ra, rb, un) = (a.radius, b.radius, k.overlap);
     let rv = if ratchet {
         let alpha = (ra + rb) / (ra + rb - un);

@@ -18,7 +18,7 @@ pub mod yade_frict;
 pub mod yade_jcfpm;
 
 use crate::Vec3;
-use crate::geometry::PairKinematics;
+use crate::geometry::{PairKinematics, YadeGeometry};
 
 pub use ding_zhang::{DingZhang, NormalStressForShear};
 pub use liggghts_hertz::LiggghtsHertz;
@@ -261,6 +261,34 @@ impl ContactModel {
             ContactModel::YadeJcfpm(l) => l.apply(kin, state),
         }
     }
+    /// [`ContactModel::apply`] for the pair loops of scenes without YADE's
+    /// increment geometry, where no YADE law can be (the scene refuses
+    /// them): the native laws inline, the others out of line and cold, so
+    /// the hot dispatch is what it was before YADE's laws.
+    #[inline]
+    pub fn apply_native(&self, kin: &PairKinematics, state: &mut ContactHistory) -> Response {
+        match self {
+            ContactModel::Linear(l) => l.apply(kin, state),
+            ContactModel::LiggghtsHooke(l) => l.apply(kin, state),
+            ContactModel::LiggghtsHertz(l) => l.apply(kin, state),
+            _ => self.apply_cold(kin, state),
+        }
+    }
+    #[cold]
+    #[inline(never)]
+    fn apply_cold(&self, kin: &PairKinematics, state: &mut ContactHistory) -> Response {
+        self.apply(kin, state)
+    }
+    /// Advances one pair with YADE's ScGeom view of the step (the YADE
+    /// laws read it; the others are [`ContactModel::apply`]).
+    #[inline(never)]
+    pub fn apply_yade(&self, kin: &PairKinematics, yg: &YadeGeometry, state: &mut ContactHistory) -> Response {
+        match self {
+            ContactModel::YadeFrict(l) => l.apply_with(kin, yg, state),
+            ContactModel::YadeJcfpm(l) => l.apply_with(kin, yg, state),
+            _ => self.apply(kin, state),
+        }
+    }
     /// Reports one pair without advancing it.
     pub fn report(&self, kin: &PairKinematics, state: &ContactHistory) -> Response {
         match self {
@@ -351,6 +379,31 @@ impl BondModel {
             BondModel::DingZhang(b) => b.apply(kin, state),
             BondModel::YadeCohFrict(b) => b.apply(kin, state),
             BondModel::YadeJcfpm(b) => b.apply(kin, state),
+        }
+    }
+    /// [`BondModel::apply`] for the bond loops of scenes without YADE's
+    /// increment geometry (see [`ContactModel::apply_native`]).
+    #[inline]
+    pub fn apply_native(&self, kin: &PairKinematics, state: &mut BondState) -> Response {
+        match self {
+            BondModel::ParallelBond(b) => b.apply(kin, state),
+            BondModel::DingZhang(b) => b.apply(kin, state),
+            _ => self.apply_cold(kin, state),
+        }
+    }
+    #[cold]
+    #[inline(never)]
+    fn apply_cold(&self, kin: &PairKinematics, state: &mut BondState) -> Response {
+        self.apply(kin, state)
+    }
+    /// Advances one bond with YADE's ScGeom6D view of the step (the YADE
+    /// laws read it; the others are [`BondModel::apply`]).
+    #[inline(never)]
+    pub fn apply_yade(&self, kin: &PairKinematics, yg: &YadeGeometry, state: &mut BondState) -> Response {
+        match self {
+            BondModel::YadeCohFrict(b) => b.apply_with(kin, yg, state),
+            BondModel::YadeJcfpm(b) => b.apply_with(kin, yg, state),
+            _ => self.apply(kin, state),
         }
     }
     /// Reports one bond without advancing it.

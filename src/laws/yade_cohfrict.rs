@@ -27,7 +27,7 @@
 
 use super::{BondState, Failure, FailureMode, Law, Response, YadeFlags, YadeHistory};
 use crate::Vec3;
-use crate::geometry::PairKinematics;
+use crate::geometry::{PairKinematics, YadeGeometry};
 
 /// One side's CohFrictMat values.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -100,9 +100,9 @@ fn qmul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
 }
 
 /// ScGeom6D's (twist, bending) of B relative to A since step 0.
-fn twist_bending(kin: &PairKinematics) -> (f64, Vec3) {
-    let [bw, bx, by, bz] = kin.yade.orientation_b;
-    let d = qmul(kin.yade.orientation_a, [bw, -bx, -by, -bz]);
+fn twist_bending(kin: &PairKinematics, yg: &YadeGeometry) -> (f64, Vec3) {
+    let [bw, bx, by, bz] = yg.orientation_b;
+    let d = qmul(yg.orientation_a, [bw, -bx, -by, -bz]);
     let norm = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] + d[3] * d[3]).sqrt();
     let d = d.map(|c| c / norm);
     // Eigen's AngleAxis from a quaternion: angle in [0, pi].
@@ -231,7 +231,23 @@ impl Law for YadeCohFrict {
         "tensile_strength, shear_strength: normalCohesion, shearCohesion of the bond, Pa (0 once broken)",
     ];
 
+    /// Through the trait, without ScGeom's view: stored vectors are not
+    /// rotated and the orientations are the identity. The engine calls
+    /// [`YadeCohFrict::apply_with`] instead. Out of line, so that the
+    /// native laws' dispatch stays small.
+    #[inline(never)]
     fn apply(&self, kin: &PairKinematics, state: &mut BondState) -> Response {
+        self.apply_with(kin, &YadeGeometry::IDENTITY, state)
+    }
+
+    fn report(&self, kin: &PairKinematics, state: &BondState) -> Response {
+        self.reported(kin, state)
+    }
+}
+
+impl YadeCohFrict {
+    /// One step with ScGeom6D's view `yg` of it.
+    pub fn apply_with(&self, kin: &PairKinematics, yg: &YadeGeometry, state: &mut BondState) -> Response {
         let un = kin.overlap;
         if !state.yade.flags.real {
             if un < 0.0 {
@@ -287,7 +303,7 @@ impl Law for YadeCohFrict {
         let n = kin.normal;
         let mut normal = n * fn_;
         let mut applied_fn = fn_;
-        let mut shear = kin.yade.rotate(state.shear_force) - kin.shear_increment * p.ks;
+        let mut shear = yg.rotate(state.shear_force) - kin.shear_increment * p.ks;
         let fs = shear.norm();
         let mut max_fs = s_adh;
         max_fs += fn_ * p.tan_phi;
@@ -321,12 +337,12 @@ impl Law for YadeCohFrict {
             let (mut mt, mut mb) = if self.incremental_form {
                 let rel = kin.relative_angular_velocity;
                 let rel_bend = rel - n * n.dot(&rel);
-                let mb = kin.yade.rotate(state.bending_moment) - rel_bend * kin.dt * p.kr;
+                let mb = yg.rotate(state.bending_moment) - rel_bend * kin.dt * p.kr;
                 let rel_tw = n * n.dot(&rel);
-                let mt = kin.yade.rotate(state.yade.moment_twist) - rel_tw * kin.dt * p.ktw;
+                let mt = yg.rotate(state.yade.moment_twist) - rel_tw * kin.dt * p.ktw;
                 (mt, mb)
             } else {
-                let (twist, bending) = twist_bending(kin);
+                let (twist, bending) = twist_bending(kin, yg);
                 (n * (twist * p.ktw), bending * p.kr)
             };
             if p.max_roll >= 0.0 {
@@ -358,7 +374,7 @@ impl Law for YadeCohFrict {
         }
     }
 
-    fn report(&self, kin: &PairKinematics, state: &BondState) -> Response {
+    fn reported(&self, kin: &PairKinematics, state: &BondState) -> Response {
         if !state.yade.flags.real {
             return Response::default();
         }

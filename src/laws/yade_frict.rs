@@ -18,7 +18,7 @@
 
 use super::{ContactHistory, Law, Response};
 use crate::Vec3;
-use crate::geometry::PairKinematics;
+use crate::geometry::{PairKinematics, YadeGeometry};
 
 /// One side's FrictMat values.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -91,8 +91,26 @@ impl Law for YadeFrict {
     const NAME: &'static str = "yade_frict";
     const HISTORY: &'static [&'static str] = &["tangential: YADE's shearForce, the shear force on B, N"];
 
-    #[inline]
+    /// Through the trait, without ScGeom's view: stored vectors are not
+    /// rotated. The engine calls [`YadeFrict::apply_with`] instead.
+    /// Out of line, so that the native laws' dispatch stays small.
+    #[inline(never)]
     fn apply(&self, kin: &PairKinematics, state: &mut ContactHistory) -> Response {
+        self.apply_with(kin, &YadeGeometry::IDENTITY, state)
+    }
+
+    fn report(&self, kin: &PairKinematics, state: &ContactHistory) -> Response {
+        if kin.overlap < 0.0 {
+            return Response::default();
+        }
+        let (kn, _) = self.stiffness(kin);
+        Self::response(kin, kn, state.tangential)
+    }
+}
+
+impl YadeFrict {
+    /// One step with ScGeom's view `yg` of it.
+    pub fn apply_with(&self, kin: &PairKinematics, yg: &YadeGeometry, state: &mut ContactHistory) -> Response {
         if kin.overlap < 0.0 {
             // Erased (or never made): a new interaction starts from zero.
             state.tangential = Vec3::zeros();
@@ -100,7 +118,7 @@ impl Law for YadeFrict {
         }
         let (kn, ks) = self.stiffness(kin);
         let normal = kin.normal * (kn * kin.overlap.max(0.0));
-        let mut shear = kin.yade.rotate(state.tangential) - kin.shear_increment * ks;
+        let mut shear = yg.rotate(state.tangential) - kin.shear_increment * ks;
         let max_fs = normal.norm_squared() * self.tan_phi.powi(2);
         if shear.norm_squared() > max_fs {
             shear *= max_fs.sqrt() / shear.norm();
@@ -112,13 +130,5 @@ impl Law for YadeFrict {
             shear_force: shear.norm(),
             ..Response::default()
         }
-    }
-
-    fn report(&self, kin: &PairKinematics, state: &ContactHistory) -> Response {
-        if kin.overlap < 0.0 {
-            return Response::default();
-        }
-        let (kn, _) = self.stiffness(kin);
-        Self::response(kin, kn, state.tangential)
     }
 }

@@ -26,7 +26,7 @@
 
 use super::{BondState, ContactHistory, Failure, FailureMode, Law, Response, YadeFlags, YadeHistory};
 use crate::Vec3;
-use crate::geometry::PairKinematics;
+use crate::geometry::{PairKinematics, YadeGeometry};
 use std::f64::consts::PI;
 
 /// One side's JCFpmMat values.
@@ -105,7 +105,14 @@ impl YadeJcfpm {
     /// `flags` are the phys's shearForce, initD and switches; returns the
     /// response (no force when erased) and the break, if any.
     #[inline]
-    fn step(&self, kin: &PairKinematics, shear: &mut Vec3, init_d: &mut f64, flags: &mut YadeFlags) -> Response {
+    fn step(
+        &self,
+        kin: &PairKinematics,
+        yg: &YadeGeometry,
+        shear: &mut Vec3,
+        init_d: &mut f64,
+        flags: &mut YadeFlags,
+    ) -> Response {
         let un = kin.overlap;
         if !flags.real {
             // Ig2: a virtual interaction becomes real only when touching; a
@@ -162,7 +169,7 @@ impl YadeJcfpm {
             }
         }
         let fn_ = kn * d;
-        *shear = kin.yade.rotate(*shear) - kin.shear_increment * ks;
+        *shear = yg.rotate(*shear) - kin.shear_increment * ks;
         let max_fs = fs_max + fn_ * tan_phi;
         let s = shear.norm();
         let mut failure = None;
@@ -257,18 +264,12 @@ impl Law for YadeJcfpm {
         "rolling.y: 1 while the interaction exists (YADE erases it when un < initD), else 0",
     ];
 
-    #[inline]
+    /// Through the trait, without ScGeom's view: stored vectors are not
+    /// rotated. The engine calls [`YadeJcfpm::apply_with`] instead.
+    /// Out of line, so that the native laws' dispatch stays small.
+    #[inline(never)]
     fn apply(&self, kin: &PairKinematics, state: &mut ContactHistory) -> Response {
-        let (mut init_d, real) = contact_slots(state);
-        let mut flags = YadeFlags {
-            real,
-            ..YadeFlags::default()
-        };
-        let mut shear = state.tangential;
-        let r = self.step(kin, &mut shear, &mut init_d, &mut flags);
-        state.tangential = shear;
-        state.rolling = Vec3::new(init_d, if flags.real { 1.0 } else { 0.0 }, 0.0);
-        r
+        self.apply_with(kin, &YadeGeometry::IDENTITY, state)
     }
 
     fn report(&self, kin: &PairKinematics, state: &ContactHistory) -> Response {
@@ -277,11 +278,40 @@ impl Law for YadeJcfpm {
     }
 }
 
+impl YadeJcfpm {
+    /// One step of the contact with ScGeom's view `yg` of it.
+    pub fn apply_with(&self, kin: &PairKinematics, yg: &YadeGeometry, state: &mut ContactHistory) -> Response {
+        let (mut init_d, real) = contact_slots(state);
+        let mut flags = YadeFlags {
+            real,
+            ..YadeFlags::default()
+        };
+        let mut shear = state.tangential;
+        let r = self.step(kin, yg, &mut shear, &mut init_d, &mut flags);
+        state.tangential = shear;
+        state.rolling = Vec3::new(init_d, if flags.real { 1.0 } else { 0.0 }, 0.0);
+        r
+    }
+}
+
 /// The bond law: the cohesive interaction made at step 0 and what follows.
 #[derive(Clone, Debug, PartialEq)]
 pub struct YadeJcfpmBond(pub YadeJcfpm);
 
 impl YadeJcfpmBond {
+    /// One step of the bond with ScGeom's view `yg` of it.
+    pub fn apply_with(&self, kin: &PairKinematics, yg: &YadeGeometry, state: &mut BondState) -> Response {
+        let mut shear = state.shear_force;
+        let mut init_d = state.yade.offset;
+        let mut flags = state.yade.flags;
+        let r = self.0.step(kin, yg, &mut shear, &mut init_d, &mut flags);
+        state.shear_force = shear;
+        state.yade.offset = init_d;
+        state.yade.flags = flags;
+        state.normal_force = -r.normal_force;
+        r
+    }
+
     /// The state of the bond made at step 0: real, fresh, cohesive (the
     /// scene refuses bonds between different `type`s, and strengths of 0).
     pub fn init(&self, state: &mut BondState) {
@@ -307,17 +337,12 @@ impl Law for YadeJcfpmBond {
         "yade.flags: the interaction exists / is fresh / is cohesive / was made cohesive",
     ];
 
-    #[inline]
+    /// Through the trait, without ScGeom's view: stored vectors are not
+    /// rotated. The engine calls [`YadeJcfpmBond::apply_with`] instead.
+    /// Out of line, so that the native laws' dispatch stays small.
+    #[inline(never)]
     fn apply(&self, kin: &PairKinematics, state: &mut BondState) -> Response {
-        let mut shear = state.shear_force;
-        let mut init_d = state.yade.offset;
-        let mut flags = state.yade.flags;
-        let r = self.0.step(kin, &mut shear, &mut init_d, &mut flags);
-        state.shear_force = shear;
-        state.yade.offset = init_d;
-        state.yade.flags = flags;
-        state.normal_force = -r.normal_force;
-        r
+        self.apply_with(kin, &YadeGeometry::IDENTITY, state)
     }
 
     fn report(&self, kin: &PairKinematics, state: &BondState) -> Response {
