@@ -77,6 +77,11 @@ impl Case {
         paths.iter().map(|p| Case::load(p)).collect()
     }
 
+    /// Number of `[[particle]]` tables (0 if the case has none).
+    pub fn particle_count(&self) -> usize {
+        self.doc.get("particle").and_then(|p| p.as_array()).map_or(0, Vec::len)
+    }
+
     pub(crate) fn reader(&self) -> Reader<'_> {
         Reader { case: self }
     }

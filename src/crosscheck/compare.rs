@@ -35,10 +35,11 @@ pub struct FamilyError {
     pub max_abs: f64,
     /// Largest of abs(ours - theirs) / max(abs(theirs), floor), where the
     /// floor is 1e-3 of the family's scale (for pair and particle forces, of
-    /// the largest pair force; for moments and torques, that times the
-    /// largest radius): a value that is physically zero (the shear force of
-    /// a pure normal load) is compared with what it could be, not with its
-    /// own round-off.
+    /// the pair's load scale: the largest pair force, or the largest pair
+    /// moment over the largest radius if that is larger; for moments and
+    /// torques, that times the largest radius): a value that is physically
+    /// zero (the shear force of a pure normal load, the force of a bond only
+    /// bent) is compared with what it could be, not with its own round-off.
     pub max_rel: f64,
     /// The step where `max_rel` is reached.
     pub at_step: u64,
@@ -67,6 +68,12 @@ pub struct Outcome {
     /// The last recorded step up to which every family is within the
     /// tolerance and nothing mismatches (`None`: not even step 0).
     pub agrees_until: Option<u64>,
+    /// The last step judged (`Replay::compare_until`, or the last step).
+    pub compared_until: u64,
+    /// The largest relative error over all families at each recorded step,
+    /// over the whole history (also past `compared_until`): how the two
+    /// codes' trajectories separate.
+    pub step_errors: Vec<(u64, f64)>,
     /// The pair and particle histories, for overlays.
     pub samples: Vec<Sample>,
 }
@@ -137,8 +144,13 @@ struct Family {
 }
 
 impl Family {
-    fn scale(&self) -> f64 {
-        self.values.iter().map(|v| v.2.abs()).fold(0.0, f64::max)
+    /// The largest magnitude the peer reports, up to step `last`.
+    fn scale(&self, last: u64) -> f64 {
+        self.values
+            .iter()
+            .filter(|v| v.0 <= last)
+            .map(|v| v.2.abs())
+            .fold(0.0, f64::max)
     }
 }
 
@@ -157,12 +169,21 @@ const FAMILIES: [&str; 9] = [
 /// Replays `case` through bondlab as it mirrors `peer`, and compares every
 /// recorded step with `reference_dir/<peer>/<case>.*`.
 pub fn replay(case: &Case, peer: &str, reference_dir: &Path) -> Result<Outcome, String> {
+    replay_scene(case, peer, reference_dir, scene_for(case, peer)?)
+}
+
+/// Replays `case` as the scene `replay` gives (the mirror of `peer`, or
+/// another bondlab law mapped onto the peer's) and compares every recorded
+/// step up to `replay.compare_until` with `reference_dir/<peer>/<case>.*`.
+pub fn replay_scene(case: &Case, peer: &str, reference_dir: &Path, replay: Replay) -> Result<Outcome, String> {
     let Replay {
         scene,
         steps,
+        compare_until,
         every,
         tolerance,
-    } = scene_for(case, peer)?;
+    } = replay;
+    let last = compare_until.min(steps);
     let built = Scene::parse(&scene)
         .and_then(|s| s.build(false))
         .map_err(|e| format!("{}: the generated scene is refused: {e}", case.name))?;
@@ -197,8 +218,10 @@ pub fn replay(case: &Case, peer: &str, reference_dir: &Path) -> Result<Outcome, 
     let mut families: BTreeMap<&'static str, Family> = BTreeMap::new();
     let mut mismatches: Vec<(u64, String)> = Vec::new();
     let mut samples = Vec::new();
-    let mut steps_compared = 0;
+    let mut steps_replayed = 0;
     let mut pair_rows = 0;
+    // The whole history is replayed: steps past `last` are not judged, but
+    // their errors are measured (how far the agreement reaches).
     for step in 0..=steps {
         if step > 0 {
             sim.advance()
@@ -311,21 +334,21 @@ pub fn replay(case: &Case, peer: &str, reference_dir: &Path) -> Result<Outcome, 
                 }
             }
         }
-        steps_compared += 1;
+        steps_replayed += 1;
     }
     // The particles file has a row per particle at every recorded step (the
     // contacts file none at a step where nothing touches).
+    let recorded = particles.rows.len();
     let extra: Vec<u64> = contacts
         .rows
         .keys()
         .filter(|s| !particles.rows.contains_key(s))
         .copied()
         .collect();
-    if steps_compared != particles.rows.len() || !extra.is_empty() {
+    if steps_replayed != recorded || !extra.is_empty() {
         return Err(format!(
-            "{}: {} recorded steps in the reference, {steps_compared} replayed (steps {steps}, every {every}){}",
+            "{}: {recorded} recorded steps in the reference, {steps_replayed} replayed (steps {steps}, every {every}){}",
             case.name,
-            particles.rows.len(),
             if extra.is_empty() {
                 String::new()
             } else {
@@ -333,23 +356,33 @@ pub fn replay(case: &Case, peer: &str, reference_dir: &Path) -> Result<Outcome, 
             }
         ));
     }
+    let steps_compared = particles.rows.range(..=last).count();
 
-    let force_floor = 1e-3 * families.get("pair force").map_or(0.0, Family::scale);
     let radius = case
         .reader()
         .particles()?
         .iter()
         .filter_map(|p| p.get("radius").and_then(|r| r.as_float()))
         .fold(0.0, f64::max);
+    // The pair's load scale: its largest force, or its largest pure moment
+    // over the largest radius when that is larger (a bond only bent or
+    // twisted carries forces that are round-off of the moments: they are
+    // compared with what they could be, not with their own noise).
+    let load_scale = families
+        .get("pair force")
+        .map_or(0.0, |f| f.scale(last))
+        .max(families.get("pair moment").map_or(0.0, |f| f.scale(last)) / radius);
+    let force_floor = 1e-3 * load_scale;
     let mut errors = Vec::new();
     // The first step at which something exceeds the tolerance.
     let mut first_bad: Option<u64> = mismatches.first().map(|m| m.0);
+    let mut step_errors: BTreeMap<u64, f64> = BTreeMap::new();
     for name in FAMILIES {
         let Some(f) = families.get(name) else { continue };
         let floor = match name {
             "pair force" | "pair fn" | "pair fs" | "force" => force_floor,
             "pair moment" | "torque" => force_floor * radius,
-            _ => 1e-3 * f.scale(),
+            _ => 1e-3 * f.scale(last),
         };
         let mut e = FamilyError {
             family: name,
@@ -367,13 +400,18 @@ pub fn replay(case: &Case, peer: &str, reference_dir: &Path) -> Result<Outcome, 
             };
             // NaN in either code is a disagreement, never a pass.
             let rel = if rel.is_nan() { f64::INFINITY } else { rel };
+            let worst = step_errors.entry(step).or_insert(0.0);
+            *worst = worst.max(rel);
+            if rel > tolerance.relative && first_bad.is_none_or(|s| step < s) {
+                first_bad = Some(step);
+            }
+            if step > last {
+                continue;
+            }
             e.max_abs = e.max_abs.max(abs);
             if rel > e.max_rel {
                 e.max_rel = rel;
                 e.at_step = step;
-            }
-            if rel > tolerance.relative && first_bad.is_none_or(|s| step < s) {
-                first_bad = Some(step);
             }
         }
         errors.push(e);
@@ -390,8 +428,10 @@ pub fn replay(case: &Case, peer: &str, reference_dir: &Path) -> Result<Outcome, 
         pair_rows,
         tolerance,
         families: errors,
-        mismatches: mismatches.into_iter().map(|m| m.1).collect(),
+        mismatches: mismatches.into_iter().filter(|m| m.0 <= last).map(|m| m.1).collect(),
         agrees_until,
+        compared_until: last,
+        step_errors: step_errors.into_iter().collect(),
         samples,
     })
 }

@@ -64,10 +64,13 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
     if r.opt_num(&["simulation", "local_damping"])?.unwrap_or(0.0) != 0.0 {
         return Err(r.bad("simulation.local_damping", "0 for LIGGGHTS (it has no local damping)"));
     }
+    // The generators apply gravity to the free atoms only (`fix gravity` on
+    // the group `free`): a driven atom's recorded force is its contacts'.
     let rebuilds: Vec<String> = run_starts(&r)?.iter().map(u64::to_string).collect();
     let mut s = format!(
         "[simulation]\nsteps = {steps}\ntime_step = {dt:e}\nallow_supercritical = true\n\
-         integrator = \"velocity_verlet\"\nskin = {skin:e}\nrebuild_at_steps = [{}]\ngravity = {}\n",
+         integrator = \"velocity_verlet\"\nskin = {skin:e}\nrebuild_at_steps = [{}]\ngravity = {}\n\
+         gravity_on_fixed_dofs = false\n",
         rebuilds.join(", "),
         v3(gravity),
         skin = r.num_at(&["law", "neighbor_skin"])?
@@ -81,7 +84,7 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
     // comes from `fix move`, only from step 1).
     let phases = r.phases()?;
     s += &particle_blocks(&r, &material_of, |i| {
-        r.phase_vector(0, &phases[0], "angular_velocity", i)
+        Ok(([0.0; 3], r.phase_vector(0, &phases[0], "angular_velocity", i)?))
     })?;
     let family = case.law.as_str();
     let mut law = format!(
@@ -105,6 +108,7 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
     Ok(Replay {
         scene: s,
         steps,
+        compare_until: steps,
         every,
         tolerance: SINGLE_CONTACT,
     })

@@ -12,9 +12,10 @@ mod case;
 mod compare;
 mod liggghts;
 pub mod report;
+mod yade;
 
 pub use case::Case;
-pub use compare::{FamilyError, Outcome, Sample, replay};
+pub use compare::{FamilyError, Outcome, Sample, replay, replay_scene};
 
 use case::Reader;
 
@@ -25,6 +26,10 @@ pub struct Replay {
     pub scene: String,
     /// Steps to run.
     pub steps: u64,
+    /// The last step compared (`steps` for the whole history): a mapping of
+    /// one law onto another may hold only until a break or the onset of
+    /// slip, after which the two laws are not meant to agree.
+    pub compare_until: u64,
     /// The recording interval of the reference (every `every` steps and the
     /// last).
     pub every: u64,
@@ -50,6 +55,7 @@ type SceneBuilder = fn(&Case) -> Result<Replay, String>;
 fn builder(peer: &str, law: &str) -> Option<SceneBuilder> {
     match (peer, law) {
         ("liggghts", "liggghts_hooke" | "liggghts_hertz") => Some(liggghts::scene),
+        ("yade", "yade_frict" | "yade_cohfrict" | "yade_jcfpm") => Some(yade::scene),
         _ => None,
     }
 }
@@ -68,10 +74,75 @@ pub fn scene_for(case: &Case, peer: &str) -> Result<Replay, String> {
             case.peers
         ));
     }
-    match builder(peer, &case.law) {
-        Some(build) => build(case),
-        None => Err(format!(
-            "{}: law {} in {peer} is not mirrored by bondlab yet",
+    let mut replay = match builder(peer, &case.law) {
+        Some(build) => build(case)?,
+        None => {
+            return Err(format!(
+                "{}: law {} in {peer} is not mirrored by bondlab yet",
+                case.path.display(),
+                case.law
+            ));
+        }
+    };
+    if case.reader().particles()?.len() > 2 {
+        let Some(&(_, _, window)) = ASSEMBLY_WINDOWS.iter().find(|w| w.0 == case.name && w.1 == peer) else {
+            return Err(format!(
+                "{}: an assembly needs its measured agreement window in ASSEMBLY_WINDOWS \
+                 (src/crosscheck/mod.rs): run it once with `bondlab crosscheck {}` and read `agrees until`",
+                case.path.display(),
+                case.name
+            ));
+        };
+        replay.compare_until = window;
+        replay.tolerance = ASSEMBLY;
+    }
+    Ok(replay)
+}
+
+/// Assemblies are judged with 1e-8. Their pair forces agree as a single
+/// contact's do (to ~1e-12 of the load scale), but a particle's total force
+/// is the sum of two to six such forces of up to the load scale, often
+/// cancelling to a small net: against the floor of 1e-3 of the load scale
+/// that is ~1e-9 (measured: 2.5e-10 in the bonded lattice, up to 1.25e-9 in
+/// the freely vibrating YADE chain, where YADE's own round-off, k_n times an
+/// ulp of the centre distance per step, accumulates). 1e-8 leaves a factor
+/// of ten over that.
+const ASSEMBLY: Tolerance = Tolerance {
+    relative: 1e-8,
+    why: "assemblies: single-contact agreement (~1e-12 of the load scale) summed into particle forces that cancel; \
+          measured <= 1.25e-9 inside the windows",
+};
+
+/// The last step of each assembly (case, peer) compared, measured with
+/// `cargo test --release --test crosscheck_assemblies -- --nocapture`
+/// (it prints the largest relative error at a dozen steps) as the last
+/// recorded step where every family is still within 1e-9, a tenth of
+/// [`ASSEMBLY`]: past it, round-off differences have grown (a pile's
+/// collisions and frictional stick-slip multiply them, an e-folding every
+/// ~40 steps) until the two trajectories are no longer the same one. A case
+/// whose error does not grow is compared to its end.
+pub const ASSEMBLY_WINDOWS: &[(&str, &str, u64)] = &[
+    // 5e-13 at step 250, 2e-10 at 500, 9e-10 at 750, 7e-8 at 1000, 2e-2 at 2750.
+    ("liggghts_hooke_pile", "liggghts", 800),
+    // 27 spinning spheres on a plate: at most 6e-12 over the whole run.
+    ("liggghts_hertz_cluster_impact", "liggghts", 1000),
+    // 2e-11 at step 250, 4e-10 at 500, 2.4e-9 at 750, 1e-8 at 1000, 9e-2 at 3000.
+    ("yade_frict_pile", "yade", 600),
+    // Bounded, not growing: 2e-10 to 1.25e-9 from step 320 to the end.
+    ("yade_cohfrict_chain_bending", "yade", 2000),
+    // 13 breaks (steps 366 to 454) on the same steps; at most 2.5e-10.
+    ("yade_cohfrict_lattice_break", "yade", 1000),
+];
+
+/// The case with a native bondlab law mapped onto the peer's (issue 3,
+/// item 7): for YADE, `ding_zhang` with zero betas for `yade_jcfpm` and
+/// `parallel_bond` for `yade_cohfrict` (docs/crosscheck.md). Compare it with
+/// [`replay_scene`].
+pub fn native_mapping_for(case: &Case, peer: &str) -> Result<Replay, String> {
+    match (peer, case.law.as_str()) {
+        ("yade", "yade_jcfpm" | "yade_cohfrict") => yade::scene_native(case),
+        _ => Err(format!(
+            "{}: no native mapping of {} in {peer}",
             case.path.display(),
             case.law
         )),
@@ -106,11 +177,11 @@ fn v3(v: [f64; 3]) -> String {
 }
 
 /// `[[particle]]` blocks. A free particle starts with its own velocity and
-/// spin; a driven one with zero velocity and `initial_spin(i)`.
+/// spin; a driven one with the velocity and spin `initial_motion(i)` gives.
 fn particle_blocks(
     r: &Reader,
     material_of: &[usize],
-    initial_spin: impl Fn(usize) -> Result<[f64; 3], String>,
+    initial_motion: impl Fn(usize) -> Result<([f64; 3], [f64; 3]), String>,
 ) -> Result<String, String> {
     let mut s = String::new();
     for (i, p) in r.particles()?.iter().enumerate() {
@@ -130,7 +201,7 @@ fn particle_blocks(
             };
             (get("velocity")?, get("angular_velocity")?)
         } else {
-            ([0.0; 3], initial_spin(i)?)
+            initial_motion(i)?
         };
         s += &format!(
             "\n[[particle]]\nposition = {}\nradius = {radius:e}\nmaterial = \"m{}\"\nvelocity = {}\nangular_velocity = {}\n",

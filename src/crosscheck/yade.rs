@@ -1,0 +1,428 @@
+//! YADE cases (`yade_frict`, `yade_cohfrict`, `yade_jcfpm`) as bondlab scenes.
+//!
+//! What is mirrored, and how (docs/peers/yade.md; docs/crosscheck.md, "YADE
+//! on the Rust side"):
+//!
+//! - NewtonIntegrator's kick-drift as `integrator = "leapfrog"` (a free
+//!   sphere's velocity is v(-1/2)), its local damping as `local_damping` and
+//!   `damp_gravity`, gravity as `gravity`, with `gravity_on_fixed_dofs =
+//!   false` (YADE blocks gravity with a DOF, so a fixed sphere's recorded
+//!   force holds no weight);
+//! - a driven (`fixed`) sphere as a `[[motion]]` segment per phase, which
+//!   sets the velocity that moves it over each interval, as the PyRunner
+//!   does before NewtonIntegrator; it starts with the first phase's velocity
+//!   and spin, as YADE's spheres do before `O.run`;
+//! - iteration 0 counting those velocities as an increment as
+//!   `increment_at_setup = true`;
+//! - `Ig2_Sphere_Sphere_ScGeom(6D)` as `increment_geometry = "yade_scgeom"`
+//!   (`avoidGranularRatcheting`, the default) or
+//!   `"yade_scgeom_contact_point"`;
+//! - the laws as `yade_frict` (contact), `yade_cohfrict` (bond) and
+//!   `yade_jcfpm` (bond for the cohesive interaction made at iteration 0,
+//!   contact otherwise), each material's values per side
+//!   (`[law.particle_1]` gives particle 1 its own material).
+//!
+//! Interactions are created and erased by the laws themselves (a YADE bond
+//! law goes on acting on its broken bond): nothing else is needed for
+//! YADE's interaction life.
+
+use super::{Case, Replay, Tolerance, motion_blocks, particle_blocks, v3};
+
+/// 1e-9 is the issue's tolerance for single-contact histories, and what is
+/// left below it is measured round-off, not a difference of law. The laws
+/// follow YADE's formulas in its order of operations and the YADE-specific
+/// offsets (iteration 0's increment, ScGeom's increment and rotations, the
+/// unweighted fixed spheres) are scene options, so:
+/// - against the Python mirror (`scripts/peers/yade/mirror_yade.py`, which
+///   reproduces YADE to 4e-12), bondlab agrees to 1.5e-13 relative, pair
+///   forces within 4e-15 N: a few ulps where nalgebra and the mirror order
+///   an operation differently (the ignored test
+///   `agrees_with_the_python_mirror_to_round_off` measures it);
+/// - against YADE itself the pair forces differ by up to 5.8e-12 N: k_n
+///   (1e6 N/m here) times one ulp of the centre distance (3.5e-18 m at
+///   0.021 m), because Eigen sums |d|^2 in another order (docs/peers/yade.md,
+///   trap 8). Relative to the compared value that is 5e-11 at most here
+///   (the smallest loaded normal forces are about 0.1 N); it would reach
+///   1e-9 only on a force within a few floors (1e-3 of the largest pair
+///   force) of zero, which is why the cases keep their loads well above it.
+const SINGLE_CONTACT: Tolerance = Tolerance {
+    relative: 1e-9,
+    why: "issue 3's single-contact bound; bondlab is the mirror to 1.5e-13, and YADE differs from both by k_n x 1 ulp of the centre distance (Eigen's summation order): <= 5e-11 measured",
+};
+
+/// The material keys of each family, with YADE's defaults (`None`: required
+/// by the case file; caseio.py has checked it is there).
+fn material_keys(family: &str) -> &'static [(&'static str, Option<Fallback>)] {
+    use Fallback::*;
+    match family {
+        "yade_frict" => &[("young", None), ("poisson", None), ("friction_angle", None)],
+        "yade_cohfrict" => &[
+            ("young", None),
+            ("poisson", None),
+            ("friction_angle", None),
+            ("normal_cohesion", None),
+            ("shear_cohesion", None),
+            ("alpha_kr", Some(Num(2.0))),
+            ("alpha_ktw", Some(Num(2.0))),
+            ("eta_roll", Some(Num(-1.0))),
+            ("eta_twist", Some(Num(-1.0))),
+            ("fragile", Some(Bool(true))),
+            ("is_cohesive", Some(Bool(true))),
+            ("moment_rotation_law", None),
+        ],
+        _ => &[
+            ("young", None),
+            ("poisson", None),
+            ("friction_angle", None),
+            ("residual_friction_angle", Some(Num(-1.0))),
+            ("tensile_strength", None),
+            ("cohesion", None),
+            ("type", Some(Int(0))),
+        ],
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Fallback {
+    Num(f64),
+    Bool(bool),
+    Int(i64),
+}
+
+/// A material value of particle 0 and particle 1, as TOML text.
+fn per_material(r: &super::case::Reader, key: &str, default: Option<Fallback>) -> Result<(String, String), String> {
+    let text = |v: &toml::Value, k: &str| -> Result<String, String> {
+        match v {
+            toml::Value::Float(x) => Ok(format!("{x:e}")),
+            toml::Value::Integer(i) if key == "type" => Ok(i.to_string()),
+            toml::Value::Integer(i) => Ok(format!("{:e}", *i as f64)),
+            toml::Value::Boolean(b) => Ok(b.to_string()),
+            _ => Err(r.bad(k, "a number or a boolean")),
+        }
+    };
+    let p0 = match (r.get(&["law", key]), default) {
+        (Some(v), _) => text(v, &format!("law.{key}"))?,
+        (None, Some(Fallback::Num(x))) => format!("{x:e}"),
+        (None, Some(Fallback::Bool(b))) => b.to_string(),
+        (None, Some(Fallback::Int(i))) => i.to_string(),
+        (None, None) => return Err(r.bad(&format!("law.{key}"), "given")),
+    };
+    let p1 = match r.get(&["law", "particle_1", key]) {
+        Some(v) => text(v, &format!("law.particle_1.{key}"))?,
+        None => p0.clone(),
+    };
+    Ok((p0, p1))
+}
+
+pub(super) fn scene(case: &Case) -> Result<Replay, String> {
+    build(case, false)
+}
+
+/// The case with bondlab's native bond law mapped onto the YADE one (issue
+/// 3, item 7; docs/crosscheck.md, "Native laws mapped onto YADE's"):
+/// `ding_zhang` with beta_n = beta_s = 0 for `yade_jcfpm`, `parallel_bond`
+/// for `yade_cohfrict`, under the same YADE kinematics options. The whole
+/// history is compared; a caller limits it (`compare_until`) where the two
+/// laws are not meant to agree (after a shear break, from the onset of
+/// slip).
+pub(super) fn scene_native(case: &Case) -> Result<Replay, String> {
+    build(case, true)
+}
+
+/// How far `ding_zhang` (beta = 0) and `parallel_bond` may be from YADE's
+/// JCFpm and CohFrict under the mapping, with the same kinematics options
+/// (`yade_scgeom` increments, YADE's step offsets). The parameters map
+/// exactly (k_n A, k_s A, k_n I, strengths, section), so what separates the
+/// laws is how each carries a stored vector from step to step: the native
+/// bonds rotate it exactly (Rodrigues, then re-projected on the contact
+/// plane), YADE's ScGeom by two first-order rotations. They differ at
+/// second order in the normal's turn per step, d theta, accumulated over
+/// the turn since bonding, theta: about theta d theta relative. Measured:
+/// 2.8e-8 on `yade_jcfpm_break_shear_tension` (theta ~ 1e-3 rad, d theta ~
+/// 5e-6 rad), 3.9e-9 on `yade_cohfrict_shear`, 2e-10 and below on the
+/// others (a bending about a fixed axis gives CohFrict's total form and the
+/// incremental moment the same sum). 1e-6 leaves a factor 35 for faster
+/// turns and stays far below any error of mapping: with bondlab's own
+/// increments (`increment_geometry = "current"`, no ratcheting factor) the
+/// same cases differ by 1e-4 to 1e-2, and a stiffness or section off by a
+/// factor fails by that factor.
+const NATIVE_MAPPING: Tolerance = Tolerance {
+    relative: 1e-6,
+    why: "exact parameter mapping; exact vs first-order rotation of stored vectors differ by ~theta d theta: <= 2.8e-8 measured",
+};
+
+/// YADE's k_n and k_s of the pair: 2 E_0 R_0 E_1 R_1 / (E_0 R_0 + E_1 R_1),
+/// and the same with E_i R_i nu_i (0 if either ratio is 0).
+fn yade_stiffness(e: [f64; 2], nu: [f64; 2], radii: [f64; 2]) -> (f64, f64) {
+    let kn = 2.0 * e[0] * radii[0] * e[1] * radii[1] / (e[0] * radii[0] + e[1] * radii[1]);
+    let ks = if nu[0] == 0.0 || nu[1] == 0.0 {
+        0.0
+    } else {
+        2.0 * e[0] * radii[0] * nu[0] * e[1] * radii[1] * nu[1] / (e[0] * radii[0] * nu[0] + e[1] * radii[1] * nu[1])
+    };
+    (kn, ks)
+}
+
+fn build(case: &Case, native: bool) -> Result<Replay, String> {
+    let r = case.reader();
+    let family = case.law.as_str();
+    let dt = r.num_at(&["simulation", "dt"])?;
+    let steps = r.total_steps()?;
+    let every = r.every()?;
+    let gravity = match r.get(&["simulation", "gravity"]) {
+        Some(g) => r.vec3("simulation.gravity", g)?,
+        None => [0.0; 3],
+    };
+    let damping = r.opt_num(&["simulation", "local_damping"])?.unwrap_or(0.0);
+    let damp_gravity = r.opt_bool(&["simulation", "damp_gravity"])?.unwrap_or(true);
+    let geometry = if r.opt_bool(&["law", "avoid_granular_ratcheting"])?.unwrap_or(true) {
+        "yade_scgeom"
+    } else {
+        "yade_scgeom_contact_point"
+    };
+    let particles = r.particles()?;
+    if particles.len() < 2 {
+        return Err(r.bad("particle", "at least two [[particle]] tables"));
+    }
+    let num = |p: &toml::Value, i: usize, k: &str| {
+        p.get(k)
+            .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
+            .ok_or_else(|| r.bad(&format!("particle[{i}].{k}"), "a number"))
+    };
+    let densities = [num(&particles[0], 0, "density")?, num(&particles[1], 1, "density")?];
+    // Particle 1 has its own material when [law.particle_1] says so or its
+    // density differs.
+    let own = r.get(&["law", "particle_1"]).is_some() || densities[1] != densities[0];
+    let mut material_of = vec![0; particles.len()];
+    material_of[1] = usize::from(own);
+    if particles.len() > 2 {
+        // An assembly is of one material: one law, one density.
+        if native || family == "yade_jcfpm" {
+            return Err(r.bad("particle", "two [[particle]] tables for this law's replay"));
+        }
+        for (i, p) in particles.iter().enumerate() {
+            if own || num(p, i, "density")? != densities[0] {
+                return Err(r.bad(
+                    &format!("particle[{i}].density"),
+                    "the density of particle 0 in an assembly, with no [law.particle_1]",
+                ));
+            }
+        }
+    }
+    let bond_pairs = match r.get(&["bonds", "pairs"]).and_then(|p| p.as_array()) {
+        None => String::new(),
+        Some(pairs) => {
+            let mut listed = Vec::new();
+            for (k, pair) in pairs.iter().enumerate() {
+                let ids: Option<Vec<i64>> = pair
+                    .as_array()
+                    .map(|a| a.iter().filter_map(|x| x.as_integer()).collect());
+                match ids.as_deref() {
+                    Some(&[a, b]) => listed.push(format!("[{a}, {b}]")),
+                    _ => return Err(r.bad(&format!("bonds.pairs[{k}]"), "a pair of particle ids")),
+                }
+            }
+            format!("\n[bonds]\ncreate = \"listed\"\npairs = [{}]\n", listed.join(", "))
+        }
+    };
+
+    let mut s = format!(
+        "[simulation]\nsteps = {steps}\ntime_step = {dt:e}\nallow_supercritical = true\n\
+         integrator = \"leapfrog\"\nincrement_geometry = \"{geometry}\"\nincrement_at_setup = true\n\
+         gravity_on_fixed_dofs = false\n\
+         gravity = {}\nlocal_damping = {damping:e}\ndamp_gravity = {damp_gravity}\n",
+        v3(gravity)
+    );
+    for (k, rho) in densities.iter().enumerate().take(if own { 2 } else { 1 }) {
+        s += &format!("\n[[material]]\nname = \"m{k}\"\ndensity = {rho:e}\n");
+    }
+    let phases = r.phases()?;
+    s += &particle_blocks(&r, &material_of, |i| {
+        Ok((
+            r.phase_vector(0, &phases[0], "velocity", i)?,
+            r.phase_vector(0, &phases[0], "angular_velocity", i)?,
+        ))
+    })?;
+
+    // The law's material values, per side.
+    let mut values = std::collections::BTreeMap::new();
+    for &(key, default) in material_keys(family) {
+        values.insert(key, per_material(&r, key, default)?);
+    }
+    let pair = |key: &str| {
+        let (a, b) = &values[key];
+        if a == b {
+            format!("{key} = {a}\n")
+        } else {
+            format!("{key} = [{a}, {b}]\n")
+        }
+    };
+    let materials = format!("materials = [\"m0\", \"m{}\"]\n", material_of[1]);
+    let elastic = pair("young") + &pair("poisson") + &pair("friction_angle");
+    let listed = !r
+        .get(&["bonds", "pairs"])
+        .and_then(|p| p.as_array())
+        .is_none_or(|a| a.is_empty());
+    let number = |key: &str| -> Result<[f64; 2], String> {
+        let (a, b) = &values[key];
+        let parse = |t: &str| t.parse::<f64>().map_err(|_| r.bad(&format!("law.{key}"), "a number"));
+        Ok([parse(a)?, parse(b)?])
+    };
+    let radii = [num(&particles[0], 0, "radius")?, num(&particles[1], 1, "radius")?];
+    if native {
+        if !listed {
+            return Err(r.bad("bonds.pairs", "[[0, 1]]: the native mapping is of YADE's bonds"));
+        }
+        let (kn, ks) = yade_stiffness(number("young")?, number("poisson")?, radii);
+        let min_r = radii[0].min(radii[1]);
+        let min = |key: &str| -> Result<f64, String> { number(key).map(|v| v[0].min(v[1])) };
+        s += &format!("\n[[contact_law]]\nlaw = \"none\"\n{materials}");
+        match family {
+            "yade_jcfpm" => {
+                // A = pi min(R)^2 (lambda = 1); k_n A = YADE's k_n, k_s A its k_s.
+                let area = std::f64::consts::PI * min_r * min_r;
+                s += &format!(
+                    "\n[[bond_law]]\nlaw = \"ding_zhang\"\n{materials}modulus = {:e}\nstiffness_ratio = {:e}\n\
+                     radius_multiplier = 1.0\nnormal_update = \"absolute\"\ntensile_strength = {:e}\n\
+                     cohesion = {:e}\nfriction_angle_deg = {:e}\nbeta_n = 0.0\nbeta_s = 0.0\n\
+                     mohr_coulomb_stress = \"mean\"\ntension_cap = false\n",
+                    kn * (radii[0] + radii[1]) / area,
+                    kn / ks,
+                    min("tensile_strength")?,
+                    min("cohesion")?,
+                    min("friction_angle")?.to_degrees(),
+                );
+            }
+            "yade_cohfrict" => {
+                // k_n I = k_r fixes the section: I = A R_b^2 / 4, so
+                // R_b = 2 sqrt(k_r / k_n); then k_n A = YADE's k_n.
+                let hm = |key: &str| -> Result<f64, String> {
+                    let [a, b] = number(key)?;
+                    Ok(if a != 0.0 && b != 0.0 {
+                        2.0 * a * b / (a + b)
+                    } else {
+                        0.0
+                    })
+                };
+                let kr = radii[0] * radii[1] * ks * hm("alpha_kr")?;
+                let rb = 2.0 * (kr / kn).sqrt();
+                if rb.is_nan() || rb <= 0.0 {
+                    return Err(r.bad(
+                        "law.alpha_kr",
+                        "positive for the parallel-bond mapping (it sets the section)",
+                    ));
+                }
+                let area = std::f64::consts::PI * rb * rb;
+                // The parallel bond's moments are incremental: under
+                // increment_at_setup they take iteration 0's increment, which
+                // CohFrict's total-form moments (from orientations) do not.
+                if !r.opt_bool(&["law", "incremental_form"])?.unwrap_or(false) {
+                    s = s.replace("increment_at_setup = true", "increment_at_setup = false");
+                }
+                s += &format!(
+                    "\n[[bond_law]]\nlaw = \"parallel_bond\"\n{materials}modulus = {:e}\nstiffness_ratio = {:e}\n\
+                     radius_multiplier = {:e}\nnormal_update = \"absolute\"\n\
+                     tensile_strength = 1e30\nshear_strength = 1e30\n",
+                    kn * (radii[0] + radii[1]) / area,
+                    kn / ks,
+                    rb / min_r,
+                );
+            }
+            _ => return Err(r.bad("case.law", "yade_jcfpm or yade_cohfrict for a native mapping")),
+        }
+        s += "\n[bonds]\ncreate = \"listed\"\npairs = [[0, 1]]\n";
+        s += &motion_blocks(&r, dt)?;
+        return Ok(Replay {
+            scene: s,
+            steps,
+            compare_until: steps,
+            every,
+            tolerance: NATIVE_MAPPING,
+        });
+    }
+    match family {
+        "yade_frict" => {
+            if listed {
+                return Err(r.bad("bonds.pairs", "empty for yade_frict (a contact law)"));
+            }
+            s += &format!("\n[[contact_law]]\nlaw = \"yade_frict\"\n{materials}{elastic}");
+        }
+        "yade_cohfrict" => {
+            if !listed {
+                return Err(r.bad(
+                    "bonds.pairs",
+                    "[[0, 1]] for yade_cohfrict (bondlab mirrors its bond only)",
+                ));
+            }
+            if values["is_cohesive"] != ("true".into(), "true".into()) {
+                return Err(r.bad(
+                    "law.is_cohesive",
+                    "true for both materials: bondlab mirrors CohFrict's bond, not its frictional contact",
+                ));
+            }
+            s += &format!("\n[[contact_law]]\nlaw = \"none\"\n{materials}");
+            s += &format!("\n[[bond_law]]\nlaw = \"yade_cohfrict\"\n{materials}{elastic}");
+            for key in [
+                "normal_cohesion",
+                "shear_cohesion",
+                "alpha_kr",
+                "alpha_ktw",
+                "eta_roll",
+                "eta_twist",
+                "fragile",
+                "moment_rotation_law",
+            ] {
+                s += &pair(key);
+            }
+            s += &format!(
+                "incremental_form = {}\nunp_max = {:e}\n",
+                r.opt_bool(&["law", "incremental_form"])?.unwrap_or(false),
+                r.opt_num(&["law", "unp_max"])?.unwrap_or(0.0)
+            );
+            s += &bond_pairs;
+        }
+        _ => {
+            // JCFpm makes cohesive only the interactions real at iteration 0
+            // between equal types with some strength: the bond. Any other is
+            // the contact law's.
+            let (t0, t1) = &values["type"];
+            let strong = number("tensile_strength")?.iter().fold(f64::INFINITY, |m, &x| m.min(x)) > 0.0
+                || number("cohesion")?.iter().fold(f64::INFINITY, |m, &x| m.min(x)) > 0.0;
+            let position = |i: usize| -> Result<[f64; 3], String> {
+                let p = particles[i]
+                    .get("position")
+                    .ok_or_else(|| r.bad(&format!("particle[{i}].position"), "given"))?;
+                r.vec3(&format!("particle[{i}].position"), p)
+            };
+            let (x0, x1) = (position(0)?, position(1)?);
+            let d2: f64 = (0..3).map(|k| (x1[k] - x0[k]) * (x1[k] - x0[k])).sum();
+            // createInteraction (listed) makes it at any distance; the
+            // collider only when touching.
+            let made_at_0 = listed || (radii[0] + radii[1]).powi(2) - d2 >= 0.0;
+            let residual = pair("residual_friction_angle");
+            s += &format!("\n[[contact_law]]\nlaw = \"yade_jcfpm\"\n{materials}{elastic}{residual}");
+            if made_at_0 && t0 == t1 && strong {
+                s += &format!(
+                    "\n[[bond_law]]\nlaw = \"yade_jcfpm\"\n{materials}{elastic}{residual}{}{}{}",
+                    pair("tensile_strength"),
+                    pair("cohesion"),
+                    pair("type")
+                );
+                s += "\n[bonds]\ncreate = \"listed\"\npairs = [[0, 1]]\n";
+            } else if listed && (radii[0] + radii[1]).powi(2) - d2 < 0.0 {
+                return Err(r.bad(
+                    "bonds.pairs",
+                    "a non-cohesive JCFpm interaction made apart by createInteraction is not mirrored",
+                ));
+            }
+        }
+    }
+    s += &motion_blocks(&r, dt)?;
+    Ok(Replay {
+        scene: s,
+        steps,
+        compare_until: steps,
+        every,
+        tolerance: SINGLE_CONTACT,
+    })
+}
