@@ -7,7 +7,7 @@ use std::io::Write;
 use std::path::Path;
 
 /// The columns of `report.csv`, with units.
-pub const REPORT_HEADER: &str = "case,peer,steps_compared,pair_rows,max_abs_force_N,max_rel,worst_family,worst_step,tolerance_rel,agrees_until_step,mismatches,pass";
+pub const REPORT_HEADER: &str = "case,peer,steps_compared,pair_rows,max_abs_force_N,max_rel,worst_family,worst_step,tolerance_rel,judged_until_step,agrees_until_step,mismatches,pass";
 
 /// The columns of a history file: one row per compared value.
 pub const HISTORY_HEADER: &str = "step,time_s,id_a,id_b,quantity,bondlab,peer";
@@ -42,9 +42,9 @@ pub fn write(
     )?;
     writeln!(
         md,
-        "| case | peer | steps | largest abs. force error (N) | largest rel. error | in | tolerance | agrees until step | pass |"
+        "| case | peer | steps judged | largest abs. force error (N) | largest rel. error | in | tolerance | judged to step | within tolerance until step | pass |"
     )?;
-    writeln!(md, "|---|---|---:|---:|---:|---|---:|---:|---|")?;
+    writeln!(md, "|---|---|---:|---:|---:|---|---:|---:|---:|---|")?;
     for o in outcomes {
         let worst = o
             .families
@@ -55,7 +55,7 @@ pub fn write(
         let until = o.agrees_until.map_or("-".to_string(), |s| s.to_string());
         writeln!(
             csv,
-            "{},{},{},{},{:e},{:e},{},{},{:e},{},{},{}",
+            "{},{},{},{},{:e},{:e},{},{},{:e},{},{},{},{}",
             o.case,
             o.peer,
             o.steps_compared,
@@ -65,13 +65,14 @@ pub fn write(
             worst.0,
             worst.1,
             o.tolerance.relative,
+            o.compared_until,
             until,
             o.mismatches.len(),
             o.passed()
         )?;
         writeln!(
             md,
-            "| {} | {} | {} | {:.2e} | {:.2e} | {} (step {}) | {:.0e} | {} | {} |",
+            "| {} | {} | {} | {:.2e} | {:.2e} | {} (step {}) | {:.0e} | {} | {} | {} |",
             o.case,
             o.peer,
             o.steps_compared,
@@ -80,6 +81,7 @@ pub fn write(
             worst.0,
             worst.1,
             o.tolerance.relative,
+            o.compared_until,
             until,
             if o.passed() { "yes" } else { "**no**" }
         )?;
