@@ -49,6 +49,11 @@ pub struct Bond {
     pub contact_law: Option<u16>,
     /// Whether the bond still holds.
     pub intact: bool,
+    /// Whether the parallel contact law was left out at the last force
+    /// computation: set only for bond laws that do not overlay it
+    /// ([`crate::laws::BondModel::overlays_contact`]), while the bond held
+    /// at the computation's start.
+    pub contact_excluded: bool,
     /// Normal at the previous step.
     pub normal: Vec3,
     /// Bond history and strengths.

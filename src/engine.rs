@@ -5,8 +5,8 @@
 use crate::Vec3;
 use crate::detect::{Bond, ContactPair, LawTable, NeighborList};
 use crate::error::RunError;
-use crate::geometry::{self, BodyState, IncrementGeometry, PairKinematics};
-use crate::integrate::{self, Integrator, LocalDamping};
+use crate::geometry::{self, BodyState, IncrementGeometry, PairBodies, PairKinematics};
+use crate::integrate::{self, Integrator, LocalDamping, OrientationUpdate};
 use crate::laws::{BondModel, ContactModel, Failure, FailureMode, Response};
 use crate::model::{DofMask, Material, Particles, Schedule, Wall};
 use rayon::prelude::*;
@@ -27,6 +27,14 @@ pub struct Settings {
     /// Steps (sorted) at whose positions the neighbour list is rebuilt
     /// whatever the skin says, as LIGGGHTS does at each `run` set-up.
     pub rebuild_at_steps: Vec<u64>,
+    /// Steps (sorted) at which a peer's `run` set-up is mirrored, as
+    /// LAMMPS's: before the step, the prescribed velocities of the coming
+    /// interval are set and the forces computed again at the same positions
+    /// without advancing any history (step 0: the initial forces see the
+    /// first interval's velocities).
+    pub setup_at_steps: Vec<u64>,
+    /// How orientations are advanced.
+    pub orientation_update: OrientationUpdate,
 }
 
 /// A bond break, as written to `breaks.csv`.
@@ -140,6 +148,21 @@ fn body(p: &Particles, i: usize) -> BodyState {
         radius: p.radius[i],
         mass: p.mass[i],
     }
+}
+
+/// The raw states of particles `a` and `b`, for the laws that read them.
+#[inline]
+fn bodies(p: &Particles, a: usize, b: usize, body_a: &BodyState, body_b: &BodyState) -> PairBodies {
+    PairBodies::of(body_a, body_b, p.orientation[a], p.orientation[b])
+}
+
+/// Lever arms at the middle of the centre line (for the laws whose force
+/// acts there): the midpoint minus each centre.
+#[inline]
+fn midpoint_arms(k: &mut PairKinematics, p: &Particles, a: usize, b: usize) {
+    let half = (p.position[a] - p.position[b]) * 0.5;
+    k.branch_a = -half;
+    k.branch_b = half;
 }
 
 /// What one pair adds to its two particles `a` and `b`: the force on B
@@ -257,6 +280,10 @@ fn contact_load(
     } else if !advance && k.touching() && law.reads_velocity() {
         geometry::with_relative_velocity(&mut k, &body_a, &body_b);
     }
+    if law.reads_bodies() {
+        k.advance = advance;
+        k.bodies = Some(bodies(p, c.a as usize, c.b as usize, &body_a, &body_b));
+    }
     let r = law.apply(&k, &mut c.state);
     c.normal = k.normal;
     (r.force_on_b != Vec3::zeros()).then(|| PairLoad::new(c.a, c.b, &k, &r))
@@ -284,10 +311,14 @@ fn bond_load(
         geometry::with_relative_velocity(&mut k, &body(p, a), &body(p, b));
     }
     bond.normal = k.normal;
+    let law = &bond_laws[bond.law as usize];
+    if law.reads_bodies() {
+        return peer_bond_load(bond, p, law, contact_laws, k, advance);
+    }
     let mut r = Response::default();
     let mut failure = None;
     if bond.intact {
-        r = bond_laws[bond.law as usize].apply(&k, &mut bond.bond);
+        r = law.apply(&k, &mut bond.bond);
         if r.failure.is_some() {
             bond.intact = false;
             failure = r.failure;
@@ -301,6 +332,51 @@ fn bond_load(
         r.moment_on_b += rc.moment_on_b;
     }
     (PairLoad::new(bond.a, bond.b, &k, &r), failure)
+}
+
+/// [`bond_load`] for the bond laws that mirror a peer from the raw body
+/// states (LAMMPS's bpm/rotational): the bond's force acts at the middle of
+/// the centre line, the contact's at the contact point, and a contact that
+/// the law does not overlay is left out while the bond holds at the start
+/// of the computation (LAMMPS's special bonds: the pair is computed before
+/// the bond, so it also misses the step of the break).
+#[cold]
+fn peer_bond_load(
+    bond: &mut Bond,
+    p: &Particles,
+    law: &BondModel,
+    contact_laws: &[ContactModel],
+    mut k: PairKinematics,
+    advance: bool,
+) -> (PairLoad, Option<Failure>) {
+    let (a, b) = (bond.a as usize, bond.b as usize);
+    let (body_a, body_b) = (body(p, a), body(p, b));
+    k.advance = advance;
+    k.bodies = Some(bodies(p, a, b, &body_a, &body_b));
+    let was_intact = bond.intact;
+    let mut failure = None;
+    let mut load = PairLoad::new(bond.a, bond.b, &k, &Response::default());
+    if bond.intact {
+        let r = law.apply(&k, &mut bond.bond);
+        if r.failure.is_some() {
+            bond.intact = false;
+            failure = r.failure;
+        }
+        let mut km = k;
+        midpoint_arms(&mut km, p, a, b);
+        load = PairLoad::new(bond.a, bond.b, &km, &r);
+    }
+    bond.contact_excluded = was_intact && !law.overlays_contact();
+    if let Some(cl) = bond.contact_law
+        && !bond.contact_excluded
+    {
+        let rc = contact_laws[cl as usize].apply(&k, &mut bond.contact);
+        let lc = PairLoad::new(bond.a, bond.b, &k, &rc);
+        load.force_on_b += lc.force_on_b;
+        load.torque_a += lc.torque_a;
+        load.torque_b += lc.torque_b;
+    }
+    (load, failure)
 }
 
 impl Simulation {
@@ -352,6 +428,13 @@ impl Simulation {
         }
         self.ready = true;
         self.ensure_neighbors();
+        if self.step == 0 {
+            let dt = self.settings.dt;
+            integrate::set_at_segment_starts(&mut self.particles, &self.schedules, 0.5 * dt, dt, true);
+            if self.settings.setup_at_steps.first() == Some(&0) {
+                integrate::prescribe(&mut self.particles, &self.schedules, 0.5 * dt);
+            }
+        }
         self.compute_forces(false);
     }
 
@@ -387,6 +470,16 @@ impl Simulation {
         if self.settings.rebuild_at_steps.binary_search(&self.step).is_ok() {
             self.neighbors.rebuild(&self.particles, &self.walls, &self.pairs);
         }
+        // 0'. velocities set on particles driven by mass, where a segment starts
+        let t_mid = self.time + 0.5 * self.settings.dt;
+        if self.step > 0 && self.schedules.iter().any(|s| s.set_at_segment_start) {
+            integrate::set_at_segment_starts(&mut self.particles, &self.schedules, t_mid, self.settings.dt, false);
+        }
+        // 0''. a peer's run set-up asked for at this step
+        if self.step > 0 && self.settings.setup_at_steps.binary_search(&self.step).is_ok() {
+            integrate::prescribe(&mut self.particles, &self.schedules, t_mid);
+            self.compute_forces(false);
+        }
         let s = &self.settings;
         let (dt, gravity, damping) = (s.dt, s.gravity, s.damping);
         let verlet = s.integrator == Integrator::VelocityVerlet;
@@ -398,10 +491,9 @@ impl Simulation {
             integrate::kick(&mut self.particles, gravity, damping, dt, 1.0, 0.5);
         }
         // 2. prescribed motion, at the middle of the interval
-        let t_mid = self.time + 0.5 * dt;
         integrate::prescribe(&mut self.particles, &self.schedules, t_mid);
         // 3. drift
-        let bad = integrate::drift(&mut self.particles, dt);
+        let bad = integrate::drift(&mut self.particles, dt, self.settings.orientation_update);
         for wall in &mut self.walls {
             wall.velocity = wall.schedule.at(t_mid).0;
             wall.point += wall.velocity * dt;
@@ -514,6 +606,8 @@ impl Simulation {
         let mut k = geometry::sphere_sphere_at_rest(&body_a, &body_b, self.settings.dt);
         // Damped laws report forces that depend on the relative velocity.
         geometry::with_relative_velocity(&mut k, &body_a, &body_b);
+        // And the laws that mirror a peer read the raw states.
+        k.bodies = Some(bodies(&self.particles, a, b, &body_a, &body_b));
         k
     }
 
@@ -572,7 +666,9 @@ impl Simulation {
             if bond.intact {
                 r = self.bond_laws[bond.law as usize].report(&k, &bond.bond);
             }
-            if let Some(cl) = bond.contact_law {
+            if let Some(cl) = bond.contact_law
+                && !bond.contact_excluded
+            {
                 r = r.parallel(self.contact_laws[cl as usize].report(&k, &bond.contact), k.normal);
             }
             let status = if bond.intact {
@@ -647,14 +743,19 @@ impl Simulation {
                 e.contact_strain += self.contact_laws[cl as usize].strain_energy(&k, &bond.contact);
             }
             if bond.intact {
-                let el = self.bond_laws[bond.law as usize].elastic();
-                let s = el.section(k.radius_a, k.radius_b);
-                let (kn, ks) = el.stiffness_per_area(k.radius_a, k.radius_b);
                 let st = &bond.bond;
-                e.bond_strain += 0.5 * st.normal_force.powi(2) / (kn * s.area)
-                    + 0.5 * st.shear_force.norm_squared() / (ks * s.area)
-                    + 0.5 * st.twist_moment.powi(2) / (ks * s.polar)
-                    + 0.5 * st.bending_moment.norm_squared() / (kn * s.inertia);
+                match &self.bond_laws[bond.law as usize] {
+                    BondModel::LammpsBpmRotational(l) => e.bond_strain += l.strain_energy(st),
+                    law => {
+                        let el = law.elastic().expect("the parallel-bond laws have one");
+                        let s = el.section(k.radius_a, k.radius_b);
+                        let (kn, ks) = el.stiffness_per_area(k.radius_a, k.radius_b);
+                        e.bond_strain += 0.5 * st.normal_force.powi(2) / (kn * s.area)
+                            + 0.5 * st.shear_force.norm_squared() / (ks * s.area)
+                            + 0.5 * st.twist_moment.powi(2) / (ks * s.polar)
+                            + 0.5 * st.bending_moment.norm_squared() / (kn * s.inertia);
+                    }
+                }
             }
         }
         e
@@ -682,12 +783,22 @@ impl Simulation {
             let k = self.pair_kinematics(a, b);
             let (mut trans, mut shear, mut rot) = (0.0, 0.0, 0.0);
             if bond.intact {
-                let el = self.bond_laws[bond.law as usize].elastic();
-                let s = el.section(k.radius_a, k.radius_b);
-                let (kn, ks) = el.stiffness_per_area(k.radius_a, k.radius_b);
-                trans += (kn * s.area).max(ks * s.area);
-                shear += ks * s.area;
-                rot += (kn * s.inertia).max(ks * s.polar);
+                match &self.bond_laws[bond.law as usize] {
+                    BondModel::LammpsBpmRotational(l) => {
+                        let (t, s, r) = l.stiffness();
+                        trans += t;
+                        shear += s;
+                        rot += r;
+                    }
+                    law => {
+                        let el = law.elastic().expect("the parallel-bond laws have one");
+                        let s = el.section(k.radius_a, k.radius_b);
+                        let (kn, ks) = el.stiffness_per_area(k.radius_a, k.radius_b);
+                        trans += (kn * s.area).max(ks * s.area);
+                        shear += ks * s.area;
+                        rot += (kn * s.inertia).max(ks * s.polar);
+                    }
+                }
             }
             if let Some(cl) = bond.contact_law {
                 let law = &self.contact_laws[cl as usize];

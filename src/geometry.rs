@@ -4,7 +4,7 @@
 //! the second. The normal points from A to B; displacement increments are
 //! those of B's material point at the contact relative to A's, over one step.
 
-use crate::Vec3;
+use crate::{Quat, Vec3};
 
 /// Everything a law needs to know about a pair at one step.
 #[derive(Clone, Copy, Debug)]
@@ -46,6 +46,38 @@ pub struct PairKinematics {
     pub frame: FrameTransport,
     /// Time step, s.
     pub dt: f64,
+    /// The two bodies' own states (centres, velocities, spins and
+    /// orientations), for the laws that mirror a peer's arithmetic from the
+    /// raw body data ([`crate::laws::ContactModel::reads_bodies`]): `None`
+    /// unless such a law asks for them, so the other laws pay nothing.
+    pub bodies: Option<PairBodies>,
+}
+
+/// The raw states of the two bodies of a pair, as a peer code reads them
+/// (LAMMPS's `x`, `v`, `omega`, `quat` of atoms i = A and j = B).
+#[derive(Clone, Copy, Debug)]
+pub struct PairBodies {
+    /// Centres of A and B, m.
+    pub position: [Vec3; 2],
+    /// Velocities of A and B, m/s.
+    pub velocity: [Vec3; 2],
+    /// Angular velocities of A and B, rad/s.
+    pub angular_velocity: [Vec3; 2],
+    /// Orientations of A and B (body to global).
+    pub orientation: [Quat; 2],
+}
+
+impl PairBodies {
+    /// From the two bodies' kinematic states and orientations.
+    #[inline]
+    pub fn of(a: &BodyState, b: &BodyState, qa: Quat, qb: Quat) -> Self {
+        Self {
+            position: [a.position, b.position],
+            velocity: [a.velocity, b.velocity],
+            angular_velocity: [a.angular_velocity, b.angular_velocity],
+            orientation: [qa, qb],
+        }
+    }
 }
 
 impl PairKinematics {
@@ -205,6 +237,7 @@ pub fn sphere_sphere_at_rest(a: &BodyState, b: &BodyState, dt: f64) -> PairKinem
         rotation_increment: Vec3::zeros(),
         frame: FrameTransport::identity(normal),
         dt,
+        bodies: None,
     }
 }
 
@@ -260,6 +293,7 @@ pub fn wall_sphere(
         rotation_increment: Vec3::zeros(),
         frame: FrameTransport::identity(wall_normal),
         dt,
+        bodies: None,
     };
     if advance {
         let vc = b.velocity + b.angular_velocity.cross(&branch_b) - wall_velocity;

@@ -77,9 +77,21 @@ pub struct MotionSegment {
 pub struct Schedule {
     /// Segments in time order.
     pub segments: Vec<MotionSegment>,
+    /// Driven by mass rather than held: the particles are integrated as
+    /// free ones, and their velocity and spin are only set to a segment's
+    /// when it starts (a peer's `set` of the velocity on a very massive
+    /// particle, as LAMMPS's cases drive their atoms).
+    pub set_at_segment_start: bool,
 }
 
 impl Schedule {
+    /// The segment that holds time `t` (the number of segments once over).
+    pub fn segment_index(&self, t: f64) -> usize {
+        self.segments
+            .iter()
+            .position(|s| t < s.end_time)
+            .unwrap_or(self.segments.len())
+    }
     /// Velocity and angular velocity at time `t`.
     pub fn at(&self, t: f64) -> (Vec3, Vec3) {
         for s in &self.segments {

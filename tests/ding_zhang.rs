@@ -97,6 +97,7 @@ fn assert_break(e: &BreakEvent, step: u64, mode: FailureMode, s: Stresses, tensi
     match mode {
         FailureMode::Tension => assert_eq!(e.strength, tensile, "tensile strength crossed"),
         FailureMode::Shear => close(e.strength, s.strength, tol * scale, "Mohr-Coulomb strength crossed"),
+        other => panic!("{other:?} is not a Ding & Zhang failure mode"),
     }
 }
 
@@ -688,6 +689,7 @@ fn tension_cap_cannot_change_a_break_decision_because_tension_is_checked_first()
                         match r1.failure.map(|f| f.mode) {
                             Some(FailureMode::Tension) => tension += 1,
                             Some(FailureMode::Shear) => shear += 1,
+                            Some(other) => panic!("{other:?} is not a Ding & Zhang failure mode"),
                             None => intact += 1,
                         }
                     }

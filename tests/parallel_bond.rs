@@ -435,6 +435,7 @@ fn assert_breaks_as_predicted(
     let strength = match mode {
         FailureMode::Tension => o.tensile,
         FailureMode::Shear => o.shear,
+        other => panic!("{other:?} is not a parallel-bond failure mode"),
     };
     assert_break(
         &sim.breaks[0],

@@ -36,9 +36,12 @@ pub struct FamilyError {
     /// Largest of abs(ours - theirs) / max(abs(theirs), floor), where the
     /// floor is 1e-3 of the family's scale (for pair and particle forces, of
     /// the largest pair force; for moments and torques, that times the
-    /// largest radius): a value that is physically zero (the shear force of
-    /// a pure normal load) is compared with what it could be, not with its
-    /// own round-off.
+    /// largest radius; for velocities and spins, of the larger of the
+    /// largest velocity and the largest spin times the largest radius,
+    /// divided by that radius for spins, as a spin w moves a surface at w R):
+    /// a value that is physically zero (the shear force of a pure normal
+    /// load, the spin it gives) is compared with what it could be, not with
+    /// its own round-off.
     pub max_rel: f64,
     /// The step where `max_rel` is reached.
     pub at_step: u64,
@@ -328,6 +331,14 @@ pub fn replay(case: &Case, peer: &str, reference_dir: &Path) -> Result<Outcome, 
         .iter()
         .filter_map(|p| p.get("radius").and_then(|r| r.as_float()))
         .fold(0.0, f64::max);
+    // Velocities and spins are one kinematic scale (w R is a velocity): a
+    // case that only spins its particles has velocities of round-off size
+    // alone (a peer's kicks on its driven atoms of mass 1e23 leave ~1e-27),
+    // and a pure normal load has spins of round-off size alone.
+    let kinematic = families
+        .get("velocity")
+        .map_or(0.0, Family::scale)
+        .max(families.get("spin").map_or(0.0, Family::scale) * radius);
     let mut errors = Vec::new();
     // The first step at which something exceeds the tolerance.
     let mut first_bad: Option<u64> = mismatches.first().map(|m| m.0);
@@ -336,6 +347,8 @@ pub fn replay(case: &Case, peer: &str, reference_dir: &Path) -> Result<Outcome, 
         let floor = match name {
             "pair force" | "pair fn" | "pair fs" | "force" => force_floor,
             "pair moment" | "torque" => force_floor * radius,
+            "velocity" => 1e-3 * kinematic,
+            "spin" if radius > 0.0 => 1e-3 * kinematic / radius,
             _ => 1e-3 * f.scale(),
         };
         let mut e = FamilyError {

@@ -101,7 +101,7 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
     for (a, b) in material_pairs(densities.len()) {
         s += &format!("\n[[contact_law]]\nmaterials = [\"m{a}\", \"m{b}\"]\n{law}");
     }
-    s += &motion_blocks(&r, dt)?;
+    s += &motion_blocks(&r, dt, "")?;
     Ok(Replay {
         scene: s,
         steps,

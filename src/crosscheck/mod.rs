@@ -10,6 +10,7 @@
 
 mod case;
 mod compare;
+mod lammps;
 mod liggghts;
 pub mod report;
 
@@ -53,6 +54,7 @@ pub fn scene_for(case: &Case, peer: &str) -> Result<Replay, String> {
     }
     match (peer, case.law.as_str()) {
         ("liggghts", "liggghts_hooke" | "liggghts_hertz") => liggghts::scene(case),
+        ("lammps", "lammps_granular" | "lammps_bpm_rotational") => lammps::scene(case),
         _ => Err(format!(
             "{}: law {} in {peer} is not mirrored by bondlab yet",
             case.path.display(),
@@ -128,7 +130,8 @@ fn particle_blocks(
 
 /// One `[[motion]]` per driven particle: a segment per phase, of the
 /// phase's steps x dt, at the velocity and spin the phase prescribes.
-fn motion_blocks(r: &Reader, dt: f64) -> Result<String, String> {
+/// `extra` is added to each block (a driving option).
+fn motion_blocks(r: &Reader, dt: f64, extra: &str) -> Result<String, String> {
     let phases = r.phases()?;
     let mut s = String::new();
     for (i, p) in r.particles()?.iter().enumerate() {
@@ -146,7 +149,7 @@ fn motion_blocks(r: &Reader, dt: f64) -> Result<String, String> {
             ));
         }
         s += &format!(
-            "\n[[motion]]\nparticles = [{i}]\nsegments = [{}]\n",
+            "\n[[motion]]\nparticles = [{i}]\n{extra}segments = [{}]\n",
             segments.join(", ")
         );
     }

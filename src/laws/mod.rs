@@ -8,6 +8,8 @@
 //! dispatch.
 
 pub mod ding_zhang;
+pub mod lammps_bpm_rotational;
+pub mod lammps_granular;
 pub mod liggghts_gran;
 pub mod liggghts_hertz;
 pub mod liggghts_hooke;
@@ -18,6 +20,8 @@ use crate::Vec3;
 use crate::geometry::PairKinematics;
 
 pub use ding_zhang::{DingZhang, NormalStressForShear};
+pub use lammps_bpm_rotational::LammpsBpmRotational;
+pub use lammps_granular::LammpsGranular;
 pub use liggghts_hertz::LiggghtsHertz;
 pub use liggghts_hooke::LiggghtsHooke;
 pub use linear::Linear;
@@ -32,8 +36,12 @@ pub struct ContactHistory {
     /// LIGGGHTS's shear displacement of B relative to A (m).
     pub tangential: Vec3,
     /// The rolling history: LIGGGHTS epsd2's rolling torque on B (N m, in
-    /// global components, never rotated).
+    /// global components, never rotated), or LAMMPS sds's rolling
+    /// displacement (m).
     pub rolling: Vec3,
+    /// The twisting history: LAMMPS marshall/sds's twist angle of A
+    /// relative to B about LAMMPS's normal (rad); unused by the other laws.
+    pub twisting: f64,
 }
 
 /// What a law returns for one pair at one step.
@@ -83,6 +91,12 @@ pub enum FailureMode {
     Tension,
     /// The shear stress reached the shear strength.
     Shear,
+    /// The bending moment dominated the breakage measure
+    /// (`lammps_bpm_rotational`).
+    Bending,
+    /// The twisting moment dominated the breakage measure
+    /// (`lammps_bpm_rotational`).
+    Twisting,
 }
 
 impl FailureMode {
@@ -91,6 +105,8 @@ impl FailureMode {
         match self {
             FailureMode::Tension => "tension",
             FailureMode::Shear => "shear",
+            FailureMode::Bending => "bending",
+            FailureMode::Twisting => "twisting",
         }
     }
 }
@@ -133,6 +149,8 @@ pub enum ContactModel {
     LiggghtsHooke(LiggghtsHooke),
     /// LIGGGHTS 3.8.0 hertz with tangential history (and sjkr cohesion).
     LiggghtsHertz(LiggghtsHertz),
+    /// LAMMPS (22 Jul 2025) `pair_style granular`.
+    LammpsGranular(LammpsGranular),
 }
 
 impl ContactModel {
@@ -143,6 +161,7 @@ impl ContactModel {
             ContactModel::Linear(l) => l.stiffness(kin.radius_a, kin.radius_b),
             ContactModel::LiggghtsHooke(l) => l.stiffness(kin),
             ContactModel::LiggghtsHertz(l) => l.stiffness(kin),
+            ContactModel::LammpsGranular(l) => l.stiffness(kin),
         }
     }
     /// Strain energy stored in the pair, J.
@@ -157,6 +176,7 @@ impl ContactModel {
             }
             ContactModel::LiggghtsHooke(l) => l.strain_energy(kin, state),
             ContactModel::LiggghtsHertz(l) => l.strain_energy(kin, state),
+            ContactModel::LammpsGranular(l) => l.strain_energy(kin, state),
         }
     }
     /// Name of the law.
@@ -165,17 +185,28 @@ impl ContactModel {
             ContactModel::Linear(_) => Linear::NAME,
             ContactModel::LiggghtsHooke(_) => LiggghtsHooke::NAME,
             ContactModel::LiggghtsHertz(_) => LiggghtsHertz::NAME,
+            ContactModel::LammpsGranular(_) => LammpsGranular::NAME,
         }
     }
     /// Whether [`ContactModel::apply`] reads the increments and the frame
-    /// transport of a pair that does not touch. Neither law does: apart, the
-    /// linear contact clears its history and LIGGGHTS's keep it, so the
-    /// engine need not compute them.
+    /// transport of a pair that does not touch. No law does: apart, the
+    /// linear contact and LAMMPS's clear their history and LIGGGHTS's keep
+    /// it, so the engine need not compute them.
     #[inline]
     pub fn reads_increments_apart(&self) -> bool {
         match self {
-            ContactModel::Linear(_) | ContactModel::LiggghtsHooke(_) | ContactModel::LiggghtsHertz(_) => false,
+            ContactModel::Linear(_)
+            | ContactModel::LiggghtsHooke(_)
+            | ContactModel::LiggghtsHertz(_)
+            | ContactModel::LammpsGranular(_) => false,
         }
+    }
+    /// Whether the law computes from the raw body states
+    /// ([`PairKinematics::bodies`]), as a peer does, so that the engine
+    /// fills them in (touching or not: the law decides contact itself).
+    #[inline]
+    pub fn reads_bodies(&self) -> bool {
+        matches!(self, ContactModel::LammpsGranular(_))
     }
     /// Whether the law reads the relative velocity (damping), so that the
     /// engine computes it also at set-up and when recording.
@@ -183,7 +214,7 @@ impl ContactModel {
     pub fn reads_velocity(&self) -> bool {
         match self {
             ContactModel::Linear(_) => false,
-            ContactModel::LiggghtsHooke(_) | ContactModel::LiggghtsHertz(_) => true,
+            ContactModel::LiggghtsHooke(_) | ContactModel::LiggghtsHertz(_) | ContactModel::LammpsGranular(_) => true,
         }
     }
     /// Advances one pair.
@@ -193,6 +224,7 @@ impl ContactModel {
             ContactModel::Linear(l) => l.apply(kin, state),
             ContactModel::LiggghtsHooke(l) => l.apply(kin, state),
             ContactModel::LiggghtsHertz(l) => l.apply(kin, state),
+            ContactModel::LammpsGranular(l) => l.apply(kin, state),
         }
     }
     /// Reports one pair without advancing it.
@@ -201,6 +233,7 @@ impl ContactModel {
             ContactModel::Linear(l) => l.report(kin, state),
             ContactModel::LiggghtsHooke(l) => l.report(kin, state),
             ContactModel::LiggghtsHertz(l) => l.report(kin, state),
+            ContactModel::LammpsGranular(l) => l.report(kin, state),
         }
     }
 }
@@ -212,6 +245,8 @@ pub enum BondModel {
     ParallelBond(ParallelBond),
     /// Ding & Zhang (2014) bond: moment contribution and Mohr-Coulomb.
     DingZhang(DingZhang),
+    /// LAMMPS (22 Jul 2025) `bond_style bpm/rotational`.
+    LammpsBpmRotational(LammpsBpmRotational),
 }
 
 impl BondModel {
@@ -220,13 +255,40 @@ impl BondModel {
         match self {
             BondModel::ParallelBond(_) => ParallelBond::NAME,
             BondModel::DingZhang(_) => DingZhang::NAME,
+            BondModel::LammpsBpmRotational(_) => LammpsBpmRotational::NAME,
         }
     }
-    /// The elastic part shared by both laws.
-    pub fn elastic(&self) -> &parallel_bond::BondElastic {
+    /// The elastic part shared by the parallel-bond laws (`None` for
+    /// `lammps_bpm_rotational`, whose springs are its own).
+    pub fn elastic(&self) -> Option<&parallel_bond::BondElastic> {
         match self {
-            BondModel::ParallelBond(b) => &b.elastic,
-            BondModel::DingZhang(b) => &b.elastic,
+            BondModel::ParallelBond(b) => Some(&b.elastic),
+            BondModel::DingZhang(b) => Some(&b.elastic),
+            BondModel::LammpsBpmRotational(_) => None,
+        }
+    }
+    /// Whether the law computes from the raw body states and orientations
+    /// ([`PairKinematics::bodies`]), so that the engine fills them in.
+    #[inline]
+    pub fn reads_bodies(&self) -> bool {
+        matches!(self, BondModel::LammpsBpmRotational(_))
+    }
+    /// Whether the law's force acts at the middle of the centre line (its
+    /// shear torques are those of that lever arm) rather than at the
+    /// contact point.
+    #[inline]
+    pub fn acts_at_midpoint(&self) -> bool {
+        matches!(self, BondModel::LammpsBpmRotational(_))
+    }
+    /// Whether the pair's frictional contact law acts in parallel with the
+    /// intact bond (every law but `lammps_bpm_rotational` with
+    /// `overlay_pair = false`, which excludes it while the bond holds and
+    /// at the step it breaks, as LAMMPS's special bonds do).
+    #[inline]
+    pub fn overlays_contact(&self) -> bool {
+        match self {
+            BondModel::LammpsBpmRotational(b) => b.overlay_pair,
+            _ => true,
         }
     }
     /// Advances one bond.
@@ -235,6 +297,7 @@ impl BondModel {
         match self {
             BondModel::ParallelBond(b) => b.apply(kin, state),
             BondModel::DingZhang(b) => b.apply(kin, state),
+            BondModel::LammpsBpmRotational(b) => b.apply(kin, state),
         }
     }
     /// Reports one bond without advancing it.
@@ -242,6 +305,7 @@ impl BondModel {
         match self {
             BondModel::ParallelBond(b) => b.report(kin, state),
             BondModel::DingZhang(b) => b.report(kin, state),
+            BondModel::LammpsBpmRotational(b) => b.report(kin, state),
         }
     }
 }

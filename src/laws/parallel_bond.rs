@@ -75,6 +75,10 @@ pub struct BondState {
     pub bending_moment: Vec3,
     /// Centre distance when the bond was made, m (for [`NormalUpdate::Absolute`]).
     pub reference_distance: f64,
+    /// Unit bond direction from B to A when the reference was stored, global
+    /// components (zero until stored): `lammps_bpm_rotational`'s r0_hat,
+    /// unused by the other laws.
+    pub reference_direction: Vec3,
     /// Tensile strength of this bond, Pa.
     pub tensile_strength: f64,
     /// Shear strength (parallel bond) or cohesion (Ding & Zhang), Pa.
@@ -90,6 +94,7 @@ impl BondState {
             twist_moment: 0.0,
             bending_moment: Vec3::zeros(),
             reference_distance: distance,
+            reference_direction: Vec3::zeros(),
             tensile_strength,
             shear_strength,
         }

@@ -188,6 +188,253 @@ fn liggghts_rolling(f: &str, model: RollingSpec, coefficient: f64) -> R<crate::l
     })
 }
 
+/// A required key of a sub-model, named in the error.
+fn needed(f: &str, key: &str, v: Option<f64>, why: &str) -> R<f64> {
+    v.ok_or_else(|| SceneError::new(format!("{f}.{key}"), format!("is required {why}")))
+}
+
+/// A key that must be absent for the sub-models chosen.
+fn unused(f: &str, key: &str, v: Option<f64>, why: &str) -> R<()> {
+    match v {
+        None => Ok(()),
+        Some(_) => Err(SceneError::new(
+            format!("{f}.{key}"),
+            format!("is not used {why}: remove it"),
+        )),
+    }
+}
+
+/// `law = "lammps_granular"`: the sub-models and their coefficients.
+fn lammps_granular(f: &str, c: &ContactLawSpec) -> R<crate::laws::LammpsGranular> {
+    use crate::laws::lammps_granular::{Damping, Normal, Sds, Tangential, Twisting};
+    let ContactLawSpec::LammpsGranular {
+        normal,
+        normal_stiffness,
+        young,
+        poisson,
+        damping,
+        normal_damping,
+        tangential,
+        tangential_stiffness,
+        tangential_damping,
+        friction,
+        rolling,
+        rolling_stiffness,
+        rolling_damping,
+        rolling_friction,
+        twisting,
+        twisting_stiffness,
+        twisting_damping,
+        twisting_friction,
+        limit_damping,
+        ..
+    } = c
+    else {
+        unreachable!("called for lammps_granular only")
+    };
+    let normal = match normal.as_str() {
+        "hooke" | "hertz" => {
+            let why = format!("with normal = \"{normal}\"");
+            unused(f, "young", *young, &why)?;
+            unused(f, "poisson", *poisson, &why)?;
+            let k = positive(
+                &format!("{f}.normal_stiffness"),
+                needed(f, "normal_stiffness", *normal_stiffness, &why)?,
+            )?;
+            if normal == "hooke" {
+                Normal::Hooke { stiffness: k }
+            } else {
+                Normal::Hertz { stiffness: k }
+            }
+        }
+        "hertz/material" => {
+            let why = "with normal = \"hertz/material\"";
+            unused(f, "normal_stiffness", *normal_stiffness, why)?;
+            let young = positive(&format!("{f}.young"), needed(f, "young", *young, why)?)?;
+            let poisson = finite(&format!("{f}.poisson"), needed(f, "poisson", *poisson, why)?)?;
+            if !(-1.0..0.5).contains(&poisson) {
+                return Err(SceneError::new(
+                    format!("{f}.poisson"),
+                    format!("must lie in (-1, 0.5), got {poisson}"),
+                ));
+            }
+            Normal::HertzMaterial { young, poisson }
+        }
+        other => {
+            return Err(SceneError::new(
+                format!("{f}.normal"),
+                format!("must be \"hooke\", \"hertz\" or \"hertz/material\", got \"{other}\""),
+            ));
+        }
+    };
+    let damping = match damping.as_str() {
+        "velocity" => Damping::Velocity,
+        "mass_velocity" => Damping::MassVelocity,
+        "viscoelastic" => Damping::Viscoelastic,
+        "tsuji" => Damping::Tsuji,
+        "coeff_restitution" => Damping::CoeffRestitution,
+        other => {
+            return Err(SceneError::new(
+                format!("{f}.damping"),
+                format!(
+                    "must be \"velocity\", \"mass_velocity\", \"viscoelastic\", \"tsuji\" or \
+                     \"coeff_restitution\", got \"{other}\" (LAMMPS has no \"none\": use \"velocity\" with \
+                     normal_damping = 0)"
+                ),
+            ));
+        }
+    };
+    let given = non_negative(&format!("{f}.normal_damping"), *normal_damping)?;
+    if matches!(damping, Damping::Tsuji | Damping::CoeffRestitution) && !(given > 0.0 && given <= 1.0) {
+        return Err(SceneError::new(
+            format!("{f}.normal_damping"),
+            format!(
+                "is the coefficient of restitution with damping = \"{}\": it must lie in (0, 1], got {given}",
+                damping_name(damping)
+            ),
+        ));
+    }
+    let damping_coefficient = damping.coefficient(given, &normal);
+    let why_t = format!("with tangential = \"{tangential}\"");
+    let (tangential, tangential_stiffness) = match tangential.as_str() {
+        "linear_nohistory" => {
+            unused(f, "tangential_stiffness", *tangential_stiffness, &why_t)?;
+            (Tangential::LinearNohistory, 0.0)
+        }
+        "linear_history" => (
+            Tangential::LinearHistory,
+            positive(
+                &format!("{f}.tangential_stiffness"),
+                needed(f, "tangential_stiffness", *tangential_stiffness, &why_t)?,
+            )?,
+        ),
+        "mindlin" => {
+            let k = match (tangential_stiffness, normal) {
+                (Some(k), _) => positive(&format!("{f}.tangential_stiffness"), *k)?,
+                (None, Normal::HertzMaterial { young, poisson }) => {
+                    8.0 * crate::laws::lammps_granular::mix_stiffness_g(young, poisson)
+                }
+                (None, _) => {
+                    return Err(SceneError::new(
+                        format!("{f}.tangential_stiffness"),
+                        "is required with tangential = \"mindlin\" unless normal = \"hertz/material\" \
+                         (LAMMPS's NULL: k_t = 8 G*)",
+                    ));
+                }
+            };
+            (Tangential::Mindlin, k)
+        }
+        other => {
+            return Err(SceneError::new(
+                format!("{f}.tangential"),
+                format!("must be \"linear_nohistory\", \"linear_history\" or \"mindlin\", got \"{other}\""),
+            ));
+        }
+    };
+    let tangential_damping = non_negative(&format!("{f}.tangential_damping"), *tangential_damping)?;
+    let friction = non_negative(&format!("{f}.friction"), *friction)?;
+    let sds = |what: &str, k: Option<f64>, g: Option<f64>, mu: Option<f64>| -> R<Sds> {
+        let why = format!("with {what} = \"sds\"");
+        Ok(Sds {
+            stiffness: positive(
+                &format!("{f}.{what}_stiffness"),
+                needed(f, &format!("{what}_stiffness"), k, &why)?,
+            )?,
+            damping: non_negative(
+                &format!("{f}.{what}_damping"),
+                needed(f, &format!("{what}_damping"), g, &why)?,
+            )?,
+            friction: non_negative(
+                &format!("{f}.{what}_friction"),
+                needed(f, &format!("{what}_friction"), mu, &why)?,
+            )?,
+        })
+    };
+    let no_sds = |what: &str, model: &str, k: Option<f64>, g: Option<f64>, mu: Option<f64>| -> R<()> {
+        let why = format!("with {what} = \"{model}\"");
+        unused(f, &format!("{what}_stiffness"), k, &why)?;
+        unused(f, &format!("{what}_damping"), g, &why)?;
+        unused(f, &format!("{what}_friction"), mu, &why)
+    };
+    let rolling = match rolling.as_str() {
+        "none" => {
+            no_sds(
+                "rolling",
+                "none",
+                *rolling_stiffness,
+                *rolling_damping,
+                *rolling_friction,
+            )?;
+            None
+        }
+        "sds" => Some(sds("rolling", *rolling_stiffness, *rolling_damping, *rolling_friction)?),
+        other => {
+            return Err(SceneError::new(
+                format!("{f}.rolling"),
+                format!("must be \"none\" or \"sds\", got \"{other}\""),
+            ));
+        }
+    };
+    let twisting = match twisting.as_str() {
+        "none" | "marshall" => {
+            no_sds(
+                "twisting",
+                twisting,
+                *twisting_stiffness,
+                *twisting_damping,
+                *twisting_friction,
+            )?;
+            if twisting == "none" {
+                Twisting::None
+            } else {
+                if tangential == Tangential::LinearNohistory {
+                    return Err(SceneError::new(
+                        format!("{f}.twisting"),
+                        "\"marshall\" takes its stiffness from the tangential model: it needs \
+                         tangential = \"linear_history\" or \"mindlin\"",
+                    ));
+                }
+                Twisting::Marshall
+            }
+        }
+        "sds" => Twisting::Sds(sds(
+            "twisting",
+            *twisting_stiffness,
+            *twisting_damping,
+            *twisting_friction,
+        )?),
+        other => {
+            return Err(SceneError::new(
+                format!("{f}.twisting"),
+                format!("must be \"none\", \"marshall\" or \"sds\", got \"{other}\""),
+            ));
+        }
+    };
+    Ok(crate::laws::LammpsGranular {
+        normal,
+        damping,
+        damping_coefficient,
+        tangential,
+        tangential_stiffness,
+        tangential_damping,
+        friction,
+        rolling,
+        twisting,
+        limit_damping: *limit_damping,
+    })
+}
+
+fn damping_name(d: crate::laws::lammps_granular::Damping) -> &'static str {
+    use crate::laws::lammps_granular::Damping;
+    match d {
+        Damping::Velocity => "velocity",
+        Damping::MassVelocity => "mass_velocity",
+        Damping::Viscoelastic => "viscoelastic",
+        Damping::Tsuji => "tsuji",
+        Damping::CoeffRestitution => "coeff_restitution",
+    }
+}
+
 /// Checks that `id` names one of the `n` particles.
 fn particle_id(field: &str, id: u32, n: usize) -> R<usize> {
     if (id as usize) < n {
@@ -252,7 +499,10 @@ fn schedule(field: &str, segments: &[SegmentSpec]) -> R<Schedule> {
             angular_velocity: vec3(&format!("{f}.angular_velocity"), s.angular_velocity)?,
         });
     }
-    Ok(Schedule { segments: out })
+    Ok(Schedule {
+        segments: out,
+        set_at_segment_start: false,
+    })
 }
 
 fn strength(field: &str, s: &StrengthSpec) -> R<StrengthSpec> {
@@ -644,6 +894,9 @@ impl Scene {
                         })),
                     )
                 }
+                ContactLawSpec::LammpsGranular { materials: m, .. } => {
+                    (m, Some(ContactModel::LammpsGranular(lammps_granular(&f, c)?)))
+                }
                 ContactLawSpec::None { materials: m } => (m, None),
             };
             let a = mats.get(&format!("{f}.materials[0]"), &pair[0])? as usize;
@@ -664,6 +917,23 @@ impl Scene {
                 contact_laws.push(model);
                 table.contact[a * n_mat + b] = Some(id);
                 table.contact[b * n_mat + a] = Some(id);
+            }
+        }
+        // LAMMPS's granular law is mirrored between particles only.
+        for (i, w) in walls.iter().enumerate() {
+            for m in 0..n_mat {
+                if let Some(l) = table.contact[w.material as usize * n_mat + m]
+                    && matches!(contact_laws[l as usize], ContactModel::LammpsGranular(_))
+                {
+                    return Err(SceneError::new(
+                        format!("wall[{i}].material"),
+                        format!(
+                            "the contact law between \"{}\" and \"{}\" is lammps_granular, which acts between \
+                             particles only: give the wall's material another law",
+                            materials[w.material as usize].name, materials[m].name
+                        ),
+                    ));
+                }
             }
         }
         // Every pair of materials that can meet must say how it interacts.
@@ -767,6 +1037,59 @@ impl Scene {
                         ),
                     )
                 }
+                BondLawSpec::LammpsBpmRotational {
+                    materials: m,
+                    kr,
+                    ks,
+                    kt,
+                    kb,
+                    fcr,
+                    fcs,
+                    tct,
+                    tcb,
+                    gamma_n,
+                    gamma_s,
+                    gamma_r,
+                    gamma_t,
+                    smooth,
+                    normalize,
+                    breaks,
+                    overlay_pair,
+                } => {
+                    if *smooth && !*breaks {
+                        return Err(SceneError::new(
+                            format!("{f}.smooth"),
+                            "smooth = true needs break = true (LAMMPS refuses `smooth yes` with `break no`)",
+                        ));
+                    }
+                    let nn = |k: &str, v: f64| non_negative(&format!("{f}.{k}"), v);
+                    let pp = |k: &str, v: f64| positive(&format!("{f}.{k}"), v);
+                    (
+                        m,
+                        BondModel::LammpsBpmRotational(crate::laws::LammpsBpmRotational {
+                            kr: nn("kr", *kr)?,
+                            ks: nn("ks", *ks)?,
+                            kt: nn("kt", *kt)?,
+                            kb: nn("kb", *kb)?,
+                            fcr: pp("fcr", *fcr)?,
+                            fcs: pp("fcs", *fcs)?,
+                            tct: pp("tct", *tct)?,
+                            tcb: pp("tcb", *tcb)?,
+                            damping: [
+                                nn("gamma_n", *gamma_n)?,
+                                nn("gamma_s", *gamma_s)?,
+                                nn("gamma_r", *gamma_r)?,
+                                nn("gamma_t", *gamma_t)?,
+                            ],
+                            smooth: *smooth,
+                            normalize: *normalize,
+                            breaks: *breaks,
+                            overlay_pair: *overlay_pair,
+                        }),
+                        // The criterion is the law's own (B >= 1): no per-bond strengths.
+                        (StrengthSpec::Value(0.0), StrengthSpec::Value(0.0)),
+                    )
+                }
             };
             let a = mats.get(&format!("{f}.materials[0]"), &pair[0])? as usize;
             let b = mats.get(&format!("{f}.materials[1]"), &pair[1])? as usize;
@@ -862,6 +1185,7 @@ impl Scene {
                     law,
                     contact_law: table.sphere_law(ma, mb),
                     intact: true,
+                    contact_excluded: false,
                     normal: delta.normalize(),
                     bond: BondState::new(delta.norm(), tensile, shear),
                     contact: ContactHistory::default(),
@@ -897,11 +1221,27 @@ impl Scene {
             if m.segments.is_empty() {
                 return Err(SceneError::new(format!("{f}.segments"), "needs at least one segment"));
             }
-            let mask = match &m.dofs {
+            let mut mask = match &m.dofs {
                 Some(d) => dofs(&format!("{f}.dofs"), d)?,
                 None => DofMask::ALL,
             };
-            let sched = schedule(&format!("{f}.segments"), &m.segments)?;
+            let mut sched = schedule(&format!("{f}.segments"), &m.segments)?;
+            if let Some(mass) = m.mass {
+                let mass = positive(&format!("{f}.mass"), mass)?;
+                if m.dofs.is_some() {
+                    return Err(SceneError::new(
+                        format!("{f}.dofs"),
+                        "is not used with `mass`: a particle driven by mass has all its velocity and spin set \
+                         at each segment start and is free otherwise; remove it",
+                    ));
+                }
+                mask = DofMask::NONE;
+                sched.set_at_segment_start = true;
+                for &j in &ids {
+                    particles.mass[j] = mass;
+                    particles.inertia[j] = 0.4 * mass * particles.radius[j] * particles.radius[j];
+                }
+            }
             let sid = schedules.len() as u32;
             schedules.push(sched);
             for j in ids {
@@ -983,6 +1323,16 @@ impl Scene {
                 steps.sort_unstable();
                 steps.dedup();
                 steps
+            },
+            setup_at_steps: {
+                let mut steps = sim_spec.setup_at_steps.clone();
+                steps.sort_unstable();
+                steps.dedup();
+                steps
+            },
+            orientation_update: match sim_spec.orientation_update {
+                OrientationUpdateSpec::Exact => crate::integrate::OrientationUpdate::Exact,
+                OrientationUpdateSpec::Richardson => crate::integrate::OrientationUpdate::Richardson,
             },
             increments: match sim_spec.increment_geometry {
                 IncrementGeometrySpec::Current => IncrementGeometry::Current,

@@ -74,6 +74,13 @@ pub struct SimulationSpec {
     /// skin says (LIGGGHTS rebuilds at every `run` set-up).
     #[serde(default)]
     pub rebuild_at_steps: Vec<u64>,
+    /// Steps at which a peer's `run` set-up is mirrored (LAMMPS: velocities
+    /// set, forces recomputed without advancing histories).
+    #[serde(default)]
+    pub setup_at_steps: Vec<u64>,
+    /// How orientations follow the spin: "exact" (default) or "richardson".
+    #[serde(default)]
+    pub orientation_update: OrientationUpdateSpec,
     /// Neighbour-list skin, m (default: 0.2 times the smallest radius).
     pub skin: Option<f64>,
     /// Largest overlap allowed between generated particles, as a fraction of
@@ -93,6 +100,9 @@ fn yes() -> bool {
 }
 fn one() -> f64 {
     1.0
+}
+fn none_name() -> String {
+    "none".into()
 }
 
 /// A time step: a number of seconds or "auto".
@@ -133,6 +143,17 @@ pub enum RollingSpec {
     Epsd2,
     /// cdt.
     Cdt,
+}
+
+/// Names of [`crate::integrate::OrientationUpdate`].
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum OrientationUpdateSpec {
+    /// exp(w dt).
+    #[default]
+    Exact,
+    /// LAMMPS's Richardson update (fix nve/bpm/sphere).
+    Richardson,
 }
 
 /// Names of [`crate::geometry::IncrementGeometry`].
@@ -254,6 +275,8 @@ pub struct WallSpec {
 }
 
 /// `[[contact_law]]`: the frictional contact between two materials.
+/// (Read once per scene: the size of the LAMMPS variant does not matter.)
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, Deserialize)]
 #[serde(tag = "law", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ContactLawSpec {
@@ -328,6 +351,52 @@ pub enum ContactLawSpec {
         /// `tangential_damping` (on by default).
         #[serde(default = "yes")]
         tangential_damping: bool,
+    },
+    /// LAMMPS (22 Jul 2025) `pair_style granular` with one `pair_coeff`.
+    LammpsGranular {
+        /// The two materials.
+        materials: [String; 2],
+        /// "hooke", "hertz" or "hertz/material".
+        normal: String,
+        /// k of hooke (N/m) or hertz (N/m^2).
+        normal_stiffness: Option<f64>,
+        /// E of hertz/material, Pa.
+        young: Option<f64>,
+        /// nu of hertz/material.
+        poisson: Option<f64>,
+        /// "velocity", "mass_velocity", "viscoelastic", "tsuji" or "coeff_restitution".
+        damping: String,
+        /// The normal model's damping coefficient.
+        normal_damping: f64,
+        /// "linear_nohistory", "linear_history" or "mindlin".
+        tangential: String,
+        /// k_t (N/m; mindlin: absent for LAMMPS's NULL, 8 G*).
+        tangential_stiffness: Option<f64>,
+        /// xt: the tangential damping is xt eta.
+        tangential_damping: f64,
+        /// mu.
+        friction: f64,
+        /// "none" (default) or "sds".
+        #[serde(default = "none_name")]
+        rolling: String,
+        /// sds k_r, N/m.
+        rolling_stiffness: Option<f64>,
+        /// sds gamma_r.
+        rolling_damping: Option<f64>,
+        /// sds mu_r.
+        rolling_friction: Option<f64>,
+        /// "none" (default), "marshall" or "sds".
+        #[serde(default = "none_name")]
+        twisting: String,
+        /// sds k_t, N m/rad.
+        twisting_stiffness: Option<f64>,
+        /// sds gamma_t.
+        twisting_damping: Option<f64>,
+        /// sds mu_t, m.
+        twisting_friction: Option<f64>,
+        /// `limit_damping`.
+        #[serde(default)]
+        limit_damping: bool,
     },
     /// No interaction: the materials pass through each other.
     None {
@@ -434,6 +503,51 @@ pub enum BondLawSpec {
         #[serde(default = "yes")]
         tension_cap: bool,
     },
+    /// LAMMPS (22 Jul 2025) `bond_style bpm/rotational` with `bond_coeff`.
+    LammpsBpmRotational {
+        /// The two materials.
+        materials: [String; 2],
+        /// Kr, N/m.
+        kr: f64,
+        /// Ks, N/m.
+        ks: f64,
+        /// Kt, N m/rad.
+        kt: f64,
+        /// Kb, N m/rad.
+        kb: f64,
+        /// Fcr, N.
+        fcr: f64,
+        /// Fcs, N.
+        fcs: f64,
+        /// Tct, N m.
+        tct: f64,
+        /// Tcb, N m.
+        tcb: f64,
+        /// gamma_n.
+        #[serde(default)]
+        gamma_n: f64,
+        /// gamma_s.
+        #[serde(default)]
+        gamma_s: f64,
+        /// gamma_r.
+        #[serde(default)]
+        gamma_r: f64,
+        /// gamma_t.
+        #[serde(default)]
+        gamma_t: f64,
+        /// `smooth` (LAMMPS's default: yes).
+        #[serde(default = "yes")]
+        smooth: bool,
+        /// `normalize` (default: no).
+        #[serde(default)]
+        normalize: bool,
+        /// `break` (default: yes).
+        #[serde(default = "yes", rename = "break")]
+        breaks: bool,
+        /// `overlay/pair` (default: no).
+        #[serde(default)]
+        overlay_pair: bool,
+    },
 }
 
 /// How bonds are made.
@@ -490,6 +604,11 @@ pub struct MotionSpec {
     pub dofs: Option<DofSpec>,
     /// Velocity history; still after it ends.
     pub segments: Vec<SegmentSpec>,
+    /// Drive by mass instead of holding the velocity: the particles get this
+    /// mass (kg) and are integrated as free ones, their velocity and spin set
+    /// to each segment's when it starts (LAMMPS's `set atom ... vx ...
+    /// omega ...` on atoms of mass 1e23).
+    pub mass: Option<f64>,
 }
 
 /// Pairs to record: "all", "bonds", "none" or a list.
