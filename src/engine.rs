@@ -280,9 +280,11 @@ fn contact_load(
     } else if !advance && k.touching() && law.reads_velocity() {
         geometry::with_relative_velocity(&mut k, &body_a, &body_b);
     }
+    let raw;
     if law.reads_bodies() {
+        raw = bodies(p, c.a as usize, c.b as usize, &body_a, &body_b);
         k.advance = advance;
-        k.bodies = Some(bodies(p, c.a as usize, c.b as usize, &body_a, &body_b));
+        k.bodies = Some(&raw);
     }
     let r = law.apply(&k, &mut c.state);
     c.normal = k.normal;
@@ -311,14 +313,10 @@ fn bond_load(
         geometry::with_relative_velocity(&mut k, &body(p, a), &body(p, b));
     }
     bond.normal = k.normal;
-    let law = &bond_laws[bond.law as usize];
-    if law.reads_bodies() {
-        return peer_bond_load(bond, p, law, contact_laws, k, advance);
-    }
     let mut r = Response::default();
     let mut failure = None;
     if bond.intact {
-        r = law.apply(&k, &mut bond.bond);
+        r = bond_laws[bond.law as usize].apply(&k, &mut bond.bond);
         if r.failure.is_some() {
             bond.intact = false;
             failure = r.failure;
@@ -341,18 +339,34 @@ fn bond_load(
 /// of the computation (LAMMPS's special bonds: the pair is computed before
 /// the bond, so it also misses the step of the break).
 #[cold]
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
 fn peer_bond_load(
     bond: &mut Bond,
     p: &Particles,
     law: &BondModel,
     contact_laws: &[ContactModel],
-    mut k: PairKinematics,
+    scheme: IncrementGeometry,
+    dt: f64,
     advance: bool,
 ) -> (PairLoad, Option<Failure>) {
     let (a, b) = (bond.a as usize, bond.b as usize);
     let (body_a, body_b) = (body(p, a), body(p, b));
-    k.advance = advance;
-    k.bodies = Some(bodies(p, a, b, &body_a, &body_b));
+    let mut k = geometry::sphere_sphere_with(scheme, &body_a, &body_b, Some(bond.normal), dt, advance);
+    if !advance
+        && bond
+            .contact_law
+            .is_some_and(|cl| contact_laws[cl as usize].reads_velocity())
+    {
+        geometry::with_relative_velocity(&mut k, &body_a, &body_b);
+    }
+    bond.normal = k.normal;
+    let raw = bodies(p, a, b, &body_a, &body_b);
+    let k = PairKinematics {
+        advance,
+        bodies: Some(&raw),
+        ..k
+    };
     let was_intact = bond.intact;
     let mut failure = None;
     let mut load = PairLoad::new(bond.a, bond.b, &k, &Response::default());
@@ -548,15 +562,34 @@ impl Simulation {
             );
         });
         let bond_laws = &self.bond_laws;
-        for_each_chunk(&mut self.bonds, &mut self.bond_loads, |start, bonds, chunk| {
-            for (j, bond) in bonds.iter_mut().enumerate() {
-                let (load, failure) = bond_load(bond, shared, bond_laws, laws, scheme, dt, advance);
-                chunk.loads.push(load);
-                if let Some(f) = failure {
-                    chunk.failures.push((start + j, f));
+        if bond_laws.iter().any(BondModel::reads_bodies) {
+            // A law that mirrors a peer from the raw states: its own loop, so
+            // that the native laws' loop below is not changed by it.
+            for_each_chunk(&mut self.bonds, &mut self.bond_loads, |start, bonds, chunk| {
+                for (j, bond) in bonds.iter_mut().enumerate() {
+                    let law = &bond_laws[bond.law as usize];
+                    let (load, failure) = if law.reads_bodies() {
+                        peer_bond_load(bond, shared, law, laws, scheme, dt, advance)
+                    } else {
+                        bond_load(bond, shared, bond_laws, laws, scheme, dt, advance)
+                    };
+                    chunk.loads.push(load);
+                    if let Some(f) = failure {
+                        chunk.failures.push((start + j, f));
+                    }
                 }
-            }
-        });
+            });
+        } else {
+            for_each_chunk(&mut self.bonds, &mut self.bond_loads, |start, bonds, chunk| {
+                for (j, bond) in bonds.iter_mut().enumerate() {
+                    let (load, failure) = bond_load(bond, shared, bond_laws, laws, scheme, dt, advance);
+                    chunk.loads.push(load);
+                    if let Some(f) = failure {
+                        chunk.failures.push((start + j, f));
+                    }
+                }
+            });
+        }
         for load in self.contact_loads.iter().flatten() {
             load.scatter(p);
         }
@@ -601,14 +634,19 @@ impl Simulation {
 
     /// Kinematics of particles `a`, `b` now, with their relative velocity at
     /// the contact but without increments.
-    pub fn pair_kinematics(&self, a: usize, b: usize) -> PairKinematics {
+    pub fn pair_kinematics(&self, a: usize, b: usize) -> PairKinematics<'static> {
         let (body_a, body_b) = (body(&self.particles, a), body(&self.particles, b));
         let mut k = geometry::sphere_sphere_at_rest(&body_a, &body_b, self.settings.dt);
         // Damped laws report forces that depend on the relative velocity.
         geometry::with_relative_velocity(&mut k, &body_a, &body_b);
-        // And the laws that mirror a peer read the raw states.
-        k.bodies = Some(bodies(&self.particles, a, b, &body_a, &body_b));
         k
+    }
+
+    /// The raw states of particles `a` and `b`, which the laws that mirror a
+    /// peer read ([`PairKinematics::bodies`]).
+    pub fn pair_bodies(&self, a: usize, b: usize) -> PairBodies {
+        let (body_a, body_b) = (body(&self.particles, a), body(&self.particles, b));
+        bodies(&self.particles, a, b, &body_a, &body_b)
     }
 
     /// The force and moment the last force computation applied to the
@@ -654,7 +692,11 @@ impl Simulation {
     /// and whether the pair is bonded, broken, in contact or neither.
     pub fn pair_report(&self, a: usize, b: usize) -> (PairStatus, Response) {
         let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-        let k = self.pair_kinematics(lo, hi);
+        let raw = self.pair_bodies(lo, hi);
+        let k = PairKinematics {
+            bodies: Some(&raw),
+            ..self.pair_kinematics(lo, hi)
+        };
         let key = ((lo as u64) << 32) | hi as u64;
         let bond = self
             .bonds
@@ -738,14 +780,18 @@ impl Simulation {
             e.contact_strain += self.contact_laws[w.law as usize].strain_energy(&k, &w.state);
         }
         for bond in &self.bonds {
-            let k = self.pair_kinematics(bond.a as usize, bond.b as usize);
+            let raw = self.pair_bodies(bond.a as usize, bond.b as usize);
+            let k = PairKinematics {
+                bodies: Some(&raw),
+                ..self.pair_kinematics(bond.a as usize, bond.b as usize)
+            };
             if let Some(cl) = bond.contact_law {
                 e.contact_strain += self.contact_laws[cl as usize].strain_energy(&k, &bond.contact);
             }
             if bond.intact {
                 let st = &bond.bond;
                 match &self.bond_laws[bond.law as usize] {
-                    BondModel::LammpsBpmRotational(l) => e.bond_strain += l.strain_energy(st),
+                    BondModel::LammpsBpmRotational(l) => e.bond_strain += l.strain_energy(&k, st),
                     law => {
                         let el = law.elastic().expect("the parallel-bond laws have one");
                         let s = el.section(k.radius_a, k.radius_b);

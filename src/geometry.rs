@@ -8,7 +8,7 @@ use crate::{Quat, Vec3};
 
 /// Everything a law needs to know about a pair at one step.
 #[derive(Clone, Copy, Debug)]
-pub struct PairKinematics {
+pub struct PairKinematics<'a> {
     /// Unit normal from A to B.
     pub normal: Vec3,
     /// Centre distance (sphere-sphere) or centre-to-plane distance, m.
@@ -49,8 +49,9 @@ pub struct PairKinematics {
     /// The two bodies' own states (centres, velocities, spins and
     /// orientations), for the laws that mirror a peer's arithmetic from the
     /// raw body data ([`crate::laws::ContactModel::reads_bodies`]): `None`
-    /// unless such a law asks for them, so the other laws pay nothing.
-    pub bodies: Option<PairBodies>,
+    /// unless such a law asks for them; a reference, so that the other laws
+    /// carry one word more.
+    pub bodies: Option<&'a PairBodies>,
 }
 
 /// The raw states of the two bodies of a pair, as a peer code reads them
@@ -80,7 +81,7 @@ impl PairBodies {
     }
 }
 
-impl PairKinematics {
+impl PairKinematics<'_> {
     /// The smaller radius of the pair (the sphere's, for a wall).
     #[inline]
     pub fn min_radius(&self) -> f64 {
@@ -198,7 +199,13 @@ pub enum IncrementGeometry {
 /// previous step (`None` for a new pair). With `advance` false the increments
 /// are zero (used at set-up, before anything has moved).
 #[inline]
-pub fn sphere_sphere(a: &BodyState, b: &BodyState, old_normal: Option<Vec3>, dt: f64, advance: bool) -> PairKinematics {
+pub fn sphere_sphere(
+    a: &BodyState,
+    b: &BodyState,
+    old_normal: Option<Vec3>,
+    dt: f64,
+    advance: bool,
+) -> PairKinematics<'static> {
     let mut k = sphere_sphere_at_rest(a, b, dt);
     if advance {
         sphere_sphere_increments(&mut k, a, b, old_normal);
@@ -210,7 +217,7 @@ pub fn sphere_sphere(a: &BodyState, b: &BodyState, old_normal: Option<Vec3>, dt:
 /// overlap and branch vectors, with zero increments and an identity frame
 /// (what [`sphere_sphere`] gives with `advance` false).
 #[inline]
-pub fn sphere_sphere_at_rest(a: &BodyState, b: &BodyState, dt: f64) -> PairKinematics {
+pub fn sphere_sphere_at_rest(a: &BodyState, b: &BodyState, dt: f64) -> PairKinematics<'static> {
     let delta = b.position - a.position;
     let distance = delta.norm();
     let normal = if distance > 0.0 { delta / distance } else { Vec3::z() };
@@ -271,7 +278,7 @@ pub fn wall_sphere(
     old_normal: Option<Vec3>,
     dt: f64,
     advance: bool,
-) -> PairKinematics {
+) -> PairKinematics<'static> {
     let distance = (b.position - point).dot(&wall_normal);
     let overlap = b.radius - distance;
     let branch_b = -wall_normal * (b.radius - 0.5 * overlap);
@@ -327,7 +334,7 @@ pub fn sphere_sphere_with(
     old_normal: Option<Vec3>,
     dt: f64,
     advance: bool,
-) -> PairKinematics {
+) -> PairKinematics<'static> {
     let mut k = sphere_sphere_at_rest(a, b, dt);
     if advance {
         sphere_sphere_increments_with(scheme, &mut k, a, b, old_normal);
@@ -375,7 +382,7 @@ pub fn wall_sphere_with(
     old_normal: Option<Vec3>,
     dt: f64,
     advance: bool,
-) -> PairKinematics {
+) -> PairKinematics<'static> {
     match scheme {
         IncrementGeometry::Current => wall_sphere(point, wall_normal, wall_velocity, b, old_normal, dt, advance),
         IncrementGeometry::Midstep => {

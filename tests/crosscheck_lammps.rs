@@ -6,7 +6,7 @@
 //! relative, the bound for single contacts) and why it holds are
 //! documented where it is defined, in `src/crosscheck/lammps.rs`.
 
-use bondlab::crosscheck::{Case, replay};
+use bondlab::crosscheck::{BpmFit, Case, Outcome, native_scene_for, replay, replay_with};
 use std::path::PathBuf;
 
 fn root() -> PathBuf {
@@ -16,6 +16,18 @@ fn root() -> PathBuf {
 fn assert_agrees(case_name: &str) {
     let case = Case::find(&root(), case_name).unwrap();
     let o = replay(&case, "lammps", &root().join("reference")).unwrap_or_else(|e| panic!("{e}"));
+    assert_within(case_name, &o);
+}
+
+/// The native `parallel_bond` under the mapping of `docs/crosscheck.md`
+/// against LAMMPS's bpm/rotational reference.
+fn native(case_name: &str, fit: BpmFit) -> Outcome {
+    let case = Case::find(&root(), case_name).unwrap();
+    let scene = native_scene_for(&case, "lammps", fit).unwrap_or_else(|e| panic!("{e}"));
+    replay_with(&case, "lammps", scene, &root().join("reference")).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn assert_within(case_name: &str, o: &Outcome) {
     for f in &o.families {
         println!(
             "{case_name}: {:<12} max rel {:.3e} (step {})",
@@ -141,4 +153,66 @@ fn bpm_rotational_compression_adds_strength_against_shear_as_in_lammps() {
 #[test]
 fn bpm_rotational_break_then_hooke_contact_from_the_next_step_matches_lammps() {
     assert_agrees("lammps_bpm_break_then_contact");
+}
+
+// The native mapping (docs/crosscheck.md, "parallel_bond for bpm/rotational"):
+// Kr = kn A, Ks = ks A, Kt = ks J, Kb = kn I. The tolerance is computed with
+// the scene from the case's largest spin (src/crosscheck/lammps.rs).
+
+#[test]
+fn parallel_bond_matches_lammps_bpm_rotational_in_tension_and_compression() {
+    let o = native("lammps_bpm_tension", BpmFit::Bending);
+    assert_within("lammps_bpm_tension (parallel_bond)", &o);
+}
+
+#[test]
+fn parallel_bond_matches_lammps_bpm_rotational_for_small_twisting() {
+    let o = native("lammps_bpm_twisting", BpmFit::Twisting);
+    assert_within("lammps_bpm_twisting (parallel_bond)", &o);
+}
+
+/// The bending moment and the normal force agree within the bound. The
+/// shear force that bending induces does not, at first order: the parallel
+/// bond's shear is that of its contact point, R_A from A and R_B from B
+/// (d = R_A + R_B here), so it goes as R_A theta_A + R_B theta_B, where
+/// bpm/rotational's acts at the middle of the centre line, as d/2 (theta_A +
+/// theta_B). With atom 2 (B) alone turned, the ratio is R_B / (d/2) = 6/7.
+#[test]
+fn parallel_bond_matches_lammps_bpm_rotational_for_small_bending() {
+    let o = native("lammps_bpm_bending", BpmFit::Bending);
+    for f in &o.families {
+        println!(
+            "lammps_bpm_bending (parallel_bond): {:<12} max rel {:.3e} (step {})",
+            f.family, f.max_rel, f.at_step
+        );
+    }
+    assert!(o.mismatches.is_empty(), "{:?}", o.mismatches);
+    for f in o
+        .families
+        .iter()
+        .filter(|f| f.family == "pair moment" || f.family == "pair fn")
+    {
+        assert!(
+            f.max_rel <= o.tolerance.relative,
+            "{} differs by {:e} at step {}",
+            f.family,
+            f.max_rel,
+            f.at_step
+        );
+    }
+    let (ra, rb) = (0.012, 0.009);
+    let phase1: Vec<_> = o
+        .samples
+        .iter()
+        .filter(|s| s.quantity == "fs" && s.step > 0 && s.step <= 100)
+        .collect();
+    assert_eq!(phase1.len(), 20, "the recorded steps of the first phase");
+    for s in phase1 {
+        let ratio = s.ours / s.theirs;
+        assert!(
+            (ratio - rb / (0.5 * (ra + rb))).abs() < 1e-2,
+            "step {}: shear ratio {ratio}, expected R_B/(d/2) = 6/7",
+            s.step
+        );
+    }
 }

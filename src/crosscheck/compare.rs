@@ -160,12 +160,19 @@ const FAMILIES: [&str; 9] = [
 /// Replays `case` through bondlab as it mirrors `peer`, and compares every
 /// recorded step with `reference_dir/<peer>/<case>.*`.
 pub fn replay(case: &Case, peer: &str, reference_dir: &Path) -> Result<Outcome, String> {
+    replay_with(case, peer, scene_for(case, peer)?, reference_dir)
+}
+
+/// Replays `case` through the given scene (a mirror of `peer`, or a native
+/// law mapped onto it: [`super::native_scene_for`]) and compares every
+/// recorded step with `reference_dir/<peer>/<case>.*`.
+pub fn replay_with(case: &Case, peer: &str, replay: Replay, reference_dir: &Path) -> Result<Outcome, String> {
     let Replay {
         scene,
         steps,
         every,
         tolerance,
-    } = scene_for(case, peer)?;
+    } = replay;
     let built = Scene::parse(&scene)
         .and_then(|s| s.build(false))
         .map_err(|e| format!("{}: the generated scene is refused: {e}", case.name))?;

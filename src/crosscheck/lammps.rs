@@ -2,10 +2,10 @@
 //! scenes.
 //!
 //! What is mirrored, and how (`docs/peers/lammps.md`):
-//! - the particles as given; a driven particle follows a motion segment per
-//!   phase at the phase's velocity and spin (LAMMPS sets them with `set atom`
-//!   on atoms of mass 1e23, whose kicks then change nothing but ~1e-27 in
-//!   components set to 0: bondlab holds them exactly);
+//! - the particles as given; a driven particle is driven as LAMMPS drives
+//!   it: an atom of mass 1e23 (`[[motion]] mass`), free, whose velocity and
+//!   spin are set at the start of each phase (`set atom ... vx ... omega`),
+//!   so that the kicks leave them as set but for LAMMPS's own ~1e-27;
 //! - velocity Verlet (`fix nve/sphere`, `fix nve/bpm/sphere`), and for
 //!   bpm/rotational the orientations by LAMMPS's Richardson update
 //!   (`orientation_update = "richardson"`);
@@ -106,7 +106,18 @@ fn pass_through(r: &Reader, keys: &[&str]) -> Result<String, String> {
     Ok(s)
 }
 
-pub(super) fn scene(case: &Case) -> Result<Replay, String> {
+/// The parts of a LAMMPS case's scene that do not depend on the law: the
+/// `[simulation]` table, materials and particles (the head), the motions,
+/// and the material pairs.
+struct Frame {
+    head: String,
+    motions: String,
+    pairs: Vec<(usize, usize)>,
+    steps: u64,
+    every: u64,
+}
+
+fn frame(case: &Case, orientation_update: &str) -> Result<Frame, String> {
     let r = case.reader();
     let dt = r.num_at(&["simulation", "dt"])?;
     let steps = r.total_steps()?;
@@ -133,21 +144,58 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
         starts.push(start.to_string());
         start += r.phase_steps(k, ph)?;
     }
-    let bpm = case.law == "lammps_bpm_rotational";
-    let mut s = format!(
+    let mut head = format!(
         "[simulation]\nsteps = {steps}\ntime_step = {dt:e}\nallow_supercritical = true\n\
-         integrator = \"velocity_verlet\"\nsetup_at_steps = [{}]\norientation_update = \"{}\"\n",
+         integrator = \"velocity_verlet\"\nsetup_at_steps = [{}]\norientation_update = \"{orientation_update}\"\n",
         starts.join(", "),
-        if bpm { "richardson" } else { "exact" }
     );
     let (material_of, densities) = materials_by_density(&r)?;
     for (k, rho) in densities.iter().enumerate() {
-        s += &format!("\n[[material]]\nname = \"m{k}\"\ndensity = {rho:e}\n");
+        head += &format!("\n[[material]]\nname = \"m{k}\"\ndensity = {rho:e}\n");
     }
-    s += &particle_blocks(&r, &material_of, |i| {
+    head += &particle_blocks(&r, &material_of, |i| {
         r.phase_vector(0, &phases[0], "angular_velocity", i)
     })?;
-    let pairs = material_pairs(densities.len());
+    // LAMMPS's driven atoms: mass 1e23, velocities set at each run.
+    let motions = motion_blocks(&r, dt, &format!("mass = {DRIVEN_MASS:e}\n"))?;
+    Ok(Frame {
+        head,
+        motions,
+        pairs: material_pairs(densities.len()),
+        steps,
+        every,
+    })
+}
+
+/// `[bonds]` listing the case's bonded pairs.
+fn bonds_block(r: &Reader) -> Result<String, String> {
+    let listed = r.array_at(&["bonds", "pairs"])?;
+    let mut list = Vec::new();
+    for (k, p) in listed.iter().enumerate() {
+        let p = p
+            .as_array()
+            .filter(|p| p.len() == 2)
+            .and_then(|p| Some((p[0].as_integer()?, p[1].as_integer()?)))
+            .ok_or_else(|| r.bad(&format!("bonds.pairs[{k}]"), "a pair of particle ids"))?;
+        list.push(format!("[{}, {}]", p.0, p.1));
+    }
+    Ok(format!(
+        "\n[bonds]\ncreate = \"listed\"\npairs = [{}]\n",
+        list.join(", ")
+    ))
+}
+
+pub(super) fn scene(case: &Case) -> Result<Replay, String> {
+    let r = case.reader();
+    let bpm = case.law == "lammps_bpm_rotational";
+    let Frame {
+        head,
+        motions,
+        pairs,
+        steps,
+        every,
+    } = frame(case, if bpm { "richardson" } else { "exact" })?;
+    let mut s = head;
     if bpm {
         let bond = pass_through(&r, &BPM_KEYS)?;
         // The case format's default is `smooth no`; bondlab's (LAMMPS's) is yes.
@@ -167,29 +215,125 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
                 }
             }
         }
-        let listed = r.array_at(&["bonds", "pairs"])?;
-        let mut list = Vec::new();
-        for (k, p) in listed.iter().enumerate() {
-            let p = p
-                .as_array()
-                .filter(|p| p.len() == 2)
-                .and_then(|p| Some((p[0].as_integer()?, p[1].as_integer()?)))
-                .ok_or_else(|| r.bad(&format!("bonds.pairs[{k}]"), "a pair of particle ids"))?;
-            list.push(format!("[{}, {}]", p.0, p.1));
-        }
-        s += &format!("\n[bonds]\ncreate = \"listed\"\npairs = [{}]\n", list.join(", "));
+        s += &bonds_block(&r)?;
     } else {
         let law = pass_through(&r, &GRANULAR_KEYS)?;
         for (a, b) in &pairs {
             s += &format!("\n[[contact_law]]\nmaterials = [\"m{a}\", \"m{b}\"]\nlaw = \"lammps_granular\"\n{law}");
         }
     }
-    // LAMMPS's driven atoms: mass 1e23, velocities set at each run.
-    s += &motion_blocks(&r, dt, &format!("mass = {DRIVEN_MASS:e}\n"))?;
+    s += &motions;
     Ok(Replay {
         scene: s,
         steps,
         every,
         tolerance: SINGLE_CONTACT,
+    })
+}
+
+/// Which of bpm/rotational's two rotational stiffnesses fixes the parallel
+/// bond's radius: the disk has J = 2 I, so it matches Kt = ks J and
+/// Kb = kn I together only when Kt/Ks = 2 Kb/Kr, which the cases' values
+/// (Kt/Ks = 7.5e-5 m^2, 2 Kb/Kr = 1e-4 m^2) are not.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BpmFit {
+    /// R_b^2 = 4 Kb / Kr: Kr, Ks and Kb exact (Kt becomes Ks R_b^2 / 2).
+    Bending,
+    /// R_b^2 = 2 Kt / Ks: Kr, Ks and Kt exact (Kb becomes Kr R_b^2 / 4).
+    Twisting,
+}
+
+/// Why the native replay's tolerance is what [`scene_native`] computes.
+const NATIVE_WHY: &str = "the parallel bond sums exact rotation increments where LAMMPS integrates the \
+    orientations by Richardson's update, whose angle error per step is (w dt)^3/24: relative to the angle turned, \
+    (w dt)^2/24 (measured: 1.25e-7 in the twisting case, 1.67e-7 in the bending one, at w dt = 2e-3); the bound is \
+    twice that at the case's largest spin, (w_max dt)^2/12, and at least 1e-9. Stretch and twist along the bond's \
+    fixed axis have no other difference; the bending moment none to this order either";
+/// A LAMMPS bpm/rotational case with bondlab's native `parallel_bond` in
+/// place of the LAMMPS law, under the mapping Kr = kn A, Ks = ks A,
+/// Kt = ks J, Kb = kn I (A = pi R_b^2, I = A R_b^2 / 4, J = 2 I) with R_b
+/// from `fit`, `normal_update = "absolute"` (Fr = Kr (d - d_0) as LAMMPS's),
+/// and strengths out of reach (elastic cases only). Everything else is the
+/// mirror's (`scene`), but the orientations, which the parallel bond does
+/// not read.
+pub(super) fn scene_native(case: &Case, fit: BpmFit) -> Result<Replay, String> {
+    let r = case.reader();
+    for k in ["gamma_n", "gamma_s", "gamma_r", "gamma_t"] {
+        if r.opt_num(&["law", k])?.unwrap_or(0.0) != 0.0 {
+            return Err(r.bad(&format!("law.{k}"), "0: the native mapping is of the elastic response"));
+        }
+    }
+    for k in ["smooth", "normalize"] {
+        if r.opt_bool(&["law", k])?.unwrap_or(false) {
+            return Err(r.bad(
+                &format!("law.{k}"),
+                "false: the native mapping is of the elastic response",
+            ));
+        }
+    }
+    if r.get(&["law", "contact_hooke_stiffness"]).is_some() {
+        return Err(r.bad(
+            "law.contact_hooke_stiffness",
+            "absent: the native mapping is of the intact bond",
+        ));
+    }
+    let (kr, ks, kt, kb) = (
+        r.num_at(&["law", "kr"])?,
+        r.num_at(&["law", "ks"])?,
+        r.num_at(&["law", "kt"])?,
+        r.num_at(&["law", "kb"])?,
+    );
+    let radius = |i: usize| -> Result<f64, String> {
+        r.particles()?
+            .get(i)
+            .and_then(|p| p.get("radius"))
+            .and_then(|v| v.as_float())
+            .ok_or_else(|| r.bad(&format!("particle[{i}].radius"), "a number"))
+    };
+    let (ra, rb) = (radius(0)?, radius(1)?);
+    let rb2 = match fit {
+        BpmFit::Bending => 4.0 * kb / kr,
+        BpmFit::Twisting => 2.0 * kt / ks,
+    };
+    let area = std::f64::consts::PI * rb2;
+    let kn = kr / area;
+    let modulus = kn * (ra + rb);
+    let ratio = kr / ks;
+    let lambda = rb2.sqrt() / ra.min(rb);
+    let dt = r.num_at(&["simulation", "dt"])?;
+    let mut spin: f64 = 0.0;
+    for (k, ph) in r.phases()?.iter().enumerate() {
+        for i in 0..r.particles()?.len() {
+            let w = r.phase_vector(k, ph, "angular_velocity", i)?;
+            spin = spin.max((w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt());
+        }
+    }
+    let tolerance = Tolerance {
+        relative: ((spin * dt).powi(2) / 12.0).max(1e-9),
+        why: NATIVE_WHY,
+    };
+    let Frame {
+        head,
+        motions,
+        pairs,
+        steps,
+        every,
+    } = frame(case, "exact")?;
+    let mut s = head;
+    for (a, b) in &pairs {
+        s += &format!(
+            "\n[[bond_law]]\nmaterials = [\"m{a}\", \"m{b}\"]\nlaw = \"parallel_bond\"\nmodulus = {modulus:e}\n\
+             stiffness_ratio = {ratio:e}\nradius_multiplier = {lambda:e}\nnormal_update = \"absolute\"\n\
+             tensile_strength = 1e30\nshear_strength = 1e30\n\
+             \n[[contact_law]]\nmaterials = [\"m{a}\", \"m{b}\"]\nlaw = \"none\"\n"
+        );
+    }
+    s += &bonds_block(&r)?;
+    s += &motions;
+    Ok(Replay {
+        scene: s,
+        steps,
+        every,
+        tolerance,
     })
 }

@@ -15,7 +15,8 @@ mod liggghts;
 pub mod report;
 
 pub use case::Case;
-pub use compare::{FamilyError, Outcome, Sample, replay};
+pub use compare::{FamilyError, Outcome, Sample, replay, replay_with};
+pub use lammps::BpmFit;
 
 use case::Reader;
 
@@ -57,6 +58,20 @@ pub fn scene_for(case: &Case, peer: &str) -> Result<Replay, String> {
         ("lammps", "lammps_granular" | "lammps_bpm_rotational") => lammps::scene(case),
         _ => Err(format!(
             "{}: law {} in {peer} is not mirrored by bondlab yet",
+            case.path.display(),
+            case.law
+        )),
+    }
+}
+
+/// A bondlab scene in which a *native* law stands for the peer's on
+/// `case`, with the parameter mapping documented in `docs/crosscheck.md`
+/// (so far: `parallel_bond` for LAMMPS's `bpm/rotational`, elastic cases).
+pub fn native_scene_for(case: &Case, peer: &str, fit: BpmFit) -> Result<Replay, String> {
+    match (peer, case.law.as_str()) {
+        ("lammps", "lammps_bpm_rotational") => lammps::scene_native(case, fit),
+        _ => Err(format!(
+            "{}: no native law is mapped onto {} in {peer}",
             case.path.display(),
             case.law
         )),

@@ -60,7 +60,7 @@ impl Law for DingZhang {
     const NAME: &'static str = "ding_zhang";
     const HISTORY: &'static [&'static str] = &["normal_force", "shear_force", "twist_moment", "bending_moment"];
 
-    #[inline]
+    #[inline(always)]
     fn apply(&self, kin: &PairKinematics, state: &mut BondState) -> Response {
         let section = self.elastic.update(kin, state);
         let s = BondElastic::stresses(state, &section, self.beta_n, self.beta_s);

@@ -133,10 +133,39 @@ struct Elastic {
     f12: Vec3,
     /// R(q2)(Tt + Tb): the pure moment on B, lab.
     moment: Vec3,
-    /// Diagnostics for the state: Fs and Tb in the lab, Tt signed.
-    fs_lab: Vec3,
-    tb_lab: Vec3,
-    twist: f64,
+}
+
+/// The pair's geometry as `compute` forms it.
+struct Geometry {
+    q1: Q,
+    q2: Q,
+    r: Vec3,
+    r_mag: f64,
+    r_mag_inv: f64,
+    rhat: Vec3,
+    r0: Vec3,
+    r0_mag: f64,
+}
+
+impl Geometry {
+    fn new(b: &PairBodies, state: &BondState) -> Self {
+        let (x1, x2) = (b.position[0], b.position[1]);
+        let r0_mag = state.reference_distance;
+        let h = state.shear_force;
+        let r = x1 - x2;
+        let r_mag = dot(r, r).sqrt();
+        let r_mag_inv = 1.0 / r_mag;
+        Geometry {
+            q1: wijk(&b.orientation[0]),
+            q2: wijk(&b.orientation[1]),
+            r,
+            r_mag,
+            r_mag_inv,
+            rhat: Vec3::new(r_mag_inv * r[0], r_mag_inv * r[1], r_mag_inv * r[2]),
+            r0: Vec3::new(h[0] * r0_mag, h[1] * r0_mag, h[2] * r0_mag),
+            r0_mag,
+        }
+    }
 }
 
 impl LammpsBpmRotational {
@@ -146,14 +175,24 @@ impl LammpsBpmRotational {
         (self.kr.max(self.ks), self.ks, self.kb.max(self.kt))
     }
 
-    /// Strain energy of the bond from the last computation's elastic terms,
-    /// J: Fr^2/2Kr + |Fs|^2/2Ks + Tt^2/2Kt + |Tb|^2/2Kb.
-    pub fn strain_energy(&self, state: &BondState) -> f64 {
-        let e = |f: f64, k: f64| if k > 0.0 { 0.5 * f / k } else { 0.0 };
-        e(state.normal_force.powi(2), self.kr)
-            + e(state.shear_force.norm_squared(), self.ks)
-            + e(state.twist_moment.powi(2), self.kt)
-            + e(state.bending_moment.norm_squared(), self.kb)
+    /// Strain energy of the bond in its current geometry, J:
+    /// Fr^2/2Kr + |Fs|^2/2Ks + Tt^2/2Kt + |Tb|^2/2Kb (Fs with the
+    /// bending-induced shear). Needs `kin.bodies`.
+    pub fn strain_energy(&self, kin: &PairKinematics, state: &BondState) -> f64 {
+        let Some(e) = self.current(kin, state) else { return 0.0 };
+        let half = |f: f64, k: f64| if k > 0.0 { 0.5 * f * f / k } else { 0.0 };
+        half(e.fr, self.kr) + half(e.fs_mag, self.ks) + half(e.tt_mag, self.kt) + half(e.tb_mag, self.kb)
+    }
+
+    /// The elastic terms in the current geometry (None before the
+    /// reference is stored or without the bodies).
+    fn current(&self, kin: &PairKinematics, state: &BondState) -> Option<Elastic> {
+        let b = kin.bodies?;
+        if state.shear_force == Vec3::zeros() {
+            return None;
+        }
+        let g = Geometry::new(b, state);
+        Some(self.elastic(g.q1, g.q2, g.r, g.r_mag, g.r_mag_inv, g.r0, g.r0_mag))
     }
 
     /// `elastic_forces`, with LAMMPS's arguments.
@@ -245,9 +284,6 @@ impl LammpsBpmRotational {
             tt_mag: length(tt),
             f12,
             moment,
-            fs_lab: rot(q2, fs),
-            tb_lab: rot(q2, tb),
-            twist: kt * psi,
         }
     }
 
@@ -277,34 +313,21 @@ impl LammpsBpmRotational {
         *moment += (wn1 - wn2) * (0.5 * gt);
     }
 
-    fn force(&self, kin: &PairKinematics, state: &mut BondState, store: bool) -> Response {
-        let Some(b) = kin.bodies.as_ref() else {
+    fn force(&self, kin: &PairKinematics, state: &mut BondState) -> Response {
+        let Some(b) = kin.bodies else {
             panic!("lammps_bpm_rotational needs the bodies' states: BondModel::reads_bodies must be honoured");
         };
-        let (x1, x2) = (b.position[0], b.position[1]);
-        let (q1, q2) = (wijk(&b.orientation[0]), wijk(&b.orientation[1]));
-        if state.reference_direction == Vec3::zeros() {
+        if state.shear_force == Vec3::zeros() {
             // store_data, at the first computation
-            let d = x1 - x2;
+            let d = b.position[0] - b.position[1];
             let rr = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
             let rinv = 1.0 / rr;
             state.reference_distance = rr;
-            state.reference_direction = Vec3::new(d[0] * rinv, d[1] * rinv, d[2] * rinv);
+            state.shear_force = Vec3::new(d[0] * rinv, d[1] * rinv, d[2] * rinv);
         }
-        let r0_mag = state.reference_distance;
-        let h = state.reference_direction;
-        let r0 = Vec3::new(h[0] * r0_mag, h[1] * r0_mag, h[2] * r0_mag);
-        let r = x1 - x2;
-        let r_mag = dot(r, r).sqrt();
-        let r_mag_inv = 1.0 / r_mag;
-        let rhat = Vec3::new(r_mag_inv * r[0], r_mag_inv * r[1], r_mag_inv * r[2]);
-        let e = self.elastic(q1, q2, r, r_mag, r_mag_inv, r0, r0_mag);
-        if store {
-            state.normal_force = e.fr;
-            state.shear_force = e.fs_lab;
-            state.twist_moment = e.twist;
-            state.bending_moment = e.tb_lab;
-        }
+        let g = Geometry::new(b, state);
+        let (r, rhat) = (g.r, g.rhat);
+        let e = self.elastic(g.q1, g.q2, g.r, g.r_mag, g.r_mag_inv, g.r0, g.r0_mag);
         if self.breaks && e.breakage >= 1.0 {
             let terms = [
                 (e.fr / self.fcr, FailureMode::Tension),
@@ -319,12 +342,6 @@ impl LammpsBpmRotational {
                 tau: e.fs_mag,
                 strength: e.breakage,
             };
-            if store {
-                state.normal_force = 0.0;
-                state.shear_force = Vec3::zeros();
-                state.twist_moment = 0.0;
-                state.bending_moment = Vec3::zeros();
-            }
             return Response {
                 failure: Some(f),
                 ..Response::default()
@@ -346,21 +363,20 @@ impl Law for LammpsBpmRotational {
     type State = BondState;
     const NAME: &'static str = "lammps_bpm_rotational";
     const HISTORY: &'static [&'static str] = &[
-        "reference_distance, reference_direction: r0 and the unit lab-frame r0_hat from B to A, stored at the first computation",
-        "normal_force: Fr, tension positive, N (the last computation's)",
-        "shear_force: Fs incl. the bending-induced shear, on B, global components, N",
-        "twist_moment: Kt psi, N m",
-        "bending_moment: Tb on B, global components, N m",
+        "reference_distance: |r0|, m, stored at the first computation",
+        "shear_force: r0_hat, the unit lab-frame reference direction from B to A, stored with it (zero until then)",
     ];
 
-    #[inline]
+    /// Never inlined: the dispatch of the native laws (`BondModel::apply`,
+    /// `ContactModel::apply`) must stay small enough to inline in the force loops.
+    #[inline(never)]
     fn apply(&self, kin: &PairKinematics, state: &mut BondState) -> Response {
-        self.force(kin, state, true)
+        self.force(kin, state)
     }
 
     fn report(&self, kin: &PairKinematics, state: &BondState) -> Response {
         let mut copy = *state;
-        let r = self.force(kin, &mut copy, false);
+        let r = self.force(kin, &mut copy);
         Response { failure: None, ..r }
     }
 }

@@ -472,7 +472,7 @@ impl LammpsGranular {
     }
 
     fn force(&self, kin: &PairKinematics, state: &mut ContactHistory) -> Response {
-        let Some(bodies) = kin.bodies.as_ref() else {
+        let Some(bodies) = kin.bodies else {
             panic!("lammps_granular needs the bodies' states: ContactModel::reads_bodies must be honoured");
         };
         match self.compute(kin, bodies, state) {
@@ -491,7 +491,9 @@ impl Law for LammpsGranular {
         "twisting: marshall/sds's twisting angle, rad",
     ];
 
-    #[inline]
+    /// Never inlined: the dispatch of the native laws (`BondModel::apply`,
+    /// `ContactModel::apply`) must stay small enough to inline in the force loops.
+    #[inline(never)]
     fn apply(&self, kin: &PairKinematics, state: &mut ContactHistory) -> Response {
         self.force(kin, state)
     }

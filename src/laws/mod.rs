@@ -291,8 +291,9 @@ impl BondModel {
             _ => true,
         }
     }
-    /// Advances one bond.
-    #[inline]
+    /// Advances one bond. Always inlined in the bond loop, as it was with
+    /// the two native laws alone (the LAMMPS law's body is kept out of line).
+    #[inline(always)]
     pub fn apply(&self, kin: &PairKinematics, state: &mut BondState) -> Response {
         match self {
             BondModel::ParallelBond(b) => b.apply(kin, state),

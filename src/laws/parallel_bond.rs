@@ -68,6 +68,11 @@ pub struct BondState {
     /// Normal force, tension positive, N.
     pub normal_force: f64,
     /// Shear force on B, in the contact plane, global components, N.
+    /// (`lammps_bpm_rotational`, which keeps no force history: its reference
+    /// direction r0_hat, the unit vector from B to A stored at the first
+    /// computation, zero until then. One flat record serves every bond law,
+    /// as [`crate::laws::ContactHistory`] does for contacts, so the bond
+    /// list stays as small for the native laws.)
     pub shear_force: Vec3,
     /// Twisting moment on B about the normal, N m.
     pub twist_moment: f64,
@@ -75,10 +80,6 @@ pub struct BondState {
     pub bending_moment: Vec3,
     /// Centre distance when the bond was made, m (for [`NormalUpdate::Absolute`]).
     pub reference_distance: f64,
-    /// Unit bond direction from B to A when the reference was stored, global
-    /// components (zero until stored): `lammps_bpm_rotational`'s r0_hat,
-    /// unused by the other laws.
-    pub reference_direction: Vec3,
     /// Tensile strength of this bond, Pa.
     pub tensile_strength: f64,
     /// Shear strength (parallel bond) or cohesion (Ding & Zhang), Pa.
@@ -94,7 +95,6 @@ impl BondState {
             twist_moment: 0.0,
             bending_moment: Vec3::zeros(),
             reference_distance: distance,
-            reference_direction: Vec3::zeros(),
             tensile_strength,
             shear_strength,
         }
@@ -197,7 +197,7 @@ impl Law for ParallelBond {
     const NAME: &'static str = "parallel_bond";
     const HISTORY: &'static [&'static str] = &["normal_force", "shear_force", "twist_moment", "bending_moment"];
 
-    #[inline]
+    #[inline(always)]
     fn apply(&self, kin: &PairKinematics, state: &mut BondState) -> Response {
         let section = self.elastic.update(kin, state);
         let s = BondElastic::stresses(state, &section, 1.0, 1.0);
