@@ -5,8 +5,8 @@
 use crate::Vec3;
 use crate::detect::{Bond, ContactPair, LawTable, NeighborList};
 use crate::error::RunError;
-use crate::geometry::{self, BodyState, IncrementGeometry, PairKinematics};
-use crate::integrate::{self, Integrator, LocalDamping};
+use crate::geometry::{self, BodyState, IncrementGeometry, PairBodies, PairKinematics};
+use crate::integrate::{self, Integrator, LocalDamping, OrientationUpdate};
 use crate::laws::{BondModel, ContactModel, Failure, FailureMode, Response};
 use crate::model::{DofMask, Material, Particles, Schedule, Wall};
 use rayon::prelude::*;
@@ -39,6 +39,14 @@ pub struct Settings {
     /// component is only what the contacts and bonds apply. The motion is
     /// the same either way: a fixed component does not feel its force.
     pub gravity_on_fixed_dofs: bool,
+    /// Steps (sorted) at which a peer's `run` set-up is mirrored, as
+    /// LAMMPS's: before the step, the prescribed velocities of the coming
+    /// interval are set and the forces computed again at the same positions
+    /// without advancing any history (step 0: the initial forces see the
+    /// first interval's velocities).
+    pub setup_at_steps: Vec<u64>,
+    /// How orientations are advanced.
+    pub orientation_update: OrientationUpdate,
 }
 
 /// A bond break, as written to `breaks.csv`.
@@ -152,6 +160,21 @@ fn body(p: &Particles, i: usize) -> BodyState {
         radius: p.radius[i],
         mass: p.mass[i],
     }
+}
+
+/// The raw states of particles `a` and `b`, for the laws that read them.
+#[inline]
+fn bodies(p: &Particles, a: usize, b: usize, body_a: &BodyState, body_b: &BodyState) -> PairBodies {
+    PairBodies::of(body_a, body_b, p.orientation[a], p.orientation[b])
+}
+
+/// Lever arms at the middle of the centre line (for the laws whose force
+/// acts there): the midpoint minus each centre.
+#[inline]
+fn midpoint_arms(k: &mut PairKinematics, p: &Particles, a: usize, b: usize) {
+    let half = (p.position[a] - p.position[b]) * 0.5;
+    k.branch_a = -half;
+    k.branch_b = half;
 }
 
 /// What one pair adds to its two particles `a` and `b`: the force on B
@@ -273,6 +296,12 @@ fn contact_load<const YADE: bool>(
     } else if !advance && k.touching() && law.reads_velocity() {
         geometry::with_relative_velocity(&mut k, &body_a, &body_b);
     }
+    let raw;
+    if law.reads_bodies() {
+        raw = bodies(p, c.a as usize, c.b as usize, &body_a, &body_b);
+        k.advance = advance;
+        k.bodies = Some(&raw);
+    }
     let r = if YADE {
         let y = yade_view(&k, p, c.a as usize, c.b as usize, c.normal);
         law.apply_yade(&k, &y, &mut c.state)
@@ -363,6 +392,67 @@ fn yade_view(k: &PairKinematics, p: &Particles, a: usize, b: usize, old_normal: 
     y
 }
 
+/// [`bond_load`] for the bond laws that mirror a peer from the raw body
+/// states (LAMMPS's bpm/rotational): the bond's force acts at the middle of
+/// the centre line, the contact's at the contact point, and a contact that
+/// the law does not overlay is left out while the bond holds at the start
+/// of the computation (LAMMPS's special bonds: the pair is computed before
+/// the bond, so it also misses the step of the break).
+#[cold]
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn peer_bond_load(
+    bond: &mut Bond,
+    p: &Particles,
+    law: &BondModel,
+    contact_laws: &[ContactModel],
+    scheme: IncrementGeometry,
+    dt: f64,
+    advance: bool,
+) -> (PairLoad, Option<Failure>) {
+    let (a, b) = (bond.a as usize, bond.b as usize);
+    let (body_a, body_b) = (body(p, a), body(p, b));
+    let mut k = geometry::sphere_sphere_with(scheme, &body_a, &body_b, Some(bond.normal), dt, advance);
+    if !advance
+        && bond
+            .contact_law
+            .is_some_and(|cl| contact_laws[cl as usize].reads_velocity())
+    {
+        geometry::with_relative_velocity(&mut k, &body_a, &body_b);
+    }
+    bond.normal = k.normal;
+    let raw = bodies(p, a, b, &body_a, &body_b);
+    let k = PairKinematics {
+        advance,
+        bodies: Some(&raw),
+        ..k
+    };
+    let was_intact = bond.intact;
+    let mut failure = None;
+    let mut load = PairLoad::new(bond.a, bond.b, &k, &Response::default());
+    if bond.intact {
+        let r = law.apply(&k, &mut bond.bond);
+        if r.failure.is_some() {
+            bond.intact = false;
+            failure = r.failure;
+        }
+        let mut km = k;
+        midpoint_arms(&mut km, p, a, b);
+        load = PairLoad::new(bond.a, bond.b, &km, &r);
+    }
+    bond.contact_excluded = was_intact && !law.overlays_contact();
+    if let Some(cl) = bond.contact_law
+        && !bond.contact_excluded
+    {
+        let rc = contact_laws[cl as usize].apply(&k, &mut bond.contact);
+        let lc = PairLoad::new(bond.a, bond.b, &k, &rc);
+        load.force_on_b += lc.force_on_b;
+        load.torque_a += lc.torque_a;
+        load.torque_b += lc.torque_b;
+    }
+    (load, failure)
+}
+
 impl Simulation {
     /// Assembles a simulation. Forces are computed on the first call to
     /// [`Simulation::initialize`] (or [`Simulation::advance`]).
@@ -412,6 +502,13 @@ impl Simulation {
         }
         self.ready = true;
         self.ensure_neighbors();
+        if self.step == 0 {
+            let dt = self.settings.dt;
+            integrate::set_at_segment_starts(&mut self.particles, &self.schedules, 0.5 * dt, dt, true);
+            if self.settings.setup_at_steps.first() == Some(&0) {
+                integrate::prescribe(&mut self.particles, &self.schedules, 0.5 * dt);
+            }
+        }
         self.compute_forces(self.settings.increment_at_setup);
     }
 
@@ -454,6 +551,16 @@ impl Simulation {
         if self.settings.rebuild_at_steps.binary_search(&self.step).is_ok() {
             self.neighbors.rebuild(&self.particles, &self.walls, &self.pairs);
         }
+        // 0'. velocities set on particles driven by mass, where a segment starts
+        let t_mid = self.time + 0.5 * self.settings.dt;
+        if self.step > 0 && self.schedules.iter().any(|s| s.set_at_segment_start) {
+            integrate::set_at_segment_starts(&mut self.particles, &self.schedules, t_mid, self.settings.dt, false);
+        }
+        // 0''. a peer's run set-up asked for at this step
+        if self.step > 0 && self.settings.setup_at_steps.binary_search(&self.step).is_ok() {
+            integrate::prescribe(&mut self.particles, &self.schedules, t_mid);
+            self.compute_forces(false);
+        }
         let s = &self.settings;
         let (dt, gravity, damping) = (s.dt, s.gravity, s.damping);
         let verlet = s.integrator == Integrator::VelocityVerlet;
@@ -465,10 +572,9 @@ impl Simulation {
             integrate::kick(&mut self.particles, gravity, damping, dt, 1.0, 0.5);
         }
         // 2. prescribed motion, at the middle of the interval
-        let t_mid = self.time + 0.5 * dt;
         integrate::prescribe(&mut self.particles, &self.schedules, t_mid);
         // 3. drift
-        let bad = integrate::drift(&mut self.particles, dt);
+        let bad = integrate::drift(&mut self.particles, dt, self.settings.orientation_update);
         for wall in &mut self.walls {
             wall.velocity = wall.schedule.at(t_mid).0;
             wall.point += wall.velocity * dt;
@@ -544,19 +650,40 @@ impl Simulation {
             }
         });
         let bond_laws = &self.bond_laws;
-        for_each_chunk(&mut self.bonds, &mut self.bond_loads, |start, bonds, chunk| {
-            for (j, bond) in bonds.iter_mut().enumerate() {
-                let (load, failure) = if yade {
-                    bond_load::<true>(bond, shared, bond_laws, laws, scheme, dt, advance)
-                } else {
-                    bond_load::<false>(bond, shared, bond_laws, laws, scheme, dt, advance)
-                };
-                chunk.loads.push(load);
-                if let Some(f) = failure {
-                    chunk.failures.push((start + j, f));
+        if bond_laws.iter().any(BondModel::reads_bodies) {
+            // A law that mirrors a peer from the raw states: its own loop, so
+            // that the native laws' loop below is not changed by it.
+            for_each_chunk(&mut self.bonds, &mut self.bond_loads, |start, bonds, chunk| {
+                for (j, bond) in bonds.iter_mut().enumerate() {
+                    let law = &bond_laws[bond.law as usize];
+                    let (load, failure) = if law.reads_bodies() {
+                        peer_bond_load(bond, shared, law, laws, scheme, dt, advance)
+                    } else if yade {
+                        bond_load::<true>(bond, shared, bond_laws, laws, scheme, dt, advance)
+                    } else {
+                        bond_load::<false>(bond, shared, bond_laws, laws, scheme, dt, advance)
+                    };
+                    chunk.loads.push(load);
+                    if let Some(f) = failure {
+                        chunk.failures.push((start + j, f));
+                    }
                 }
-            }
-        });
+            });
+        } else {
+            for_each_chunk(&mut self.bonds, &mut self.bond_loads, |start, bonds, chunk| {
+                for (j, bond) in bonds.iter_mut().enumerate() {
+                    let (load, failure) = if yade {
+                        bond_load::<true>(bond, shared, bond_laws, laws, scheme, dt, advance)
+                    } else {
+                        bond_load::<false>(bond, shared, bond_laws, laws, scheme, dt, advance)
+                    };
+                    chunk.loads.push(load);
+                    if let Some(f) = failure {
+                        chunk.failures.push((start + j, f));
+                    }
+                }
+            });
+        }
         for load in self.contact_loads.iter().flatten() {
             load.scatter(p);
         }
@@ -601,12 +728,19 @@ impl Simulation {
 
     /// Kinematics of particles `a`, `b` now, with their relative velocity at
     /// the contact but without increments.
-    pub fn pair_kinematics(&self, a: usize, b: usize) -> PairKinematics {
+    pub fn pair_kinematics(&self, a: usize, b: usize) -> PairKinematics<'static> {
         let (body_a, body_b) = (body(&self.particles, a), body(&self.particles, b));
         let mut k = geometry::sphere_sphere_at_rest(&body_a, &body_b, self.settings.dt);
         // Damped laws report forces that depend on the relative velocity.
         geometry::with_relative_velocity(&mut k, &body_a, &body_b);
         k
+    }
+
+    /// The raw states of particles `a` and `b`, which the laws that mirror a
+    /// peer read ([`PairKinematics::bodies`]).
+    pub fn pair_bodies(&self, a: usize, b: usize) -> PairBodies {
+        let (body_a, body_b) = (body(&self.particles, a), body(&self.particles, b));
+        bodies(&self.particles, a, b, &body_a, &body_b)
     }
 
     /// The force and moment the last force computation applied to the
@@ -674,7 +808,11 @@ impl Simulation {
     /// and whether the pair is bonded, broken, in contact or neither.
     pub fn pair_report(&self, a: usize, b: usize) -> (PairStatus, Response) {
         let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-        let k = self.pair_kinematics(lo, hi);
+        let raw = self.pair_bodies(lo, hi);
+        let k = PairKinematics {
+            bodies: Some(&raw),
+            ..self.pair_kinematics(lo, hi)
+        };
         let key = ((lo as u64) << 32) | hi as u64;
         let bond = self
             .bonds
@@ -687,7 +825,9 @@ impl Simulation {
             if bond.intact || law.acts_when_broken() {
                 r = law.report(&k, &bond.bond);
             }
-            if let Some(cl) = bond.contact_law {
+            if let Some(cl) = bond.contact_law
+                && !bond.contact_excluded
+            {
                 r = r.parallel(self.contact_laws[cl as usize].report(&k, &bond.contact), k.normal);
             }
             let status = if bond.intact {
@@ -757,7 +897,11 @@ impl Simulation {
             e.contact_strain += self.contact_laws[w.law as usize].strain_energy(&k, &w.state);
         }
         for bond in &self.bonds {
-            let k = self.pair_kinematics(bond.a as usize, bond.b as usize);
+            let raw = self.pair_bodies(bond.a as usize, bond.b as usize);
+            let k = PairKinematics {
+                bodies: Some(&raw),
+                ..self.pair_kinematics(bond.a as usize, bond.b as usize)
+            };
             if let Some(cl) = bond.contact_law {
                 e.contact_strain += self.contact_laws[cl as usize].strain_energy(&k, &bond.contact);
             }
@@ -765,14 +909,19 @@ impl Simulation {
             if let Some(strain) = law.yade_strain_energy(&k, &bond.bond) {
                 e.bond_strain += strain;
             } else if bond.intact {
-                let el = law.elastic().expect("parallel-bond laws have an elastic part");
-                let s = el.section(k.radius_a, k.radius_b);
-                let (kn, ks) = el.stiffness_per_area(k.radius_a, k.radius_b);
                 let st = &bond.bond;
-                e.bond_strain += 0.5 * st.normal_force.powi(2) / (kn * s.area)
-                    + 0.5 * st.shear_force.norm_squared() / (ks * s.area)
-                    + 0.5 * st.twist_moment.powi(2) / (ks * s.polar)
-                    + 0.5 * st.bending_moment.norm_squared() / (kn * s.inertia);
+                match &self.bond_laws[bond.law as usize] {
+                    BondModel::LammpsBpmRotational(l) => e.bond_strain += l.strain_energy(&k, st),
+                    law => {
+                        let el = law.elastic().expect("the parallel-bond laws have one");
+                        let s = el.section(k.radius_a, k.radius_b);
+                        let (kn, ks) = el.stiffness_per_area(k.radius_a, k.radius_b);
+                        e.bond_strain += 0.5 * st.normal_force.powi(2) / (kn * s.area)
+                            + 0.5 * st.shear_force.norm_squared() / (ks * s.area)
+                            + 0.5 * st.twist_moment.powi(2) / (ks * s.polar)
+                            + 0.5 * st.bending_moment.norm_squared() / (kn * s.inertia);
+                    }
+                }
             }
         }
         e
@@ -803,12 +952,22 @@ impl Simulation {
             if let Some((t, s, r)) = law.yade_stiffness(&k) {
                 (trans, shear, rot) = (t, s, r);
             } else if bond.intact {
-                let el = law.elastic().expect("parallel-bond laws have an elastic part");
-                let s = el.section(k.radius_a, k.radius_b);
-                let (kn, ks) = el.stiffness_per_area(k.radius_a, k.radius_b);
-                trans += (kn * s.area).max(ks * s.area);
-                shear += ks * s.area;
-                rot += (kn * s.inertia).max(ks * s.polar);
+                match law {
+                    BondModel::LammpsBpmRotational(l) => {
+                        let (t, s, r) = l.stiffness();
+                        trans += t;
+                        shear += s;
+                        rot += r;
+                    }
+                    law => {
+                        let el = law.elastic().expect("the parallel-bond laws have one");
+                        let s = el.section(k.radius_a, k.radius_b);
+                        let (kn, ks) = el.stiffness_per_area(k.radius_a, k.radius_b);
+                        trans += (kn * s.area).max(ks * s.area);
+                        shear += ks * s.area;
+                        rot += (kn * s.inertia).max(ks * s.polar);
+                    }
+                }
             }
             if let Some(cl) = bond.contact_law {
                 let law = &self.contact_laws[cl as usize];

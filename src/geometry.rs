@@ -4,11 +4,11 @@
 //! the second. The normal points from A to B; displacement increments are
 //! those of B's material point at the contact relative to A's, over one step.
 
-use crate::Vec3;
+use crate::{Quat, Vec3};
 
 /// Everything a law needs to know about a pair at one step.
 #[derive(Clone, Copy, Debug)]
-pub struct PairKinematics {
+pub struct PairKinematics<'a> {
     /// Unit normal from A to B.
     pub normal: Vec3,
     /// Centre distance (sphere-sphere) or centre-to-plane distance, m.
@@ -46,6 +46,12 @@ pub struct PairKinematics {
     pub frame: FrameTransport,
     /// Time step, s.
     pub dt: f64,
+    /// The two bodies' own states (centres, velocities, spins and
+    /// orientations), for the laws that mirror a peer's arithmetic from the
+    /// raw body data ([`crate::laws::ContactModel::reads_bodies`]): `None`
+    /// unless such a law asks for them; a reference, so that the other laws
+    /// carry one word more.
+    pub bodies: Option<&'a PairBodies>,
 }
 
 /// What YADE's `ScGeom`/`ScGeom6D` add to a pair's kinematics
@@ -86,7 +92,34 @@ impl YadeGeometry {
     }
 }
 
-impl PairKinematics {
+/// The raw states of the two bodies of a pair, as a peer code reads them
+/// (LAMMPS's `x`, `v`, `omega`, `quat` of atoms i = A and j = B).
+#[derive(Clone, Copy, Debug)]
+pub struct PairBodies {
+    /// Centres of A and B, m.
+    pub position: [Vec3; 2],
+    /// Velocities of A and B, m/s.
+    pub velocity: [Vec3; 2],
+    /// Angular velocities of A and B, rad/s.
+    pub angular_velocity: [Vec3; 2],
+    /// Orientations of A and B (body to global).
+    pub orientation: [Quat; 2],
+}
+
+impl PairBodies {
+    /// From the two bodies' kinematic states and orientations.
+    #[inline]
+    pub fn of(a: &BodyState, b: &BodyState, qa: Quat, qb: Quat) -> Self {
+        Self {
+            position: [a.position, b.position],
+            velocity: [a.velocity, b.velocity],
+            angular_velocity: [a.angular_velocity, b.angular_velocity],
+            orientation: [qa, qb],
+        }
+    }
+}
+
+impl PairKinematics<'_> {
     /// The smaller radius of the pair (the sphere's, for a wall).
     #[inline]
     pub fn min_radius(&self) -> f64 {
@@ -226,7 +259,13 @@ impl IncrementGeometry {
 /// previous step (`None` for a new pair). With `advance` false the increments
 /// are zero (used at set-up, before anything has moved).
 #[inline]
-pub fn sphere_sphere(a: &BodyState, b: &BodyState, old_normal: Option<Vec3>, dt: f64, advance: bool) -> PairKinematics {
+pub fn sphere_sphere(
+    a: &BodyState,
+    b: &BodyState,
+    old_normal: Option<Vec3>,
+    dt: f64,
+    advance: bool,
+) -> PairKinematics<'static> {
     let mut k = sphere_sphere_at_rest(a, b, dt);
     if advance {
         sphere_sphere_increments(&mut k, a, b, old_normal);
@@ -238,7 +277,7 @@ pub fn sphere_sphere(a: &BodyState, b: &BodyState, old_normal: Option<Vec3>, dt:
 /// overlap and branch vectors, with zero increments and an identity frame
 /// (what [`sphere_sphere`] gives with `advance` false).
 #[inline]
-pub fn sphere_sphere_at_rest(a: &BodyState, b: &BodyState, dt: f64) -> PairKinematics {
+pub fn sphere_sphere_at_rest(a: &BodyState, b: &BodyState, dt: f64) -> PairKinematics<'static> {
     let delta = b.position - a.position;
     let distance = delta.norm();
     let normal = if distance > 0.0 { delta / distance } else { Vec3::z() };
@@ -265,6 +304,7 @@ pub fn sphere_sphere_at_rest(a: &BodyState, b: &BodyState, dt: f64) -> PairKinem
         rotation_increment: Vec3::zeros(),
         frame: FrameTransport::identity(normal),
         dt,
+        bodies: None,
     }
 }
 
@@ -298,7 +338,7 @@ pub fn wall_sphere(
     old_normal: Option<Vec3>,
     dt: f64,
     advance: bool,
-) -> PairKinematics {
+) -> PairKinematics<'static> {
     let distance = (b.position - point).dot(&wall_normal);
     let overlap = b.radius - distance;
     let branch_b = -wall_normal * (b.radius - 0.5 * overlap);
@@ -320,6 +360,7 @@ pub fn wall_sphere(
         rotation_increment: Vec3::zeros(),
         frame: FrameTransport::identity(wall_normal),
         dt,
+        bodies: None,
     };
     if advance {
         let vc = b.velocity + b.angular_velocity.cross(&branch_b) - wall_velocity;
@@ -353,7 +394,7 @@ pub fn sphere_sphere_with(
     old_normal: Option<Vec3>,
     dt: f64,
     advance: bool,
-) -> PairKinematics {
+) -> PairKinematics<'static> {
     let mut k = sphere_sphere_at_rest(a, b, dt);
     if advance {
         sphere_sphere_increments_with(scheme, &mut k, a, b, old_normal);
@@ -390,7 +431,7 @@ pub fn sphere_sphere_native(
     old_normal: Option<Vec3>,
     dt: f64,
     advance: bool,
-) -> PairKinematics {
+) -> PairKinematics<'static> {
     let mut k = sphere_sphere_at_rest(a, b, dt);
     if advance {
         sphere_sphere_increments_native(scheme, &mut k, a, b, old_normal);
@@ -484,7 +525,7 @@ pub fn wall_sphere_with(
     old_normal: Option<Vec3>,
     dt: f64,
     advance: bool,
-) -> PairKinematics {
+) -> PairKinematics<'static> {
     match scheme {
         IncrementGeometry::Current | IncrementGeometry::YadeScGeom | IncrementGeometry::YadeScGeomContactPoint => {
             wall_sphere(point, wall_normal, wall_velocity, b, old_normal, dt, advance)

@@ -86,3 +86,13 @@ fn yade_bonded_chain_bent_as_a_cantilever_then_vibrating_matches_yade() {
 fn yade_bonded_lattice_sheared_to_13_breaks_matches_yade_break_for_break() {
     assert_agrees_inside_its_window("yade_cohfrict_lattice_break", "yade");
 }
+
+#[test]
+fn lammps_bonded_chain_bent_as_a_cantilever_then_vibrating_matches_lammps() {
+    assert_agrees_inside_its_window("lammps_bpm_chain_bending", "lammps");
+}
+
+#[test]
+fn lammps_cluster_hitting_a_plate_matches_lammps_over_the_whole_impact() {
+    assert_agrees_inside_its_window("lammps_hertz_mindlin_cluster_impact", "lammps");
+}

@@ -37,9 +37,13 @@ pub struct FamilyError {
     /// floor is 1e-3 of the family's scale (for pair and particle forces, of
     /// the pair's load scale: the largest pair force, or the largest pair
     /// moment over the largest radius if that is larger; for moments and
-    /// torques, that times the largest radius): a value that is physically
-    /// zero (the shear force of a pure normal load, the force of a bond only
-    /// bent) is compared with what it could be, not with its own round-off.
+    /// torques, that times the largest radius; for velocities and spins, of
+    /// the larger of the largest velocity and the largest spin times the
+    /// largest radius, divided by that radius for spins, as a spin w moves a
+    /// surface at w R): a value that is physically zero (the shear force of
+    /// a pure normal load, the force of a bond only bent, the spin a normal
+    /// load gives) is compared with what it could be, not with its own
+    /// round-off.
     pub max_rel: f64,
     /// The step where `max_rel` is reached.
     pub at_step: u64,
@@ -373,6 +377,14 @@ pub fn replay_scene(case: &Case, peer: &str, reference_dir: &Path, replay: Repla
         .map_or(0.0, |f| f.scale(last))
         .max(families.get("pair moment").map_or(0.0, |f| f.scale(last)) / radius);
     let force_floor = 1e-3 * load_scale;
+    // Velocities and spins are one kinematic scale (w R is a velocity): a
+    // case that only spins its particles has velocities of round-off size
+    // alone (a peer's kicks on its driven atoms of mass 1e23 leave ~1e-27),
+    // and a pure normal load has spins of round-off size alone.
+    let kinematic = families
+        .get("velocity")
+        .map_or(0.0, |f| f.scale(last))
+        .max(families.get("spin").map_or(0.0, |f| f.scale(last)) * radius);
     let mut errors = Vec::new();
     // The first step at which something exceeds the tolerance.
     let mut first_bad: Option<u64> = mismatches.first().map(|m| m.0);
@@ -382,6 +394,8 @@ pub fn replay_scene(case: &Case, peer: &str, reference_dir: &Path, replay: Repla
         let floor = match name {
             "pair force" | "pair fn" | "pair fs" | "force" => force_floor,
             "pair moment" | "torque" => force_floor * radius,
+            "velocity" => 1e-3 * kinematic,
+            "spin" if radius > 0.0 => 1e-3 * kinematic / radius,
             _ => 1e-3 * f.scale(last),
         };
         let mut e = FamilyError {

@@ -10,12 +10,14 @@
 
 mod case;
 mod compare;
+mod lammps;
 mod liggghts;
 pub mod report;
 mod yade;
 
 pub use case::Case;
 pub use compare::{FamilyError, Outcome, Sample, replay, replay_scene};
+pub use lammps::BpmFit;
 
 use case::Reader;
 
@@ -56,6 +58,7 @@ fn builder(peer: &str, law: &str) -> Option<SceneBuilder> {
     match (peer, law) {
         ("liggghts", "liggghts_hooke" | "liggghts_hertz") => Some(liggghts::scene),
         ("yade", "yade_frict" | "yade_cohfrict" | "yade_jcfpm") => Some(yade::scene),
+        ("lammps", "lammps_granular" | "lammps_bpm_rotational") => Some(lammps::scene),
         _ => None,
     }
 }
@@ -132,6 +135,14 @@ pub const ASSEMBLY_WINDOWS: &[(&str, &str, u64)] = &[
     ("yade_cohfrict_chain_bending", "yade", 2000),
     // 13 breaks (steps 366 to 454) on the same steps; at most 2.5e-10.
     ("yade_cohfrict_lattice_break", "yade", 1000),
+    // Not growth but LAMMPS's acos (docs/peers/lammps.md, section 7): the
+    // free atoms start from rest, so bond angles pass through 1e-6 to 1e-3
+    // rad (691 of 18,009 bond-steps, the reference's provenance), where
+    // acos turns a last-bit difference of a cosine into ~1e-16/angle. 4e-9
+    // at step 160, then 1e-8 to 6.1e-7, bounded, to the end.
+    ("lammps_bpm_chain_bending", "lammps", 160),
+    // 8 spheres on a plate: at most 1.3e-13 over the whole run.
+    ("lammps_hertz_mindlin_cluster_impact", "lammps", 1000),
 ];
 
 /// The case with a native bondlab law mapped onto the peer's (issue 3,
@@ -143,6 +154,20 @@ pub fn native_mapping_for(case: &Case, peer: &str) -> Result<Replay, String> {
         ("yade", "yade_jcfpm" | "yade_cohfrict") => yade::scene_native(case),
         _ => Err(format!(
             "{}: no native mapping of {} in {peer}",
+            case.path.display(),
+            case.law
+        )),
+    }
+}
+
+/// A bondlab scene in which a *native* law stands for the peer's on
+/// `case`, with the parameter mapping documented in `docs/crosscheck.md`
+/// (so far: `parallel_bond` for LAMMPS's `bpm/rotational`, elastic cases).
+pub fn native_scene_for(case: &Case, peer: &str, fit: BpmFit) -> Result<Replay, String> {
+    match (peer, case.law.as_str()) {
+        ("lammps", "lammps_bpm_rotational") => lammps::scene_native(case, fit),
+        _ => Err(format!(
+            "{}: no native law is mapped onto {} in {peer}",
             case.path.display(),
             case.law
         )),
@@ -216,7 +241,8 @@ fn particle_blocks(
 
 /// One `[[motion]]` per driven particle: a segment per phase, of the
 /// phase's steps x dt, at the velocity and spin the phase prescribes.
-fn motion_blocks(r: &Reader, dt: f64) -> Result<String, String> {
+/// `extra` is added to each block (a driving option).
+fn motion_blocks(r: &Reader, dt: f64, extra: &str) -> Result<String, String> {
     let phases = r.phases()?;
     let mut s = String::new();
     for (i, p) in r.particles()?.iter().enumerate() {
@@ -234,7 +260,7 @@ fn motion_blocks(r: &Reader, dt: f64) -> Result<String, String> {
             ));
         }
         s += &format!(
-            "\n[[motion]]\nparticles = [{i}]\nsegments = [{}]\n",
+            "\n[[motion]]\nparticles = [{i}]\n{extra}segments = [{}]\n",
             segments.join(", ")
         );
     }

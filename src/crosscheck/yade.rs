@@ -331,7 +331,7 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
             _ => return Err(r.bad("case.law", "yade_jcfpm or yade_cohfrict for a native mapping")),
         }
         s += "\n[bonds]\ncreate = \"listed\"\npairs = [[0, 1]]\n";
-        s += &motion_blocks(&r, dt)?;
+        s += &motion_blocks(&r, dt, "")?;
         return Ok(Replay {
             scene: s,
             steps,
@@ -417,7 +417,7 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
             }
         }
     }
-    s += &motion_blocks(&r, dt)?;
+    s += &motion_blocks(&r, dt, "")?;
     Ok(Replay {
         scene: s,
         steps,

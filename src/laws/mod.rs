@@ -8,6 +8,8 @@
 //! dispatch.
 
 pub mod ding_zhang;
+pub mod lammps_bpm_rotational;
+pub mod lammps_granular;
 pub mod liggghts_gran;
 pub mod liggghts_hertz;
 pub mod liggghts_hooke;
@@ -21,6 +23,8 @@ use crate::Vec3;
 use crate::geometry::{PairKinematics, YadeGeometry};
 
 pub use ding_zhang::{DingZhang, NormalStressForShear};
+pub use lammps_bpm_rotational::LammpsBpmRotational;
+pub use lammps_granular::LammpsGranular;
 pub use liggghts_hertz::LiggghtsHertz;
 pub use liggghts_hooke::LiggghtsHooke;
 pub use linear::Linear;
@@ -69,8 +73,12 @@ pub struct ContactHistory {
     /// LIGGGHTS's shear displacement of B relative to A (m).
     pub tangential: Vec3,
     /// The rolling history: LIGGGHTS epsd2's rolling torque on B (N m, in
-    /// global components, never rotated).
+    /// global components, never rotated), or LAMMPS sds's rolling
+    /// displacement (m).
     pub rolling: Vec3,
+    /// The twisting history: LAMMPS marshall/sds's twist angle of A
+    /// relative to B about LAMMPS's normal (rad); unused by the other laws.
+    pub twisting: f64,
 }
 
 /// What a law returns for one pair at one step.
@@ -122,6 +130,12 @@ pub enum FailureMode {
     Shear,
     /// A non-fragile YADE CohFrict bond whose plastic opening exceeded unpMax.
     PlasticTension,
+    /// The bending moment dominated the breakage measure
+    /// (`lammps_bpm_rotational`).
+    Bending,
+    /// The twisting moment dominated the breakage measure
+    /// (`lammps_bpm_rotational`).
+    Twisting,
 }
 
 impl FailureMode {
@@ -131,6 +145,8 @@ impl FailureMode {
             FailureMode::Tension => "tension",
             FailureMode::Shear => "shear",
             FailureMode::PlasticTension => "plastic_tension",
+            FailureMode::Bending => "bending",
+            FailureMode::Twisting => "twisting",
         }
     }
 }
@@ -177,6 +193,8 @@ pub enum ContactModel {
     YadeFrict(YadeFrict),
     /// YADE 2023.02a JCFpm, the frictional (never cohesive) interaction.
     YadeJcfpm(YadeJcfpm),
+    /// LAMMPS (22 Jul 2025) `pair_style granular`.
+    LammpsGranular(LammpsGranular),
 }
 
 impl ContactModel {
@@ -189,6 +207,7 @@ impl ContactModel {
             ContactModel::LiggghtsHertz(l) => l.stiffness(kin),
             ContactModel::YadeFrict(l) => l.stiffness(kin),
             ContactModel::YadeJcfpm(l) => l.stiffness(kin),
+            ContactModel::LammpsGranular(l) => l.stiffness(kin),
         }
     }
     /// Strain energy stored in the pair, J.
@@ -205,6 +224,7 @@ impl ContactModel {
             ContactModel::LiggghtsHertz(l) => l.strain_energy(kin, state),
             ContactModel::YadeFrict(l) => l.strain_energy(kin, state),
             ContactModel::YadeJcfpm(l) => l.contact_energy(kin, state),
+            ContactModel::LammpsGranular(l) => l.strain_energy(kin, state),
         }
     }
     /// Name of the law.
@@ -215,12 +235,13 @@ impl ContactModel {
             ContactModel::LiggghtsHertz(_) => LiggghtsHertz::NAME,
             ContactModel::YadeFrict(_) => YadeFrict::NAME,
             ContactModel::YadeJcfpm(_) => YadeJcfpm::NAME,
+            ContactModel::LammpsGranular(_) => LammpsGranular::NAME,
         }
     }
     /// Whether [`ContactModel::apply`] reads the increments and the frame
     /// transport of a pair that does not touch. No law does: apart, the
-    /// linear contact clears its history, LIGGGHTS's keep it and YADE's
-    /// erase the interaction, so the engine need not compute them.
+    /// linear contact and LAMMPS's clear their history, LIGGGHTS's keep it
+    /// and YADE's erase the interaction, so the engine need not compute them.
     #[inline]
     pub fn reads_increments_apart(&self) -> bool {
         match self {
@@ -228,7 +249,8 @@ impl ContactModel {
             | ContactModel::LiggghtsHooke(_)
             | ContactModel::LiggghtsHertz(_)
             | ContactModel::YadeFrict(_)
-            | ContactModel::YadeJcfpm(_) => false,
+            | ContactModel::YadeJcfpm(_)
+            | ContactModel::LammpsGranular(_) => false,
         }
     }
     /// Whether the pair is in contact: the spheres overlap, except for
@@ -241,13 +263,20 @@ impl ContactModel {
             _ => kin.touching(),
         }
     }
+    /// Whether the law computes from the raw body states
+    /// ([`PairKinematics::bodies`]), as a peer does, so that the engine
+    /// fills them in (touching or not: the law decides contact itself).
+    #[inline]
+    pub fn reads_bodies(&self) -> bool {
+        matches!(self, ContactModel::LammpsGranular(_))
+    }
     /// Whether the law reads the relative velocity (damping), so that the
     /// engine computes it also at set-up and when recording.
     #[inline]
     pub fn reads_velocity(&self) -> bool {
         match self {
             ContactModel::Linear(_) | ContactModel::YadeFrict(_) | ContactModel::YadeJcfpm(_) => false,
-            ContactModel::LiggghtsHooke(_) | ContactModel::LiggghtsHertz(_) => true,
+            ContactModel::LiggghtsHooke(_) | ContactModel::LiggghtsHertz(_) | ContactModel::LammpsGranular(_) => true,
         }
     }
     /// Advances one pair.
@@ -259,6 +288,7 @@ impl ContactModel {
             ContactModel::LiggghtsHertz(l) => l.apply(kin, state),
             ContactModel::YadeFrict(l) => l.apply(kin, state),
             ContactModel::YadeJcfpm(l) => l.apply(kin, state),
+            ContactModel::LammpsGranular(l) => l.apply(kin, state),
         }
     }
     /// [`ContactModel::apply`] for the pair loops of scenes without YADE's
@@ -297,6 +327,7 @@ impl ContactModel {
             ContactModel::LiggghtsHertz(l) => l.report(kin, state),
             ContactModel::YadeFrict(l) => l.report(kin, state),
             ContactModel::YadeJcfpm(l) => l.report(kin, state),
+            ContactModel::LammpsGranular(l) => l.report(kin, state),
         }
     }
 }
@@ -312,6 +343,8 @@ pub enum BondModel {
     YadeCohFrict(YadeCohFrict),
     /// YADE 2023.02a JCFpm bond.
     YadeJcfpm(YadeJcfpmBond),
+    /// LAMMPS (22 Jul 2025) `bond_style bpm/rotational`.
+    LammpsBpmRotational(LammpsBpmRotational),
 }
 
 impl BondModel {
@@ -322,14 +355,16 @@ impl BondModel {
             BondModel::DingZhang(_) => DingZhang::NAME,
             BondModel::YadeCohFrict(_) => YadeCohFrict::NAME,
             BondModel::YadeJcfpm(_) => YadeJcfpmBond::NAME,
+            BondModel::LammpsBpmRotational(_) => LammpsBpmRotational::NAME,
         }
     }
-    /// The elastic part shared by the parallel-bond laws (`None` for YADE's).
+    /// The elastic part shared by the parallel-bond laws (`None` for YADE's
+    /// and `lammps_bpm_rotational`, whose springs are their own).
     pub fn elastic(&self) -> Option<&parallel_bond::BondElastic> {
         match self {
             BondModel::ParallelBond(b) => Some(&b.elastic),
             BondModel::DingZhang(b) => Some(&b.elastic),
-            BondModel::YadeCohFrict(_) | BondModel::YadeJcfpm(_) => None,
+            BondModel::YadeCohFrict(_) | BondModel::YadeJcfpm(_) | BondModel::LammpsBpmRotational(_) => None,
         }
     }
     /// Whether the law goes on acting on its bond after the bond broke (in
@@ -344,7 +379,7 @@ impl BondModel {
     /// for the other laws).
     pub fn init_state(&self, state: &mut BondState) {
         match self {
-            BondModel::ParallelBond(_) | BondModel::DingZhang(_) => {}
+            BondModel::ParallelBond(_) | BondModel::DingZhang(_) | BondModel::LammpsBpmRotational(_) => {}
             BondModel::YadeCohFrict(b) => b.init(state),
             BondModel::YadeJcfpm(b) => b.init(state),
         }
@@ -354,7 +389,7 @@ impl BondModel {
     /// engine reads from [`BondModel::elastic`]).
     pub fn yade_stiffness(&self, kin: &PairKinematics) -> Option<(f64, f64, f64)> {
         match self {
-            BondModel::ParallelBond(_) | BondModel::DingZhang(_) => None,
+            BondModel::ParallelBond(_) | BondModel::DingZhang(_) | BondModel::LammpsBpmRotational(_) => None,
             BondModel::YadeCohFrict(b) => Some(b.stiffness(kin)),
             BondModel::YadeJcfpm(b) => {
                 let (kn, ks) = b.0.stiffness(kin);
@@ -366,19 +401,45 @@ impl BondModel {
     /// parallel-bond laws).
     pub fn yade_strain_energy(&self, kin: &PairKinematics, state: &BondState) -> Option<f64> {
         match self {
-            BondModel::ParallelBond(_) | BondModel::DingZhang(_) => None,
+            BondModel::ParallelBond(_) | BondModel::DingZhang(_) | BondModel::LammpsBpmRotational(_) => None,
             BondModel::YadeCohFrict(b) => Some(b.strain_energy(kin, state)),
             BondModel::YadeJcfpm(b) => Some(b.0.bond_energy(kin, state)),
         }
     }
-    /// Advances one bond.
+    /// Whether the law computes from the raw body states and orientations
+    /// ([`PairKinematics::bodies`]), so that the engine fills them in.
     #[inline]
+    pub fn reads_bodies(&self) -> bool {
+        matches!(self, BondModel::LammpsBpmRotational(_))
+    }
+    /// Whether the law's force acts at the middle of the centre line (its
+    /// shear torques are those of that lever arm) rather than at the
+    /// contact point.
+    #[inline]
+    pub fn acts_at_midpoint(&self) -> bool {
+        matches!(self, BondModel::LammpsBpmRotational(_))
+    }
+    /// Whether the pair's frictional contact law acts in parallel with the
+    /// intact bond (every law but `lammps_bpm_rotational` with
+    /// `overlay_pair = false`, which excludes it while the bond holds and
+    /// at the step it breaks, as LAMMPS's special bonds do).
+    #[inline]
+    pub fn overlays_contact(&self) -> bool {
+        match self {
+            BondModel::LammpsBpmRotational(b) => b.overlay_pair,
+            _ => true,
+        }
+    }
+    /// Advances one bond. Always inlined in the bond loop, as it was with
+    /// the two native laws alone (the LAMMPS law's body is kept out of line).
+    #[inline(always)]
     pub fn apply(&self, kin: &PairKinematics, state: &mut BondState) -> Response {
         match self {
             BondModel::ParallelBond(b) => b.apply(kin, state),
             BondModel::DingZhang(b) => b.apply(kin, state),
             BondModel::YadeCohFrict(b) => b.apply(kin, state),
             BondModel::YadeJcfpm(b) => b.apply(kin, state),
+            BondModel::LammpsBpmRotational(b) => b.apply(kin, state),
         }
     }
     /// [`BondModel::apply`] for the bond loops of scenes without YADE's
@@ -413,6 +474,7 @@ impl BondModel {
             BondModel::DingZhang(b) => b.report(kin, state),
             BondModel::YadeCohFrict(b) => b.report(kin, state),
             BondModel::YadeJcfpm(b) => b.report(kin, state),
+            BondModel::LammpsBpmRotational(b) => b.report(kin, state),
         }
     }
 }
