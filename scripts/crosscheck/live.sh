@@ -51,7 +51,7 @@ echo "ran $(wc -l < "$jobs_file") peer jobs in $((peer_end - start)) s"
 cargo build --release --quiet || exit 1
 names=()
 [ $# -gt 0 ] && names=("${cases[@]}")
-./target/release/bondlab crosscheck "${names[@]}" --reference "$OUT/reference" --out "$OUT/report" || status=1
+./target/release/bondlab crosscheck "${names[@]}" --strict --reference "$OUT/reference" --out "$OUT/report" || status=1
 "$PY" scripts/crosscheck/plot.py "$OUT/report" || status=1
 echo "live cross-check done in $(( $(date +%s) - start )) s; report: $OUT/report/report.md"
 exit $status
