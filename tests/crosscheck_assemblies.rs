@@ -17,29 +17,15 @@ fn assert_agrees_inside_its_window(case_name: &str, peer: &str) {
     let case = Case::find(&root(), case_name).unwrap();
     let o = replay(&case, peer, &root().join("reference")).unwrap_or_else(|e| panic!("{e}"));
     let mut line = format!(
-        "{case_name} ({peer}): within 1e-9 until step {:?}; largest relative error at steps:",
-        o.agrees_until
+        "{case_name} ({peer}): within {:e} until step {:?}; largest relative error at steps:",
+        o.tolerance.relative, o.agrees_until
     );
     for (step, e) in o.step_errors.iter().step_by((o.step_errors.len() / 12).max(1)) {
         line += &format!(" {step}:{e:.1e}");
     }
     println!("{line}");
-    assert!(
-        o.mismatches.is_empty(),
-        "{case_name}: {:?}",
-        &o.mismatches[..o.mismatches.len().min(5)]
-    );
-    for f in &o.families {
-        println!("  {:<12} max rel {:.3e} (step {})", f.family, f.max_rel, f.at_step);
-        assert!(
-            f.max_rel <= o.tolerance.relative,
-            "{case_name}: {} differs from {peer} by {:e} (relative) at step {}, inside the window (to step {})",
-            f.family,
-            f.max_rel,
-            f.at_step,
-            o.compared_until
-        );
-    }
+    print!("{}", o.summary());
+    o.verdict().unwrap_or_else(|e| panic!("{e}"));
     assert!(
         o.steps_compared > 10,
         "{case_name}: a window of {} recorded steps",

@@ -27,27 +27,9 @@ fn native(case_name: &str, fit: BpmFit) -> Outcome {
     replay_scene(&case, "lammps", &root().join("reference"), scene).unwrap_or_else(|e| panic!("{e}"))
 }
 
-fn assert_within(case_name: &str, o: &Outcome) {
-    for f in &o.families {
-        println!(
-            "{case_name}: {:<12} max rel {:.3e} (step {})",
-            f.family, f.max_rel, f.at_step
-        );
-    }
-    assert!(
-        o.mismatches.is_empty(),
-        "{case_name}: {:?}",
-        &o.mismatches[..o.mismatches.len().min(5)]
-    );
-    for f in &o.families {
-        assert!(
-            f.max_rel <= o.tolerance.relative,
-            "{case_name}: {} differs from LAMMPS by {:e} (relative) at step {}",
-            f.family,
-            f.max_rel,
-            f.at_step
-        );
-    }
+fn assert_within(label: &str, o: &Outcome) {
+    print!("{label}: {}", o.summary());
+    o.verdict().unwrap_or_else(|e| panic!("{label}: {e}"));
 }
 
 #[test]

@@ -16,26 +16,8 @@ fn root() -> PathBuf {
 fn assert_agrees(case_name: &str) {
     let case = Case::find(&root(), case_name).unwrap();
     let o = replay(&case, "liggghts", &root().join("reference")).unwrap_or_else(|e| panic!("{e}"));
-    for f in &o.families {
-        println!(
-            "{case_name}: {:<12} max rel {:.3e} (step {})",
-            f.family, f.max_rel, f.at_step
-        );
-    }
-    assert!(
-        o.mismatches.is_empty(),
-        "{case_name}: {:?}",
-        &o.mismatches[..o.mismatches.len().min(5)]
-    );
-    for f in &o.families {
-        assert!(
-            f.max_rel <= o.tolerance.relative,
-            "{case_name}: {} differs from LIGGGHTS by {:e} (relative) at step {}",
-            f.family,
-            f.max_rel,
-            f.at_step
-        );
-    }
+    print!("{}", o.summary());
+    o.verdict().unwrap_or_else(|e| panic!("{e}"));
 }
 
 #[test]

@@ -16,26 +16,8 @@ fn root() -> PathBuf {
 fn assert_agrees(case_name: &str) {
     let case = Case::find(&root(), case_name).unwrap();
     let o = replay(&case, "yade", &root().join("reference")).unwrap_or_else(|e| panic!("{e}"));
-    for f in &o.families {
-        println!(
-            "{case_name}: {:<12} max rel {:.3e} (step {})",
-            f.family, f.max_rel, f.at_step
-        );
-    }
-    assert!(
-        o.mismatches.is_empty(),
-        "{case_name}: {:?}",
-        &o.mismatches[..o.mismatches.len().min(5)]
-    );
-    for f in &o.families {
-        assert!(
-            f.max_rel <= o.tolerance.relative,
-            "{case_name}: {} differs from YADE by {:e} (relative) at step {}",
-            f.family,
-            f.max_rel,
-            f.at_step
-        );
-    }
+    print!("{}", o.summary());
+    o.verdict().unwrap_or_else(|e| panic!("{e}"));
 }
 
 #[test]
@@ -187,26 +169,8 @@ fn assert_native_agrees(case_name: &str, until: Option<u64>) {
         r.compare_until = u;
     }
     let o = replay_scene(&case, "yade", &root().join("reference"), r).unwrap_or_else(|e| panic!("{e}"));
-    for f in &o.families {
-        println!(
-            "{case_name} (native): {:<12} max rel {:.3e} (step {})",
-            f.family, f.max_rel, f.at_step
-        );
-    }
-    assert!(
-        o.mismatches.is_empty(),
-        "{case_name}: {:?}",
-        &o.mismatches[..o.mismatches.len().min(5)]
-    );
-    for f in &o.families {
-        assert!(
-            f.max_rel <= o.tolerance.relative,
-            "{case_name}: the native law's {} differs from YADE by {:e} (relative) at step {}",
-            f.family,
-            f.max_rel,
-            f.at_step
-        );
-    }
+    print!("(native) {}", o.summary());
+    o.verdict().unwrap_or_else(|e| panic!("native law: {e}"));
 }
 
 #[test]

@@ -99,6 +99,34 @@ impl Outcome {
     pub fn passed(&self) -> bool {
         self.mismatches.is_empty() && self.max_rel() <= self.tolerance.relative
     }
+    /// `Ok` if [`Outcome::passed`], else what failed first, in words: the
+    /// first mismatches, or the family over the tolerance, by how much and
+    /// where.
+    pub fn verdict(&self) -> Result<(), String> {
+        if !self.mismatches.is_empty() {
+            let first = &self.mismatches[..self.mismatches.len().min(5)];
+            return Err(format!("{} against {}: {first:?}", self.case, self.peer));
+        }
+        match self.families.iter().find(|f| f.max_rel > self.tolerance.relative) {
+            None => Ok(()),
+            Some(f) => Err(format!(
+                "{} against {}: {} differs by {:e} (relative) at step {}, beyond {:e} (judged to step {})",
+                self.case, self.peer, f.family, f.max_rel, f.at_step, self.tolerance.relative, self.compared_until
+            )),
+        }
+    }
+    /// One line per family: its largest relative error and where.
+    pub fn summary(&self) -> String {
+        self.families
+            .iter()
+            .map(|f| {
+                format!(
+                    "{} ({}): {:<12} max rel {:.3e} (step {})\n",
+                    self.case, self.peer, f.family, f.max_rel, f.at_step
+                )
+            })
+            .collect()
+    }
 }
 
 /// Rows of a reference CSV, by step.

@@ -138,8 +138,10 @@ pub const ASSEMBLY_WINDOWS: &[(&str, &str, u64)] = &[
     // Not growth but LAMMPS's acos (docs/peers/lammps.md, section 7): the
     // free atoms start from rest, so bond angles pass through 1e-6 to 1e-3
     // rad (691 of 18,009 bond-steps, the reference's provenance), where
-    // acos turns a last-bit difference of a cosine into ~1e-16/angle. 4e-9
-    // at step 160, then 1e-8 to 6.1e-7, bounded, to the end.
+    // acos turns a last-bit difference of a cosine into ~1e-16/angle. Pair
+    // forces agree to 3e-15 until step 120; from 130 such angles appear
+    // (1e-10), 4.2e-9 at 160 (the last step within 1e-8), then 1e-9 to
+    // 6.1e-7, bounded, to the end.
     ("lammps_bpm_chain_bending", "lammps", 160),
     // 8 spheres on a plate: at most 1.3e-13 over the whole run.
     ("lammps_hertz_mindlin_cluster_impact", "lammps", 1000),
