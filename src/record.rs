@@ -95,24 +95,29 @@ pub const UNITS: &[(&str, &str, &str, &str)] = &[
     ("breaks.csv", "step,time", "1,s", "step at which the bond broke"),
     ("breaks.csv", "id_a,id_b", "1", "bonded pair"),
     ("breaks.csv", "law", "-", "bond law"),
-    ("breaks.csv", "mode", "-", "tension | shear"),
+    (
+        "breaks.csv",
+        "mode",
+        "-",
+        "tension | shear | plastic_tension (yade_cohfrict) | bending | twisting (lammps_bpm_rotational: the largest term of its measure)",
+    ),
     (
         "breaks.csv",
         "sigma",
         "Pa",
-        "normal stress at failure as the law defines it, tension positive",
+        "normal stress at failure as the law defines it, tension positive (lammps_bpm_rotational: the bond force Fr in N)",
     ),
     (
         "breaks.csv",
         "tau",
         "Pa",
-        "shear stress at failure as the law defines it",
+        "shear stress at failure as the law defines it (lammps_bpm_rotational: abs(Fs) in N)",
     ),
     (
         "breaks.csv",
         "strength",
         "Pa",
-        "strength crossed: tensile strength, or shear strength at the current normal stress",
+        "strength crossed: tensile strength, or shear strength at the current normal stress (lammps_bpm_rotational: its breakage measure B, 1)",
     ),
     ("energy.csv", "step,time", "1,s", "as above"),
     (
