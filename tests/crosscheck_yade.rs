@@ -141,7 +141,7 @@ fn jcfpm_different_types_are_frictional_from_the_start_matches_yade() {
 /// `python3 scripts/peers/yade/mirror_reference.py DIR`, then
 /// `YADE_MIRROR_REF=DIR cargo test --release --test crosscheck_yade -- --ignored`.
 #[test]
-#[ignore]
+#[ignore = "needs YADE_MIRROR_REF: references written by scripts/peers/yade/mirror_reference.py"]
 fn agrees_with_the_python_mirror_to_round_off() {
     let dir = PathBuf::from(
         std::env::var("YADE_MIRROR_REF")
