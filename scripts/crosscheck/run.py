@@ -124,19 +124,7 @@ def run_assembly(case, peer, out_root, work=None, quiet=False):
                         "%.3g (bound %g)" % (integ["velocity_residual"], integ["angular_velocity_residual"],
                                              BALANCE_BOUND))
     prov["expect"] = {"declared": case.expect, "problems": problems}
-    d = os.path.join(out_root, peer)
-    os.makedirs(d, exist_ok=True)
-    files = {}
-    for kind, hdr, rows in (("contacts", schema.CONTACT_COLS, crow), ("particles", schema.PARTICLE_COLS, prow)):
-        p = os.path.join(d, "%s.%s.csv" % (case.name, kind))
-        schema.write_csv(p, hdr, schema.subsample(rows, case.nsteps, case.every))
-        files[kind] = {"path": os.path.relpath(p, common.ROOT) if p.startswith(common.ROOT) else p,
-                       "sha256": common.sha256_file(p)}
-    prov["outputs"] = files
-    prov["work_dir"] = wd if work else None
-    with open(os.path.join(d, "%s.provenance.json" % case.name), "w") as fh:
-        json.dump(prov, fh, indent=1, sort_keys=False)
-        fh.write("\n")
+    write_reference(case, peer, out_root, prov, crow, prow, wd if work else None)
     if not work:
         shutil.rmtree(wd, ignore_errors=True)
     if not quiet:
@@ -150,6 +138,24 @@ def run_assembly(case, peer, out_root, work=None, quiet=False):
     if problems:
         common.fail(case, peer, "; ".join(problems))
     return prov
+
+
+def write_reference(case, peer, out_root, prov, crow, prow, kept_work_dir):
+    """<out_root>/<peer>/<case>.{contacts,particles}.csv (subsampled to the case's [output].every) and
+    .provenance.json, with the outputs' paths and hashes added to prov."""
+    d = os.path.join(out_root, peer)
+    os.makedirs(d, exist_ok=True)
+    files = {}
+    for kind, hdr, rows in (("contacts", schema.CONTACT_COLS, crow), ("particles", schema.PARTICLE_COLS, prow)):
+        p = os.path.join(d, "%s.%s.csv" % (case.name, kind))
+        schema.write_csv(p, hdr, schema.subsample(rows, case.nsteps, case.every))
+        files[kind] = {"path": os.path.relpath(p, common.ROOT) if p.startswith(common.ROOT) else p,
+                       "sha256": common.sha256_file(p)}
+    prov["outputs"] = files
+    prov["work_dir"] = kept_work_dir
+    with open(os.path.join(d, "%s.provenance.json" % case.name), "w") as fh:
+        json.dump(prov, fh, indent=1, sort_keys=False)
+        fh.write("\n")
 
 
 def run_one(case, peer, out_root, work=None, with_mirror=True, quiet=False):
@@ -249,19 +255,7 @@ def run_one(case, peer, out_root, work=None, with_mirror=True, quiet=False):
                                 "trap of docs/peers/lammps.md, section 7" % (name, a["steps_1e-6_to_1e-3"], a["min_active"]))
     prov["expect"] = {"declared": case.expect, "problems": problems}
 
-    d = os.path.join(out_root, peer)
-    os.makedirs(d, exist_ok=True)
-    files = {}
-    for kind, hdr, rows in (("contacts", schema.CONTACT_COLS, crow), ("particles", schema.PARTICLE_COLS, prow)):
-        p = os.path.join(d, "%s.%s.csv" % (case.name, kind))
-        schema.write_csv(p, hdr, schema.subsample(rows, case.nsteps, case.every))
-        files[kind] = {"path": os.path.relpath(p, common.ROOT) if p.startswith(common.ROOT) else p,
-                       "sha256": common.sha256_file(p)}
-    prov["outputs"] = files
-    prov["work_dir"] = wd if work else None
-    with open(os.path.join(d, "%s.provenance.json" % case.name), "w") as fh:
-        json.dump(prov, fh, indent=1, sort_keys=False)
-        fh.write("\n")
+    write_reference(case, peer, out_root, prov, crow, prow, wd if work else None)
     if not work:
         shutil.rmtree(wd, ignore_errors=True)
     if not quiet:
