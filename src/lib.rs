@@ -18,6 +18,7 @@ pub mod engine;
 pub mod error;
 pub mod geometry;
 pub mod integrate;
+pub mod lab;
 pub mod laws;
 pub mod model;
 pub mod record;

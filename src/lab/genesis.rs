@@ -1,0 +1,1 @@
+//! Specimen genesis (placeholder until the genesis lands).

@@ -1,0 +1,1 @@
+//! PNG plots of a test (placeholder until the plots land).
