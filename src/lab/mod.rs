@@ -10,8 +10,12 @@
 //! [`plot`] and [`vtk`] draw it.
 
 pub mod genesis;
+pub mod lattice;
+pub mod law;
+pub mod measure;
 pub mod plot;
 pub mod specimen;
+pub mod test;
 pub mod vtk;
 
 use serde::{Deserialize, Serialize};

@@ -1,0 +1,57 @@
+//! The laboratory tests measured against closed forms on regular lattices.
+
+use bondlab::lab::lattice::{Lattice, lattice_specimen};
+use bondlab::lab::law::LawFile;
+use bondlab::lab::test::{LabTest, TestKind, TestOptions};
+
+/// Unbreakable normal-stiffness-dominated bonds, no parallel contact.
+fn elastic_law(modulus: f64, platen: f64) -> LawFile {
+    LawFile::parse(&format!(
+        r#"
+[grain]
+density = 2650.0
+[contact]
+law = "none"
+[bond]
+law = "parallel_bond"
+modulus = {modulus:e}
+stiffness_ratio = 1e9
+tensile_strength = 1e30
+shear_strength = 1e30
+[platen]
+modulus = {platen:e}
+[simulation]
+local_damping = 0.7
+"#
+    ))
+    .unwrap()
+}
+
+#[test]
+fn simple_cubic_column_modulus_is_the_series_of_its_springs_and_poisson_is_zero() {
+    let (r, eb, ep) = (1e-3, 10e9, 10e9);
+    let [nx, ny, nz] = [4u32, 4, 8];
+    let spec = lattice_specimen(Lattice::SimpleCubic, [nx, ny, nz], r).unwrap();
+    let opts = TestOptions {
+        strain_rate: 0.05,
+        strain_limit: Some(1e-4),
+        ramp_strain: 1e-5,
+        record_every: 10,
+        plots: false,
+        vtk: false,
+        ..TestOptions::default()
+    };
+    let test = LabTest::new(TestKind::Ucs, &spec, &elastic_law(eb, ep), &opts).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let s = test.run(dir.path(), true).unwrap();
+    let pi = std::f64::consts::PI;
+    let (kb, kw) = (eb * pi * r / 2.0, ep * pi * r);
+    let compliance = (nz as f64 - 1.0) / kb + 2.0 / kw;
+    let expected = (nz as f64 * 2.0 * r) / (4.0 * r * r * compliance);
+    let m = s.moduli.unwrap();
+    let err = (m.young_modulus / expected - 1.0).abs();
+    println!("E measured {:.6e} expected {:.6e} rel err {err:.2e}, nu {:.3e}", m.young_modulus, expected, m.poisson_ratio);
+    assert!(err < 1e-3, "E {} vs {expected}: {err:e}", m.young_modulus);
+    assert!(m.poisson_ratio.abs() < 1e-3, "nu {}", m.poisson_ratio);
+    assert_eq!(s.cracks.total, 0);
+}
