@@ -55,3 +55,4 @@ fn simple_cubic_column_modulus_is_the_series_of_its_springs_and_poisson_is_zero(
     assert!(m.poisson_ratio.abs() < 1e-3, "nu {}", m.poisson_ratio);
     assert_eq!(s.cracks.total, 0);
 }
+
