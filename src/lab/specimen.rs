@@ -158,6 +158,14 @@ pub struct GenesisReport {
     pub iterations: u64,
     /// Wall time of the genesis, s (not part of any hash).
     pub wall_time_s: f64,
+    /// Largest sphere-wall overlap at the end of the genesis, as a fraction
+    /// of the sphere's radius (0 when the sphere is wholly inside).
+    #[serde(default)]
+    pub max_wall_overlap_ratio: f64,
+    /// Unbalanced-force ratio at the end of the genesis (mean |net force|
+    /// over the mean contact force, wall contacts included).
+    #[serde(default)]
+    pub unbalanced_ratio: f64,
 }
 
 /// A bonded specimen, as written to and read from a specimen file.
