@@ -6,6 +6,8 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+mod lab_cli;
+
 #[derive(Parser)]
 #[command(
     name = "bondlab",
@@ -13,6 +15,10 @@ use std::process::ExitCode;
     about = "Bonded particle models of rock, with verified bond and contact laws"
 )]
 struct Cli {
+    /// Threads of the force pass (default: every core). Results are
+    /// bit-identical for any count.
+    #[arg(long, global = true)]
+    threads: Option<usize>,
     #[command(subcommand)]
     command: Command,
 }
@@ -41,17 +47,78 @@ enum Command {
         #[arg(long)]
         force_dt: bool,
     },
-    /// Run the embedded default scene: a small bonded column pulled to failure.
+    /// The embedded default: a UCS test of a bonded Ding & Zhang specimen of
+    /// about 2,000 grains (made once, then reused from the output directory).
     Demo {
         /// Output directory (created if needed).
         #[arg(long, default_value = "out/demo")]
         out: PathBuf,
-        /// No progress bar.
+        /// No progress output.
         #[arg(long, short)]
         quiet: bool,
-        /// Print the embedded scene instead of running it.
+        /// Print the embedded scene (a bonded column pulled to failure, a
+        /// template for `bondlab run`) instead of running the demo.
         #[arg(long)]
         print_scene: bool,
+        /// Print the embedded law file (a template for `bondlab test --law`).
+        #[arg(long)]
+        print_law: bool,
+    },
+    /// Make a bonded specimen: a dense random packing in a vessel (or an
+    /// imported one), floaters removed, bonds installed; written as a
+    /// specimen file that every test reads.
+    Genesis {
+        /// A TOML file with a `[specimen]` table (and `[import]` for
+        /// --import); the embedded default (a 50 x 100 mm cylinder of 2,000
+        /// grains) when left out.
+        spec: Option<PathBuf>,
+        /// The specimen file to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Import an external packing (lines of `x y z r`, as YADE or PFC
+        /// export them) through the same equilibration, floater removal
+        /// and bonding.
+        #[arg(long)]
+        import: Option<PathBuf>,
+        /// Override the particle count.
+        #[arg(long)]
+        count: Option<u64>,
+        /// Override the seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Print the embedded default `[specimen]` table and exit.
+        #[arg(long)]
+        print_default: bool,
+    },
+    /// Run a laboratory test (ucs, tension, brazilian, triaxial) on a
+    /// specimen file; writes curve.csv, cracks.csv, summary.json, plots and VTK.
+    Test {
+        /// ucs, tension, brazilian or triaxial.
+        kind: String,
+        /// The specimen file (from `bondlab genesis`).
+        specimen: PathBuf,
+        /// The law file (default: the embedded Ding & Zhang law; see `bondlab demo --print-law`).
+        #[arg(long)]
+        law: Option<PathBuf>,
+        /// A TOML file with a `[test]` table of options.
+        #[arg(long)]
+        options: Option<PathBuf>,
+        /// Output directory (default: out/<kind>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Axial strain rate, 1/s (overrides the options file).
+        #[arg(long)]
+        strain_rate: Option<f64>,
+        /// Confining stresses of a triaxial series, Pa, comma separated
+        /// (one test each, and the Mohr-Coulomb envelope of their peaks).
+        #[arg(long, value_delimiter = ',')]
+        confinement: Vec<f64>,
+        /// Seed of the per-bond strength draws (overrides the options file).
+        #[arg(long)]
+        bond_seed: Option<u64>,
+        /// No progress output.
+        #[arg(long, short)]
+        quiet: bool,
     },
     /// Replay the cross-check cases through bondlab and compare them with
     /// the peers' references; write a report (table and histories).
@@ -92,7 +159,15 @@ fn main() -> ExitCode {
     // The main thread works in rayon's pool, so a parallel loop of the
     // engine starts at once instead of waiting for a sleeping worker to wake
     // (which takes about half a millisecond on this kind of machine).
-    let _ = rayon::ThreadPoolBuilder::new().use_current_thread().build_global();
+    let mut pool = rayon::ThreadPoolBuilder::new().use_current_thread();
+    if let Some(n) = cli.threads {
+        if n == 0 {
+            eprintln!("bondlab: --threads must be at least 1");
+            return ExitCode::from(2);
+        }
+        pool = pool.num_threads(n);
+    }
+    let _ = pool.build_global();
     match cli.command {
         Command::Run {
             scene,
@@ -144,22 +219,47 @@ fn main() -> ExitCode {
             out,
             quiet,
             print_scene,
+            print_law,
         } => {
             if print_scene {
                 say!("{}", DEFAULT_SCENE.trim_end());
                 return ExitCode::SUCCESS;
             }
-            let scene = Scene::parse(DEFAULT_SCENE).expect("the embedded scene parses");
-            let opts = RunOptions {
-                quiet,
-                force_time_step: false,
-            };
-            finish(
-                runner::run(&scene, "embedded default", &out, &opts),
-                &out,
-                "embedded default",
-            )
+            if print_law {
+                say!("{}", bondlab::lab::law::DEFAULT_LAW.trim_end());
+                return ExitCode::SUCCESS;
+            }
+            lab_cli::demo(&out, quiet)
         }
+        Command::Genesis {
+            spec,
+            out,
+            import,
+            count,
+            seed,
+            print_default,
+        } => lab_cli::genesis(spec.as_deref(), &out, import.as_deref(), count, seed, print_default),
+        Command::Test {
+            kind,
+            specimen,
+            law,
+            options,
+            out,
+            strain_rate,
+            confinement,
+            bond_seed,
+            quiet,
+        } => lab_cli::test(lab_cli::TestArgs {
+            kind: &kind,
+            specimen: &specimen,
+            law: law.as_deref(),
+            options: options.as_deref(),
+            out: out.as_deref(),
+            strain_rate,
+            confinement: &confinement,
+            bond_seed,
+            quiet,
+        }),
     }
 }
 
