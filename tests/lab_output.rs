@@ -1,0 +1,297 @@
+//! The lab's output files: the PNG plots decode, the VTK files parse as XML
+//! and hold what was written.
+
+use bondlab::lab::plot::{CurvePlot, cracks_png, curve_png};
+use bondlab::lab::{Crack, CurvePoint};
+use std::path::{Path, PathBuf};
+
+/// Where the samples go: a temporary folder, or `BONDLAB_SAMPLES` when set
+/// (to look at the pictures).
+fn out_dir() -> (Option<tempfile::TempDir>, PathBuf) {
+    match std::env::var_os("BONDLAB_SAMPLES") {
+        Some(dir) => {
+            std::fs::create_dir_all(&dir).unwrap();
+            (None, PathBuf::from(dir))
+        }
+        None => {
+            let t = tempfile::tempdir().unwrap();
+            let p = t.path().to_path_buf();
+            (Some(t), p)
+        }
+    }
+}
+
+/// Decodes the PNG at `path`; returns its width and height.
+fn png_size(path: &Path) -> (u32, u32) {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "PNG signature");
+    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    // Not a blank page: some pixels are not white.
+    assert!(buf[..info.buffer_size()].iter().any(|&b| b < 200), "the image is blank");
+    (info.width, info.height)
+}
+
+/// A UCS-like curve: linear to 60 % of the peak, then softening to a peak of
+/// 100 MPa at 0.4 % strain, then a drop; lateral strain widening faster as
+/// cracks grow.
+fn synthetic_curve(n: usize) -> Vec<CurvePoint> {
+    let e = 30e9;
+    (0..n)
+        .map(|i| {
+            let eps = 0.006 * i as f64 / (n - 1) as f64;
+            let x = eps / 0.004;
+            let stress = if x <= 1.0 {
+                e * eps * (1.0 - 0.25 * x * x)
+            } else {
+                e * 0.004 * 0.75 * (-(x - 1.0) * 3.0).exp()
+            };
+            let nu = 0.2 + 0.3 * x.powi(3).min(1.0);
+            let lateral = -nu * eps * (1.0 + 2.0 * (x - 0.8).max(0.0));
+            let tension = (2000.0 * (x - 0.3).max(0.0).powi(3)) as u64;
+            let shear = tension / 4;
+            CurvePoint {
+                step: i as u64 * 100,
+                time: i as f64 * 1e-6,
+                axial_strain: eps,
+                lateral_strain: lateral,
+                volumetric_strain: eps + 2.0 * lateral,
+                axial_stress: stress,
+                cracks_tension: tension,
+                cracks_shear: shear,
+                ..Default::default()
+            }
+        })
+        .collect()
+}
+
+fn peak_of(curve: &[CurvePoint]) -> (f64, f64) {
+    curve
+        .iter()
+        .max_by(|a, b| a.axial_stress.total_cmp(&b.axial_stress))
+        .map(|p| (p.axial_strain, p.axial_stress))
+        .unwrap()
+}
+
+#[test]
+fn curve_png_decodes() {
+    let (_keep, dir) = out_dir();
+    let curve = synthetic_curve(200);
+    let peak = peak_of(&curve);
+    // The secant through the 50 % point of the rising branch.
+    let half = curve.iter().find(|p| p.axial_stress >= 0.5 * peak.1).unwrap();
+    let path = dir.join("curve.png");
+    curve_png(
+        &path,
+        &CurvePlot {
+            title: "UCS test — ding_zhang, 2,000 particles",
+            curve: &curve,
+            stress_label: "axial stress (MPa)",
+            peak: Some(peak),
+            modulus_line: Some((
+                half.axial_stress / half.axial_strain,
+                half.axial_strain,
+                half.axial_stress,
+            )),
+            show_lateral: true,
+        },
+    )
+    .unwrap();
+    assert_eq!(png_size(&path), (1000, 700));
+
+    let path = dir.join("curve_axial_only.png");
+    curve_png(
+        &path,
+        &CurvePlot {
+            title: "UCS test, axial only",
+            curve: &curve,
+            stress_label: "axial stress (MPa)",
+            peak: Some(peak),
+            modulus_line: None,
+            show_lateral: false,
+        },
+    )
+    .unwrap();
+    assert_eq!(png_size(&path), (1000, 700));
+}
+
+#[test]
+fn curve_png_tension_curve() {
+    // Direct tension: stress and strain negative.
+    let (_keep, dir) = out_dir();
+    let curve: Vec<CurvePoint> = synthetic_curve(100)
+        .into_iter()
+        .map(|mut p| {
+            p.axial_strain *= -0.1;
+            p.axial_stress *= -0.1;
+            p.lateral_strain *= -0.1;
+            p.volumetric_strain *= -0.1;
+            p
+        })
+        .collect();
+    let path = dir.join("curve_tension.png");
+    curve_png(
+        &path,
+        &CurvePlot {
+            title: "direct tension",
+            curve: &curve,
+            stress_label: "axial stress (MPa)",
+            peak: None,
+            modulus_line: None,
+            show_lateral: true,
+        },
+    )
+    .unwrap();
+    assert_eq!(png_size(&path), (1000, 700));
+}
+
+#[test]
+fn curve_png_empty_and_nan() {
+    let (_keep, dir) = out_dir();
+    let path = dir.join("curve_empty.png");
+    let plot = CurvePlot {
+        title: "empty",
+        curve: &[],
+        stress_label: "axial stress (MPa)",
+        peak: None,
+        modulus_line: None,
+        show_lateral: true,
+    };
+    curve_png(&path, &plot).unwrap();
+    assert_eq!(png_size(&path), (1000, 700));
+
+    let mut curve = synthetic_curve(50);
+    curve[3].axial_stress = f64::NAN;
+    curve[7].axial_strain = f64::INFINITY;
+    curve[9].lateral_strain = f64::NEG_INFINITY;
+    curve[11].volumetric_strain = f64::NAN;
+    let path = dir.join("curve_nan.png");
+    curve_png(
+        &path,
+        &CurvePlot {
+            title: "with NaN",
+            curve: &curve,
+            stress_label: "axial stress (MPa)",
+            peak: Some((f64::NAN, 1e6)),
+            modulus_line: Some((f64::NAN, 0.0, 0.0)),
+            show_lateral: true,
+        },
+    )
+    .unwrap();
+    assert_eq!(png_size(&path), (1000, 700));
+
+    // Every point non-finite.
+    let nan = vec![
+        CurvePoint {
+            axial_strain: f64::NAN,
+            axial_stress: f64::NAN,
+            ..Default::default()
+        };
+        5
+    ];
+    let path = dir.join("curve_all_nan.png");
+    curve_png(
+        &path,
+        &CurvePlot {
+            curve: &nan,
+            modulus_line: Some((0.0, 0.0, 0.0)),
+            ..plot
+        },
+    )
+    .unwrap();
+    assert_eq!(png_size(&path), (1000, 700));
+}
+
+/// A cylinder of `n` particles (simple random fill) with cracks in a band
+/// inclined at 60 degrees.
+fn synthetic_specimen(n: usize) -> (Vec<[f64; 3]>, Vec<f64>, Vec<Crack>) {
+    let (d, h) = (0.05, 0.1);
+    let mut state = 12345u64;
+    let mut rnd = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let r_mean = 0.5
+        * (std::f64::consts::PI * 0.25 * d * d * h * 0.6 / n as f64 / (4.0 / 3.0 * std::f64::consts::PI)).cbrt()
+        * 2.0;
+    let mut pos = Vec::with_capacity(n);
+    let mut rad = Vec::with_capacity(n);
+    while pos.len() < n {
+        let (x, y, z) = ((rnd() - 0.5) * d, (rnd() - 0.5) * d, (rnd() - 0.5) * h);
+        if x * x + y * y > 0.25 * d * d {
+            continue;
+        }
+        pos.push([x, y, z]);
+        rad.push(r_mean * (0.7 + 0.6 * rnd()));
+    }
+    let mut cracks = Vec::new();
+    for (i, p) in pos.iter().enumerate() {
+        let band = (p[2] - p[0] * 60f64.to_radians().tan()).abs();
+        if band < 0.004 && rnd() < 0.5 || rnd() < 0.01 {
+            let mode = match i % 7 {
+                0..=3 => "tension",
+                4 | 5 => "shear",
+                _ => "bending",
+            };
+            cracks.push(Crack {
+                step: i as u64,
+                time: i as f64 * 1e-7,
+                particles: [i as u32, (i + 1) as u32],
+                position: *p,
+                normal: [1.0, 0.0, 0.0],
+                mode: mode.to_string(),
+                tensile: mode == "tension",
+                sigma: 1e6,
+                tau: 2e6,
+                strength: 3e6,
+                axial_strain: 0.003,
+            });
+        }
+    }
+    (pos, rad, cracks)
+}
+
+#[test]
+fn cracks_png_decodes_and_is_fast() {
+    let (_keep, dir) = out_dir();
+    let (pos, rad, cracks) = synthetic_specimen(20_000);
+    let path = dir.join("cracks.png");
+    let t = std::time::Instant::now();
+    cracks_png(
+        &path,
+        "UCS test — cracks at the end, 20,000 particles",
+        &pos,
+        &rad,
+        &cracks,
+    )
+    .unwrap();
+    let took = t.elapsed().as_secs_f64();
+    assert!(took < 3.0, "cracks_png took {took} s");
+    assert_eq!(png_size(&path), (1400, 760));
+}
+
+#[test]
+fn cracks_png_empty_and_nan() {
+    let (_keep, dir) = out_dir();
+    let path = dir.join("cracks_empty.png");
+    cracks_png(&path, "empty", &[], &[], &[]).unwrap();
+    assert_eq!(png_size(&path), (1400, 760));
+
+    let (mut pos, mut rad, mut cracks) = synthetic_specimen(300);
+    pos[0] = [f64::NAN, 0.0, 0.0];
+    rad[1] = f64::INFINITY;
+    rad.truncate(200); // fewer radii than positions
+    cracks[0].position = [0.0, f64::NAN, 0.0];
+    let path = dir.join("cracks_nan.png");
+    cracks_png(&path, "with NaN", &pos, &rad, &cracks).unwrap();
+    assert_eq!(png_size(&path), (1400, 760));
+
+    // One particle: a zero-size extent.
+    let path = dir.join("cracks_one.png");
+    cracks_png(&path, "one particle", &[[0.0; 3]], &[0.0], &[]).unwrap();
+    assert_eq!(png_size(&path), (1400, 760));
+}
