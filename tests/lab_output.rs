@@ -295,3 +295,232 @@ fn cracks_png_empty_and_nan() {
     cracks_png(&path, "one particle", &[[0.0; 3]], &[0.0], &[]).unwrap();
     assert_eq!(png_size(&path), (1400, 760));
 }
+
+// ---- VTK ----
+
+use bondlab::Vec3;
+use bondlab::engine::Simulation;
+use bondlab::lab::vtk::{write_bonds, write_collection, write_cracks, write_particles};
+
+/// The bonded column of the fixtures, loaded for a few hundred steps so
+/// that forces and displacements are not zero.
+fn loaded_column() -> (Simulation, Vec<Vec3>) {
+    let text = include_str!("../fixtures/bonded_column_compression.toml");
+    let mut sim = bondlab::scene::Scene::parse(text).unwrap().build(false).unwrap().sim;
+    sim.initialize();
+    let reference = sim.particles.position.clone();
+    for _ in 0..300 {
+        sim.advance().unwrap();
+    }
+    (sim, reference)
+}
+
+/// A parsed VTK array: its name, components and values.
+struct Array {
+    name: String,
+    ty: String,
+    components: usize,
+    values: Vec<String>,
+}
+
+fn arrays(node: roxmltree::Node) -> Vec<Array> {
+    node.children()
+        .filter(|n| n.has_tag_name("DataArray"))
+        .map(|n| Array {
+            name: n.attribute("Name").unwrap_or("").to_string(),
+            ty: n.attribute("type").unwrap().to_string(),
+            components: n.attribute("NumberOfComponents").map_or(1, |c| c.parse().unwrap()),
+            values: n.text().unwrap_or("").split_whitespace().map(str::to_string).collect(),
+        })
+        .collect()
+}
+
+/// The piece of a .vtp: (points, verts, lines, point data, cell data,
+/// point coordinates), every array's length checked against its counts.
+struct Piece {
+    points: usize,
+    verts: usize,
+    lines: usize,
+    point_data: Vec<Array>,
+    cell_data: Vec<Array>,
+}
+
+impl Piece {
+    fn point(&self, name: &str) -> &Array {
+        self.point_data
+            .iter()
+            .find(|a| a.name == name)
+            .unwrap_or_else(|| panic!("no point array {name}"))
+    }
+    fn cell(&self, name: &str) -> &Array {
+        self.cell_data
+            .iter()
+            .find(|a| a.name == name)
+            .unwrap_or_else(|| panic!("no cell array {name}"))
+    }
+}
+
+fn read_vtp(path: &Path) -> Piece {
+    let text = std::fs::read_to_string(path).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let root = doc.root_element();
+    assert_eq!(root.tag_name().name(), "VTKFile");
+    assert_eq!(root.attribute("type"), Some("PolyData"));
+    let piece = root.descendants().find(|n| n.has_tag_name("Piece")).unwrap();
+    let count = |a: &str| piece.attribute(a).unwrap().parse::<usize>().unwrap();
+    let (points, verts, lines) = (count("NumberOfPoints"), count("NumberOfVerts"), count("NumberOfLines"));
+    let section = |name: &str| piece.children().find(|n| n.has_tag_name(name));
+    let point_data = section("PointData").map(arrays).unwrap_or_default();
+    let cell_data = section("CellData").map(arrays).unwrap_or_default();
+    for a in &point_data {
+        assert_eq!(a.values.len(), points * a.components, "point array {}", a.name);
+    }
+    for a in &cell_data {
+        assert_eq!(a.values.len(), (verts + lines) * a.components, "cell array {}", a.name);
+    }
+    let coords = arrays(section("Points").unwrap());
+    assert_eq!(coords.len(), 1);
+    assert_eq!(coords[0].components, 3);
+    assert_eq!(coords[0].values.len(), 3 * points);
+    for (cells, n, size) in [("Verts", verts, 1), ("Lines", lines, 2)] {
+        let Some(s) = section(cells) else {
+            assert_eq!(n, 0, "{cells} missing");
+            continue;
+        };
+        let a = arrays(s);
+        let conn = a.iter().find(|a| a.name == "connectivity").unwrap();
+        let offsets = a.iter().find(|a| a.name == "offsets").unwrap();
+        assert_eq!(conn.values.len(), n * size, "{cells} connectivity");
+        assert_eq!(offsets.values.len(), n, "{cells} offsets");
+        for v in &conn.values {
+            assert!(v.parse::<usize>().unwrap() < points, "{cells} index out of range");
+        }
+    }
+    // Every value parses as a number.
+    for a in point_data.iter().chain(&cell_data).chain(&coords) {
+        for v in &a.values {
+            assert!(v.parse::<f64>().is_ok(), "{} ({}): {v}", a.name, a.ty);
+        }
+    }
+    Piece {
+        points,
+        verts,
+        lines,
+        point_data,
+        cell_data,
+    }
+}
+
+#[test]
+fn vtk_particles() {
+    let (_keep, dir) = out_dir();
+    let (sim, reference) = loaded_column();
+    let n = sim.particles.len();
+    let path = dir.join("particles.vtp");
+    write_particles(&path, &sim, &reference).unwrap();
+    let piece = read_vtp(&path);
+    assert_eq!((piece.points, piece.verts, piece.lines), (n, n, 0));
+    let radius = piece.point("radius");
+    assert_eq!(radius.values[3].parse::<f64>().unwrap(), sim.particles.radius[3]);
+    let v = piece.point("velocity");
+    assert_eq!(v.components, 3);
+    for k in 0..3 {
+        assert_eq!(
+            v.values[3 * 5 + k].parse::<f64>().unwrap(),
+            sim.particles.velocity[5][k]
+        );
+    }
+    let f = piece.point("force");
+    assert_eq!(f.values[3 * 7 + 2].parse::<f64>().unwrap(), sim.particles.force[7].z);
+    // The top layer has moved down: its displacement is negative in z.
+    let d = piece.point("displacement");
+    let top = (0..n)
+        .max_by(|&a, &b| reference[a].z.total_cmp(&reference[b].z))
+        .unwrap();
+    let dz = d.values[3 * top + 2].parse::<f64>().unwrap();
+    assert_eq!(dz, sim.particles.position[top].z - reference[top].z);
+    assert!(dz < 0.0, "top particle moved by {dz}");
+    assert_eq!(piece.point("id").values[11], "11");
+    assert!(piece.point("id").ty.starts_with("Int"));
+
+    // A reference of the wrong length is an error, not a panic.
+    assert!(write_particles(&path, &sim, &reference[1..]).is_err());
+}
+
+#[test]
+fn vtk_bonds() {
+    let (_keep, dir) = out_dir();
+    let (mut sim, _) = loaded_column();
+    let nb = sim.bonds.len();
+    assert!(nb > 10);
+    sim.bonds[2].intact = false;
+    let fn1 = sim.bonds[1].bond.normal_force;
+    assert!(fn1 != 0.0, "the loaded column's bond 1 carries a force");
+
+    let path = dir.join("bonds_all.vtp");
+    write_bonds(&path, &sim, false).unwrap();
+    let piece = read_vtp(&path);
+    assert_eq!((piece.points, piece.verts, piece.lines), (sim.particles.len(), 0, nb));
+    assert_eq!(piece.cell("normal_force").values[1].parse::<f64>().unwrap(), fn1);
+    assert_eq!(
+        piece.cell("shear_force").values[1].parse::<f64>().unwrap(),
+        sim.bonds[1].bond.shear_force.norm()
+    );
+    assert_eq!(piece.cell("intact").values[2], "0");
+    assert_eq!(piece.cell("intact").values[1], "1");
+    assert_eq!(piece.cell("intact").ty, "UInt8");
+    for name in ["bending_moment", "twist_moment", "bond_id"] {
+        piece.cell(name);
+    }
+
+    let path = dir.join("bonds_intact.vtp");
+    write_bonds(&path, &sim, true).unwrap();
+    let piece = read_vtp(&path);
+    assert_eq!(piece.lines, nb - 1);
+    let ids = &piece.cell("bond_id").values;
+    assert_eq!((ids[1].as_str(), ids[2].as_str()), ("1", "3"));
+    assert!(piece.cell("intact").values.iter().all(|v| v == "1"));
+}
+
+#[test]
+fn vtk_cracks_and_collection() {
+    let (_keep, dir) = out_dir();
+    let (_, _, mut cracks) = synthetic_specimen(400);
+    assert!(cracks.len() > 3);
+    cracks[0].sigma = f64::NAN;
+    cracks[1].mode = "shear".into();
+    cracks[1].tau = 1.234_567_890_123e7;
+    cracks[2].mode = "twisting".into();
+    let path = dir.join("cracks.vtp");
+    write_cracks(&path, &cracks).unwrap();
+    let piece = read_vtp(&path);
+    assert_eq!((piece.points, piece.verts), (cracks.len(), cracks.len()));
+    assert_eq!(piece.point("sigma").values[0], "0", "NaN is written as 0");
+    assert_eq!(
+        piece.point("tau").values[1].parse::<f64>().unwrap(),
+        1.234_567_890_123e7
+    );
+    let mode = &piece.point("mode").values;
+    assert_eq!((mode[1].as_str(), mode[2].as_str()), ("1", "2"));
+    assert_eq!(piece.point("normal").components, 3);
+    assert_eq!(piece.point("step").values[1], cracks[1].step.to_string());
+
+    // Empty.
+    let path = dir.join("cracks_empty.vtp");
+    write_cracks(&path, &[]).unwrap();
+    assert_eq!(read_vtp(&path).points, 0);
+
+    let path = dir.join("series.pvd");
+    let entries = vec![
+        (0.0, "particles_0.vtp".to_string()),
+        (1.5e-4, "a&b <1>.vtp".to_string()),
+    ];
+    write_collection(&path, &entries).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    assert_eq!(doc.root_element().attribute("type"), Some("Collection"));
+    let sets: Vec<_> = doc.descendants().filter(|n| n.has_tag_name("DataSet")).collect();
+    assert_eq!(sets.len(), 2);
+    assert_eq!(sets[1].attribute("file"), Some("a&b <1>.vtp"));
+    assert_eq!(sets[1].attribute("timestep").unwrap().parse::<f64>().unwrap(), 1.5e-4);
+}

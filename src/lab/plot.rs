@@ -126,7 +126,7 @@ fn axis_range(ext: Option<(f64, f64)>, pad: f64) -> (f64, f64) {
     let (lo, hi) = ext.unwrap_or((0.0, 1.0));
     let (lo, hi) = (lo.min(0.0), hi.max(0.0));
     let span = hi - lo;
-    if !(span > 0.0) || !span.is_finite() {
+    if span.is_nan() || span <= 0.0 || span.is_infinite() {
         return (lo - 1.0, hi + 1.0);
     }
     let lo = if lo < 0.0 { lo - pad * span } else { lo };
@@ -308,7 +308,8 @@ fn draw_curve(root: &DrawingArea<BitMapBackend, Shift>, plot: &CurvePlot) -> Dra
         }
     }
 
-    let curves: [(&str, &Vec<(f64, f64)>, RGBColor); 3] = [
+    type Curve<'c> = (&'static str, &'c [(f64, f64)], RGBColor);
+    let curves: [Curve; 3] = [
         ("volumetric", &volumetric, VOLUMETRIC),
         ("lateral", &lateral, LATERAL),
         ("axial", &axial, AXIAL),
@@ -486,7 +487,7 @@ fn draw_cracks(
     particles.iter().for_each(|(p, r)| grow(p, *r));
     crack_pts.iter().flatten().for_each(|p| grow(p, 0.0));
     for e in &mut ext {
-        if !(e.1 >= e.0) {
+        if e.1.is_nan() || e.0.is_nan() || e.1 < e.0 {
             *e = (-1.0, 1.0);
         } else if e.1 - e.0 < 1e-9 {
             *e = (e.0 - 1.0, e.1 + 1.0);
@@ -634,8 +635,8 @@ fn draw_cracks(
         }
         // A step line per mode over the total's bars.
         let mut line = Vec::with_capacity(2 * bins);
-        for b in 0..bins {
-            let n = counts[gi][b] as f64;
+        for (b, &n) in counts[gi].iter().enumerate() {
+            let n = n as f64;
             line.push((n, bin_z(b)));
             line.push((n, bin_z(b + 1)));
         }
