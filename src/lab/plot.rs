@@ -40,7 +40,28 @@ fn init_font() {
 
 type DrawResult = Result<(), Box<dyn Error>>;
 
-/// Draws with `draw` on a `width` x `height` white canvas, then encodes it
+/// Supersampling: a plot is drawn at this many times its size, then
+/// averaged down, so its lines and discs come out antialiased (plotters'
+/// bitmap backend draws them aliased).
+const SS: u32 = 2;
+
+/// A length in the plot's pixels, in the drawing's (supersampled) pixels.
+fn p(v: u32) -> u32 {
+    v * SS
+}
+
+/// [`p`] for signed coordinates.
+fn q(v: i32) -> i32 {
+    v * SS as i32
+}
+
+/// The embedded font at `size` plot pixels.
+fn font(size: u32) -> (&'static str, f64) {
+    (FONT, f64::from(p(size)))
+}
+
+/// Draws with `draw` on a white canvas of `width` x `height` plot pixels
+/// (drawn at [`SS`] times that size), then averages it down and encodes it
 /// as a PNG at `path`.
 fn render(
     path: &Path,
@@ -48,12 +69,29 @@ fn render(
     draw: impl FnOnce(&DrawingArea<BitMapBackend, Shift>) -> DrawResult,
 ) -> io::Result<()> {
     init_font();
-    let mut rgb = vec![255u8; width as usize * height as usize * 3];
+    let (big_w, big_h) = (p(width), p(height));
+    let mut big = vec![255u8; big_w as usize * big_h as usize * 3];
     {
-        let root = BitMapBackend::with_buffer(&mut rgb, (width, height)).into_drawing_area();
+        let root = BitMapBackend::with_buffer(&mut big, (big_w, big_h)).into_drawing_area();
         root.fill(&WHITE).map_err(io::Error::other)?;
         draw(&root).map_err(|e| io::Error::other(e.to_string()))?;
         root.present().map_err(io::Error::other)?;
+    }
+    let (w, ss) = (width as usize, SS as usize);
+    let mut rgb = vec![0u8; w * height as usize * 3];
+    for (y, row) in rgb.chunks_exact_mut(w * 3).enumerate() {
+        for x in 0..w {
+            for c in 0..3 {
+                let mut sum = 0u32;
+                for dy in 0..ss {
+                    let line = (y * ss + dy) * w * ss * 3;
+                    for dx in 0..ss {
+                        sum += u32::from(big[line + (x * ss + dx) * 3 + c]);
+                    }
+                }
+                row[x * 3 + c] = ((sum + (ss * ss / 2) as u32) / (ss * ss) as u32) as u8;
+            }
+        }
     }
     let mut png_bytes = Vec::new();
     {
@@ -163,7 +201,7 @@ fn draw_legend(
     heading: &str,
     entries: &[LegendEntry],
 ) -> Result<i32, Box<dyn Error>> {
-    let text = TextStyle::from((FONT, 16).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+    let text = TextStyle::from(font(16).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
     if entries.is_empty() {
         return Ok(y);
     }
@@ -173,28 +211,28 @@ fn draw_legend(
             (x, y),
             text.clone().color(&RGBColor(60, 60, 60)),
         ))?;
-        y += 26;
+        y += q(26);
     }
     for e in entries {
         if e.width == 0 {
-            area.draw(&Circle::new((x + 16, y), 5, e.color.filled()))?;
+            area.draw(&Circle::new((x + q(16), y), q(5), e.color.filled()))?;
         } else if e.dashed {
             area.draw(&DashedPathElement::new(
-                vec![(x, y), (x + 34, y)],
-                7,
-                4,
-                e.color.stroke_width(e.width),
+                vec![(x, y), (x + q(34), y)],
+                q(7),
+                q(4),
+                e.color.stroke_width(p(e.width)),
             ))?;
         } else {
             area.draw(&PathElement::new(
-                vec![(x, y), (x + 34, y)],
-                e.color.stroke_width(e.width),
+                vec![(x, y), (x + q(34), y)],
+                e.color.stroke_width(p(e.width)),
             ))?;
         }
-        area.draw(&Text::new(e.label.clone(), (x + 44, y), text.clone()))?;
-        y += 24;
+        area.draw(&Text::new(e.label.clone(), (x + q(44), y), text.clone()))?;
+        y += q(24);
     }
-    Ok(y + 12)
+    Ok(y + q(12))
 }
 
 /// Draws the stress-strain curve of a test as a PNG (1000 x 700 px):
@@ -207,8 +245,8 @@ pub fn curve_png(path: &Path, plot: &CurvePlot) -> io::Result<()> {
 }
 
 fn draw_curve(root: &DrawingArea<BitMapBackend, Shift>, plot: &CurvePlot) -> DrawResult {
-    let root = root.titled(plot.title, (FONT, 22))?;
-    let (chart_area, legend_area) = root.split_horizontally(root.dim_in_pixel().0 as i32 - 215);
+    let root = root.margin(p(6), 0, 0, 0).titled(plot.title, font(22))?;
+    let (chart_area, legend_area) = root.split_horizontally(root.dim_in_pixel().0 as i32 - q(215));
 
     let pts = |f: fn(&CurvePoint) -> f64| -> Vec<(f64, f64)> {
         plot.curve
@@ -242,21 +280,23 @@ fn draw_curve(root: &DrawingArea<BitMapBackend, Shift>, plot: &CurvePlot) -> Dra
         "axial strain (%)"
     };
     let mut chart = ChartBuilder::on(&chart_area)
-        .margin(12)
-        .margin_top(6)
-        .x_label_area_size(52)
-        .y_label_area_size(72)
-        .right_y_label_area_size(72)
+        .margin(p(12))
+        .margin_top(p(6))
+        .x_label_area_size(p(52))
+        .y_label_area_size(p(72))
+        .right_y_label_area_size(p(72))
         .build_cartesian_2d(x0..x1, y0..y1)?
         .set_secondary_coord(x0..x1, 0.0..c1);
     chart
         .configure_mesh()
         .x_desc(strain_label)
         .y_desc(plot.stress_label)
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 17))
-        .bold_line_style(GRID)
+        .label_style(font(15))
+        .axis_desc_style(font(17))
+        .bold_line_style(GRID.stroke_width(p(1)))
         .light_line_style(TRANSPARENT)
+        .axis_style(BLACK.stroke_width(p(1)))
+        .set_all_tick_mark_size(p(5))
         .x_labels(10)
         .y_labels(10)
         .x_label_formatter(&tick)
@@ -266,17 +306,19 @@ fn draw_curve(root: &DrawingArea<BitMapBackend, Shift>, plot: &CurvePlot) -> Dra
         .configure_secondary_axes()
         .y_desc("cumulative cracks (broken bonds)")
         .y_label_formatter(&|v| format!("{v:.0}"))
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 17))
+        .axis_style(BLACK.stroke_width(p(1)))
+        .set_all_tick_mark_size(p(5))
+        .label_style(font(15))
+        .axis_desc_style(font(17))
         .draw()?;
 
     // A frame around the plot, closing it on the top and the right.
     chart
         .plotting_area()
-        .draw(&Rectangle::new([(x0, y1), (x1, y0)], BLACK.stroke_width(1)))?;
+        .draw(&Rectangle::new([(x0, y1), (x1, y0)], BLACK.stroke_width(p(1))))?;
 
     // The zero lines, when an axis crosses zero inside the plot.
-    let axis_line = RGBColor(150, 150, 150).stroke_width(1);
+    let axis_line = RGBColor(150, 150, 150).stroke_width(p(1));
     if x0 < 0.0 && x1 > 0.0 {
         chart.draw_series(std::iter::once(PathElement::new(vec![(0.0, y0), (0.0, y1)], axis_line)))?;
     }
@@ -297,7 +339,7 @@ fn draw_curve(root: &DrawingArea<BitMapBackend, Shift>, plot: &CurvePlot) -> Dra
         ];
         for (label, color, pick) in series {
             let line: Vec<(f64, f64)> = cracks.iter().map(|c| (c.0, pick(c) as f64)).collect();
-            chart.draw_secondary_series(DashedLineSeries::new(line, 8, 4, color.stroke_width(2)))?;
+            chart.draw_secondary_series(DashedLineSeries::new(line, q(8), q(4), color.stroke_width(p(2))))?;
             let last = cracks.last().map(pick).unwrap_or(0);
             crack_entries.push(LegendEntry {
                 label: format!("{label} ({last})"),
@@ -318,7 +360,7 @@ fn draw_curve(root: &DrawingArea<BitMapBackend, Shift>, plot: &CurvePlot) -> Dra
         if line.is_empty() {
             continue;
         }
-        chart.draw_series(LineSeries::new(line.iter().copied(), color.stroke_width(3)))?;
+        chart.draw_series(LineSeries::new(line.iter().copied(), color.stroke_width(p(3))))?;
         stress_entries.push(LegendEntry {
             label: label.to_string(),
             color,
@@ -342,10 +384,10 @@ fn draw_curve(root: &DrawingArea<BitMapBackend, Shift>, plot: &CurvePlot) -> Dra
         if line.iter().all(|p| p.0.is_finite() && p.1.is_finite()) {
             chart
                 .plotting_area()
-                .draw(&DashedPathElement::new(line, 10, 6, MODULUS.stroke_width(2)))?;
+                .draw(&DashedPathElement::new(line, q(10), q(6), MODULUS.stroke_width(p(2))))?;
             chart.draw_series(std::iter::once(Circle::new(
                 (eps0 * STRAIN_SCALE, s0 * STRESS_SCALE),
-                5,
+                q(5),
                 MODULUS.filled(),
             )))?;
             stress_entries.push(LegendEntry {
@@ -366,18 +408,18 @@ fn draw_curve(root: &DrawingArea<BitMapBackend, Shift>, plot: &CurvePlot) -> Dra
         let right = (x - x0) / (x1 - x0) > 0.7;
         let anchor = Pos::new(if right { HPos::Right } else { HPos::Left }, VPos::Bottom);
         let label = format!("peak {:.2} MPa at {:.3} %", y, x);
-        let dx = if right { -10 } else { 10 };
+        let dx = if right { -q(10) } else { q(10) };
         chart.draw_series(std::iter::once(
             EmptyElement::at((x, y))
-                + Circle::new((0, 0), 7, BLACK.stroke_width(2))
-                + Text::new(label, (dx, -8), TextStyle::from((FONT, 15).into_font()).pos(anchor)),
+                + Circle::new((0, 0), q(7), BLACK.stroke_width(p(2)))
+                + Text::new(label, (dx, -q(8)), TextStyle::from(font(15).into_font()).pos(anchor)),
         ))?;
     }
 
     if axial.is_empty() {
         let (w, h) = chart.plotting_area().dim_in_pixel();
         let (px, py) = chart.plotting_area().get_base_pixel();
-        let style = TextStyle::from((FONT, 20).into_font()).pos(Pos::new(HPos::Center, VPos::Center));
+        let style = TextStyle::from(font(20).into_font()).pos(Pos::new(HPos::Center, VPos::Center));
         root.draw(&Text::new(
             "no data: the curve has no finite point",
             (
@@ -388,9 +430,9 @@ fn draw_curve(root: &DrawingArea<BitMapBackend, Shift>, plot: &CurvePlot) -> Dra
         ))?;
     }
 
-    let y = draw_legend(&legend_area, (8, 40), "stress against", &stress_entries)?;
+    let y = draw_legend(&legend_area, (q(8), q(40)), "stress against", &stress_entries)?;
     if !crack_entries.is_empty() {
-        draw_legend(&legend_area, (8, y), "cracks (right axis)", &crack_entries)?;
+        draw_legend(&legend_area, (q(8), y), "cracks (right axis)", &crack_entries)?;
     }
     Ok(())
 }
@@ -461,9 +503,9 @@ fn draw_cracks(
     cracks: &[Crack],
 ) -> DrawResult {
     const MM: f64 = 1e3;
-    let root = root.titled(title, (FONT, 22))?;
+    let root = root.margin(p(6), 0, 0, 0).titled(title, font(22))?;
     let (w, h) = root.dim_in_pixel();
-    let (top, bottom) = root.split_vertically(h as i32 - 46);
+    let (top, bottom) = root.split_vertically(h as i32 - q(46));
 
     let particles: Vec<([f64; 3], f64)> = positions
         .iter()
@@ -495,7 +537,7 @@ fn draw_cracks(
     }
 
     // Panels: x-z, y-z, the histogram along z.
-    let hist_w = 250;
+    let hist_w = q(250);
     let panel_w = (w as i32 - hist_w) / 2;
     let (xz, rest) = top.split_horizontally(panel_w);
     let (yz, hist) = rest.split_horizontally(panel_w);
@@ -505,15 +547,15 @@ fn draw_cracks(
     const MARGIN: u32 = 14;
     const X_LABELS: u32 = 48;
     const Y_LABELS: u32 = 64;
-    let caption = (FONT, 18);
+    let caption = font(18);
     let xz = xz.titled("x–z projection", caption)?;
     let yz = yz.titled("y–z projection", caption)?;
     let hist = hist.titled("cracks along z", caption)?;
     let (plot_w, plot_h) = {
         let probe = ChartBuilder::on(&xz)
-            .margin(MARGIN)
-            .x_label_area_size(X_LABELS)
-            .y_label_area_size(Y_LABELS)
+            .margin(p(MARGIN))
+            .x_label_area_size(p(X_LABELS))
+            .y_label_area_size(p(Y_LABELS))
             .build_cartesian_2d(0.0..1.0, 0.0..1.0)?;
         let (pw, ph) = probe.plotting_area().dim_in_pixel();
         (pw.max(1) as f64, ph.max(1) as f64)
@@ -534,24 +576,26 @@ fn draw_cracks(
 
     for (area, k, name) in [(&xz, 0usize, "x"), (&yz, 1usize, "y")] {
         let mut chart = ChartBuilder::on(area)
-            .margin(MARGIN)
-            .x_label_area_size(X_LABELS)
-            .y_label_area_size(Y_LABELS)
+            .margin(p(MARGIN))
+            .x_label_area_size(p(X_LABELS))
+            .y_label_area_size(p(Y_LABELS))
             .build_cartesian_2d(centred(k, plot_w), z_range.clone())?;
         chart
             .configure_mesh()
             .x_desc(format!("{name} (mm)"))
             .y_desc("z (mm)")
-            .label_style((FONT, 14))
-            .axis_desc_style((FONT, 16))
+            .label_style(font(14))
+            .axis_desc_style(font(16))
             .disable_mesh()
+            .axis_style(BLACK.stroke_width(p(1)))
+            .set_all_tick_mark_size(p(5))
             .x_labels(6)
             .y_labels(8)
             .x_label_formatter(&tick)
             .y_label_formatter(&tick)
             .draw()?;
         let fill = PARTICLE_FILL.filled();
-        let edge = PARTICLE_EDGE.stroke_width(1);
+        let edge = PARTICLE_EDGE.stroke_width(p(1));
         // Far particles first (painter's order along the projection axis).
         let depth = 1 - k;
         let mut sorted: Vec<&([f64; 3], f64)> = particles.iter().collect();
@@ -561,7 +605,7 @@ fn draw_cracks(
             let px = (r / scale).round().max(1.0) as i32;
             let at = (p[k], p[2]);
             area.draw(&Circle::new(at, px, fill))?;
-            if px >= 3 {
+            if px >= q(3) {
                 area.draw(&Circle::new(at, px, edge))?;
             }
         }
@@ -569,13 +613,13 @@ fn draw_cracks(
             let style = g.color.filled();
             for &i in &g.cracks {
                 if let Some(p) = crack_pts[i] {
-                    area.draw(&Circle::new((p[k], p[2]), 3, style))?;
+                    area.draw(&Circle::new((p[k], p[2]), q(3), style))?;
                 }
             }
         }
         if particles.is_empty() && crack_pts.iter().all(Option::is_none) {
             let (pw, ph) = area.dim_in_pixel();
-            let style = TextStyle::from((FONT, 18).into_font()).pos(Pos::new(HPos::Center, VPos::Center));
+            let style = TextStyle::from(font(18).into_font()).pos(Pos::new(HPos::Center, VPos::Center));
             let (bx, by) = (
                 area.get_base_pixel().0 - root.get_base_pixel().0,
                 area.get_base_pixel().1 - root.get_base_pixel().1,
@@ -605,18 +649,20 @@ fn draw_cracks(
     let totals: Vec<u64> = (0..bins).map(|b| counts.iter().map(|c| c[b]).sum()).collect();
     let cmax = totals.iter().copied().max().unwrap_or(0).max(1) as f64 * 1.1;
     let mut chart = ChartBuilder::on(&hist)
-        .margin(MARGIN)
-        .margin_right(24)
-        .x_label_area_size(X_LABELS)
-        .y_label_area_size(Y_LABELS)
+        .margin(p(MARGIN))
+        .margin_right(p(24))
+        .x_label_area_size(p(X_LABELS))
+        .y_label_area_size(p(Y_LABELS))
         .build_cartesian_2d(0.0..cmax, z_range.clone())?;
     chart
         .configure_mesh()
         .x_desc("count per bin")
         .y_desc("z (mm)")
-        .label_style((FONT, 14))
-        .axis_desc_style((FONT, 16))
+        .label_style(font(14))
+        .axis_desc_style(font(16))
         .disable_mesh()
+        .axis_style(BLACK.stroke_width(p(1)))
+        .set_all_tick_mark_size(p(5))
         .x_labels(4)
         .y_labels(8)
         .x_label_formatter(&|v| format!("{v:.0}"))
@@ -640,33 +686,33 @@ fn draw_cracks(
             line.push((n, bin_z(b)));
             line.push((n, bin_z(b + 1)));
         }
-        chart.draw_series(LineSeries::new(line, g.color.stroke_width(2)))?;
+        chart.draw_series(LineSeries::new(line, g.color.stroke_width(p(2))))?;
     }
 
     // Legend strip: a dot and the count per mode.
-    let text = TextStyle::from((FONT, 17).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
-    let y = 20;
-    let mut x = 90;
+    let text = TextStyle::from(font(17).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+    let y = q(20);
+    let mut x = q(90);
     bottom.draw(&Text::new(
         format!("{} cracks:", cracks.len()),
-        (x - 70, y),
+        (x - q(70), y),
         text.clone(),
     ))?;
-    x += 50;
+    x += q(50);
     for g in groups
         .iter()
         .filter(|g| !g.cracks.is_empty() || g.name == "tension" || g.name == "shear")
     {
-        bottom.draw(&Circle::new((x, y), 6, g.color.filled()))?;
+        bottom.draw(&Circle::new((x, y), q(6), g.color.filled()))?;
         let label = format!("{} ({})", g.name, g.cracks.len());
-        bottom.draw(&Text::new(label.clone(), (x + 14, y), text.clone()))?;
-        x += 14 + bottom.estimate_text_size(&label, &text)?.0 as i32 + 36;
+        bottom.draw(&Text::new(label.clone(), (x + q(14), y), text.clone()))?;
+        x += q(14) + bottom.estimate_text_size(&label, &text)?.0 as i32 + q(36);
     }
-    bottom.draw(&Circle::new((x, y), 6, PARTICLE_FILL.filled()))?;
-    bottom.draw(&Circle::new((x, y), 6, PARTICLE_EDGE.stroke_width(1)))?;
+    bottom.draw(&Circle::new((x, y), q(6), PARTICLE_FILL.filled()))?;
+    bottom.draw(&Circle::new((x, y), q(6), PARTICLE_EDGE.stroke_width(p(1))))?;
     bottom.draw(&Text::new(
         format!("particles ({})", particles.len()),
-        (x + 14, y),
+        (x + q(14), y),
         text,
     ))?;
     Ok(())
