@@ -270,6 +270,7 @@ fn cracks_png_decodes_and_is_fast() {
     )
     .unwrap();
     let took = t.elapsed().as_secs_f64();
+    eprintln!("cracks_png of 20,000 particles: {took:.2} s");
     assert!(took < 3.0, "cracks_png took {took} s");
     assert_eq!(png_size(&path), (1400, 760));
 }
@@ -523,4 +524,45 @@ fn vtk_cracks_and_collection() {
     assert_eq!(sets.len(), 2);
     assert_eq!(sets[1].attribute("file"), Some("a&b <1>.vtp"));
     assert_eq!(sets[1].attribute("timestep").unwrap().parse::<f64>().unwrap(), 1.5e-4);
+}
+
+#[test]
+fn cracks_png_disc() {
+    // A Brazilian disc: diameter in x-z, thickness along y, cracks along
+    // the loaded diameter (x = 0).
+    let (_keep, dir) = out_dir();
+    let (d, t) = (0.05, 0.025);
+    let (mut pos, mut rad, mut cracks) = (Vec::new(), Vec::new(), Vec::new());
+    let r = 0.0008;
+    let n = (d / (2.0 * r)) as i32;
+    for i in -n..=n {
+        for j in -(n / 2)..=(n / 2) {
+            for k in -n..=n {
+                let p = [i as f64 * 2.0 * r, j as f64 * 2.0 * r, k as f64 * 2.0 * r];
+                if p[0] * p[0] + p[2] * p[2] > 0.25 * d * d || p[1].abs() > 0.5 * t {
+                    continue;
+                }
+                if i == 0 && k.abs() < n - 3 && (j + k) % 2 == 0 {
+                    cracks.push(Crack {
+                        step: 0,
+                        time: 0.0,
+                        particles: [0, 1],
+                        position: [p[0] + r, p[1], p[2]],
+                        normal: [1.0, 0.0, 0.0],
+                        mode: if k % 5 == 0 { "shear" } else { "tension" }.into(),
+                        tensile: k % 5 != 0,
+                        sigma: 0.0,
+                        tau: 0.0,
+                        strength: 0.0,
+                        axial_strain: 0.0,
+                    });
+                }
+                pos.push(p);
+                rad.push(r);
+            }
+        }
+    }
+    let path = dir.join("cracks_disc.png");
+    cracks_png(&path, "Brazilian test — cracks", &pos, &rad, &cracks).unwrap();
+    assert_eq!(png_size(&path), (1400, 760));
 }

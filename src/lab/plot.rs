@@ -184,6 +184,15 @@ fn tick(v: &f64) -> String {
     if s == "-0" { "0".to_string() } else { s.to_string() }
 }
 
+/// A count's tick label: the integer, or nothing between integers.
+fn count_tick(v: &f64) -> String {
+    if v.fract() == 0.0 {
+        format!("{v:.0}")
+    } else {
+        String::new()
+    }
+}
+
 /// One entry of a legend drawn beside a chart.
 struct LegendEntry {
     label: String,
@@ -305,7 +314,7 @@ fn draw_curve(root: &DrawingArea<BitMapBackend, Shift>, plot: &CurvePlot) -> Dra
     chart
         .configure_secondary_axes()
         .y_desc("cumulative cracks (broken bonds)")
-        .y_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&count_tick)
         .axis_style(BLACK.stroke_width(p(1)))
         .set_all_tick_mark_size(p(5))
         .label_style(font(15))
@@ -665,7 +674,7 @@ fn draw_cracks(
         .set_all_tick_mark_size(p(5))
         .x_labels(4)
         .y_labels(8)
-        .x_label_formatter(&|v| format!("{v:.0}"))
+        .x_label_formatter(&count_tick)
         .y_label_formatter(&tick)
         .draw()?;
     let bin_z = |b: usize| z_range.start + b as f64 * dz;
@@ -679,13 +688,20 @@ fn draw_cracks(
         if g.cracks.is_empty() {
             continue;
         }
-        // A step line per mode over the total's bars.
-        let mut line = Vec::with_capacity(2 * bins);
-        for (b, &n) in counts[gi].iter().enumerate() {
+        // A step line per mode over the total's bars, from its first
+        // non-empty bin to its last (not along the axis beyond them).
+        let first = counts[gi].iter().position(|&n| n > 0);
+        let last = counts[gi].iter().rposition(|&n| n > 0);
+        let (Some(first), Some(last)) = (first, last) else {
+            continue;
+        };
+        let mut line = vec![(0.0, bin_z(first))];
+        for (b, &n) in counts[gi].iter().enumerate().take(last + 1).skip(first) {
             let n = n as f64;
             line.push((n, bin_z(b)));
             line.push((n, bin_z(b + 1)));
         }
+        line.push((0.0, bin_z(last + 1)));
         chart.draw_series(LineSeries::new(line, g.color.stroke_width(p(2))))?;
     }
 
