@@ -2,8 +2,11 @@
 //! with the cumulative crack counts ([`curve_png`]) and the specimen with
 //! its cracks coloured by mode ([`cracks_png`]).
 //!
-//! Drawn with `plotters` on its bitmap backend into an RGB buffer, encoded
-//! with the `png` crate and written atomically ([`super::write_atomic`]).
+//! Drawn with `plotters` on its bitmap backend into an RGB buffer at twice
+//! the size, averaged down (plotters draws lines and discs aliased; this
+//! antialiases them), encoded with the `png` crate and written atomically
+//! ([`super::write_atomic`]). Units on the axes: strains in %, stresses in
+//! MPa, positions in mm.
 //! The text is drawn with DejaVu Sans, embedded in the binary
 //! (`assets/DejaVuSans.ttf`, licence in `assets/DejaVuSans-LICENSE.txt`)
 //! and rasterised by `ab_glyph`, so a plot looks the same on a fresh
@@ -413,15 +416,22 @@ fn draw_curve(root: &DrawingArea<BitMapBackend, Shift>, plot: &CurvePlot) -> Dra
         && s.is_finite()
     {
         let (x, y) = (eps * STRAIN_SCALE, s * STRESS_SCALE);
-        // Label to the left of the marker when it sits in the right part.
-        let right = (x - x0) / (x1 - x0) > 0.7;
-        let anchor = Pos::new(if right { HPos::Right } else { HPos::Left }, VPos::Bottom);
+        // Label above the marker (the stress axis has headroom over the
+        // peak), centred, or to one side of it near the plot's edges.
+        let at = (x - x0) / (x1 - x0);
+        let (h, dx) = if at > 0.8 {
+            (HPos::Right, q(4))
+        } else if at < 0.2 {
+            (HPos::Left, -q(4))
+        } else {
+            (HPos::Center, 0)
+        };
+        let anchor = Pos::new(h, VPos::Bottom);
         let label = format!("peak {:.2} MPa at {:.3} %", y, x);
-        let dx = if right { -q(10) } else { q(10) };
         chart.draw_series(std::iter::once(
             EmptyElement::at((x, y))
                 + Circle::new((0, 0), q(7), BLACK.stroke_width(p(2)))
-                + Text::new(label, (dx, -q(8)), TextStyle::from(font(15).into_font()).pos(anchor)),
+                + Text::new(label, (dx, -q(12)), TextStyle::from(font(15).into_font()).pos(anchor)),
         ))?;
     }
 
