@@ -74,7 +74,9 @@ pub fn genesis(
         say!("{}", t.unwrap_or_default().trim_end());
         return ExitCode::SUCCESS;
     }
-    let label = spec.map(|p| p.display().to_string()).unwrap_or("embedded default".into());
+    let label = spec
+        .map(|p| p.display().to_string())
+        .unwrap_or("embedded default".into());
     let file = match spec.map(read_genesis_file).transpose() {
         Ok(f) => f.unwrap_or(GenesisFile {
             specimen: None,
@@ -90,7 +92,10 @@ pub fn genesis(
             Ok(t) => t,
             Err(e) => return refuse(&path.display().to_string(), &e),
         };
-        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
         genesis::import(&text, &name, &file.import.unwrap_or_default())
     } else {
         if file.import.is_some() {
@@ -171,7 +176,10 @@ fn print_summary(s: &Summary, out: &Path) {
         s.steps,
         s.wall_time_s
     );
-    say!("outputs in {}/ (summary.json, curve.csv, cracks.csv, curve.png, cracks.png, vtk/)", out.display());
+    say!(
+        "outputs in {}/ (summary.json, curve.csv, cracks.csv, curve.png, cracks.png, vtk/)",
+        out.display()
+    );
 }
 
 /// `bondlab test`.
@@ -210,7 +218,10 @@ pub fn test(a: TestArgs) -> ExitCode {
     if let Some(s) = a.bond_seed {
         opts.bond_seed = s;
     }
-    let out: PathBuf = a.out.map(Path::to_path_buf).unwrap_or(PathBuf::from("out").join(kind.name()));
+    let out: PathBuf = a
+        .out
+        .map(Path::to_path_buf)
+        .unwrap_or(PathBuf::from("out").join(kind.name()));
     if kind == TestKind::Triaxial && a.confinement.len() > 1 {
         return match triaxial_series(&specimen, &law, &opts, a.confinement, &out, a.quiet) {
             Ok((summaries, env)) => {
@@ -265,7 +276,10 @@ fn run_one(
         }
         Err(e) => {
             eprintln!("bondlab: {label}: test failed: {e}");
-            eprintln!("bondlab: what was written before the failure is kept in {}/", out.display());
+            eprintln!(
+                "bondlab: what was written before the failure is kept in {}/",
+                out.display()
+            );
             ExitCode::from(1)
         }
     }

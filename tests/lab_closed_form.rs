@@ -50,9 +50,11 @@ fn simple_cubic_column_modulus_is_the_series_of_its_springs_and_poisson_is_zero(
     let expected = (nz as f64 * 2.0 * r) / (4.0 * r * r * compliance);
     let m = s.moduli.unwrap();
     let err = (m.young_modulus / expected - 1.0).abs();
-    println!("E measured {:.6e} expected {:.6e} rel err {err:.2e}, nu {:.3e}", m.young_modulus, expected, m.poisson_ratio);
+    println!(
+        "E measured {:.6e} expected {:.6e} rel err {err:.2e}, nu {:.3e}",
+        m.young_modulus, expected, m.poisson_ratio
+    );
     assert!(err < 1e-3, "E {} vs {expected}: {err:e}", m.young_modulus);
     assert!(m.poisson_ratio.abs() < 1e-3, "nu {}", m.poisson_ratio);
     assert_eq!(s.cracks.total, 0);
 }
-

@@ -319,10 +319,16 @@ fn err(field: impl Into<String>, reason: impl Into<String>) -> SceneError {
 
 fn check_common(modulus: f64, gap: f64, force_ratio: f64, max_iterations: u64) -> Result<(), SceneError> {
     if !(modulus.is_finite() && modulus > 0.0) {
-        return Err(err("packing_modulus", format!("must be a finite stiffness > 0 Pa, got {modulus}")));
+        return Err(err(
+            "packing_modulus",
+            format!("must be a finite stiffness > 0 Pa, got {modulus}"),
+        ));
     }
     if !(gap.is_finite() && (0.0..=1.0).contains(&gap)) {
-        return Err(err("bond_gap_ratio", format!("must be in [0, 1] (a fraction of the smaller radius), got {gap}")));
+        return Err(err(
+            "bond_gap_ratio",
+            format!("must be in [0, 1] (a fraction of the smaller radius), got {gap}"),
+        ));
     }
     if !(force_ratio.is_finite() && force_ratio > 0.0 && force_ratio < 1.0) {
         return Err(err("force_ratio", format!("must be in (0, 1), got {force_ratio}")));
@@ -345,7 +351,11 @@ fn draw_radii(sizes: &SizeSpec, n: usize, rng: &mut rand_pcg::Pcg64) -> Vec<f64>
             let mut left = n - counts.iter().sum::<usize>();
             // Largest remainder, ties to the first class.
             let mut order: Vec<usize> = (0..radii.len()).collect();
-            order.sort_by(|&a, &b| (exact[b] - exact[b].floor()).total_cmp(&(exact[a] - exact[a].floor())).then(a.cmp(&b)));
+            order.sort_by(|&a, &b| {
+                (exact[b] - exact[b].floor())
+                    .total_cmp(&(exact[a] - exact[a].floor()))
+                    .then(a.cmp(&b))
+            });
             for &k in order.iter().cycle() {
                 if left == 0 {
                     break;
@@ -395,7 +405,10 @@ fn validate_sizes(sizes: &SizeSpec) -> Result<(), SceneError> {
     match sizes {
         SizeSpec::Uniform { ratio } => {
             if !(ratio.is_finite() && *ratio >= 1.0 && *ratio <= 100.0) {
-                return Err(err("sizes.ratio", format!("must be r_max / r_min in [1, 100], got {ratio}")));
+                return Err(err(
+                    "sizes.ratio",
+                    format!("must be r_max / r_min in [1, 100], got {ratio}"),
+                ));
             }
         }
         SizeSpec::List { radii, fractions } => {
@@ -410,21 +423,32 @@ fn validate_sizes(sizes: &SizeSpec) -> Result<(), SceneError> {
             }
             for (i, r) in radii.iter().enumerate() {
                 if !(r.is_finite() && *r > 0.0) {
-                    return Err(err(format!("sizes.radii[{i}]"), format!("must be finite and > 0, got {r}")));
+                    return Err(err(
+                        format!("sizes.radii[{i}]"),
+                        format!("must be finite and > 0, got {r}"),
+                    ));
                 }
             }
-            let (lo, hi) = radii.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)));
+            let (lo, hi) = radii
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)));
             if hi / lo > 100.0 {
                 return Err(err("sizes.radii", format!("span a ratio {} > 100", hi / lo)));
             }
             for (i, f) in fractions.iter().enumerate() {
                 if !(f.is_finite() && *f >= 0.0) {
-                    return Err(err(format!("sizes.fractions[{i}]"), format!("must be a volume fraction >= 0, got {f}")));
+                    return Err(err(
+                        format!("sizes.fractions[{i}]"),
+                        format!("must be a volume fraction >= 0, got {f}"),
+                    ));
                 }
             }
             let s: f64 = fractions.iter().sum();
             if (s - 1.0).abs() > 1e-6 {
-                return Err(err("sizes.fractions", format!("are volume fractions and must sum to 1, they sum to {s}")));
+                return Err(err(
+                    "sizes.fractions",
+                    format!("are volume fractions and must sum to 1, they sum to {s}"),
+                ));
             }
         }
     }
@@ -445,7 +469,12 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
     let spec = spec.resolved();
     spec.vessel.validate("vessel")?;
     validate_sizes(&spec.sizes)?;
-    check_common(spec.packing_modulus, spec.bond_gap_ratio, spec.force_ratio, spec.max_iterations)?;
+    check_common(
+        spec.packing_modulus,
+        spec.bond_gap_ratio,
+        spec.force_ratio,
+        spec.max_iterations,
+    )?;
     match spec.target {
         Target::Porosity(p) => {
             if !(p.is_finite() && p > 0.0 && p < 1.0) {
@@ -481,10 +510,16 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
         ));
     }
     if !(spec.stress_tolerance.is_finite() && spec.stress_tolerance > 0.0 && spec.stress_tolerance < 1.0) {
-        return Err(err("stress_tolerance", format!("must be in (0, 1), got {}", spec.stress_tolerance)));
+        return Err(err(
+            "stress_tolerance",
+            format!("must be in (0, 1), got {}", spec.stress_tolerance),
+        ));
     }
     if !(spec.max_overlap_ratio.is_finite() && spec.max_overlap_ratio > 0.0) {
-        return Err(err("max_overlap_ratio", format!("must be > 0, got {}", spec.max_overlap_ratio)));
+        return Err(err(
+            "max_overlap_ratio",
+            format!("must be > 0, got {}", spec.max_overlap_ratio),
+        ));
     }
     let volume = spec.vessel.volume();
     let (m1, m3) = moments(&spec.sizes);
@@ -517,10 +552,16 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
         (None, None) => unreachable!("resolved() fills the count"),
     };
     if n < 2 {
-        return Err(err(count_field, format!("gives {n} particles: a specimen needs at least 2")));
+        return Err(err(
+            count_field,
+            format!("gives {n} particles: a specimen needs at least 2"),
+        ));
     }
     if n > MAX_COUNT {
-        return Err(err(count_field, format!("{n} particles is more than the limit {MAX_COUNT}")));
+        return Err(err(
+            count_field,
+            format!("{n} particles is more than the limit {MAX_COUNT}"),
+        ));
     }
     let mut rng = rand_pcg::Pcg64::seed_from_u64(spec.seed);
     let rel = draw_radii(&spec.sizes, n as usize, &mut rng);
@@ -546,7 +587,14 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
     for &r in &rel {
         pos.push(random_inside(&spec.vessel, r * s0, &mut rng));
     }
-    let mut p = Packer::new(pos, rel, s0, spec.packing_modulus, Some(spec.vessel.clone()), spec.max_iterations);
+    let mut p = Packer::new(
+        pos,
+        rel,
+        s0,
+        spec.packing_modulus,
+        Some(spec.vessel.clone()),
+        spec.max_iterations,
+    );
     let loose = Crit {
         force_ratio: spec.force_ratio,
         loose: LOOSE_OVERLAP,
@@ -591,7 +639,10 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
                     break;
                 }
                 if solid > 0.9 {
-                    return Err(err("target.stress", "the packing did not jam below a solid fraction of 0.9"));
+                    return Err(err(
+                        "target.stress",
+                        "the packing did not jam below a solid fraction of 0.9",
+                    ));
                 }
                 let step = if solid < 0.5 { 0.02 } else { 0.01 };
                 solid += step;
@@ -640,7 +691,10 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
                 let removed = p.remove_floaters(spec.min_contacts, spec.bond_gap_ratio);
                 floaters += removed;
                 if p.n() < 2 {
-                    return Err(err("min_contacts", "fewer than 2 particles are left after the floaters are removed"));
+                    return Err(err(
+                        "min_contacts",
+                        "fewer than 2 particles are left after the floaters are removed",
+                    ));
                 }
                 pass += 1;
                 if removed == 0 || pass >= 8 {
@@ -664,7 +718,10 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
                     if k > 60 {
                         return Err(err(
                             "target.stress",
-                            format!("not reached after 60 relaxations (last {sigma:.4e} Pa); {}", jam_text(jam_solid)),
+                            format!(
+                                "not reached after 60 relaxations (last {sigma:.4e} Pa); {}",
+                                jam_text(jam_solid)
+                            ),
                         ));
                     }
                     let s = p.scale;
@@ -718,7 +775,10 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
                 let removed = p.remove_floaters(spec.min_contacts, spec.bond_gap_ratio);
                 floaters += removed;
                 if p.n() < 2 {
-                    return Err(err("min_contacts", "fewer than 2 particles are left after the floaters are removed"));
+                    return Err(err(
+                        "min_contacts",
+                        "fewer than 2 particles are left after the floaters are removed",
+                    ));
                 }
                 pass += 1;
                 if removed == 0 || pass >= 8 {
@@ -742,7 +802,16 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
         "radius expansion with FIRE relaxation, frictionless linear contacts (E* = {} Pa), analytic walls",
         spec.packing_modulus
     );
-    finish(p, ev, genesis, spec.vessel.clone(), method, spec.bond_gap_ratio, floaters, t0)
+    finish(
+        p,
+        ev,
+        genesis,
+        spec.vessel.clone(),
+        method,
+        spec.bond_gap_ratio,
+        floaters,
+        t0,
+    )
 }
 
 /// Imports an external packing: lines `x y z r` (m; whitespace or commas,
@@ -750,7 +819,12 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
 /// floater removal and bonding as [`generate`].
 pub fn import(text: &str, source: &str, spec: &ImportSpec) -> Result<Specimen, SceneError> {
     let t0 = std::time::Instant::now();
-    check_common(spec.packing_modulus, spec.bond_gap_ratio, spec.force_ratio, spec.max_iterations)?;
+    check_common(
+        spec.packing_modulus,
+        spec.bond_gap_ratio,
+        spec.force_ratio,
+        spec.max_iterations,
+    )?;
     if let Some(v) = &spec.vessel {
         v.validate("vessel")?;
     }
@@ -762,24 +836,33 @@ pub fn import(text: &str, source: &str, spec: &ImportSpec) -> Result<Specimen, S
         if body.is_empty() {
             continue;
         }
-        let words: Vec<&str> = body.split(|c: char| c.is_whitespace() || c == ',').filter(|w| !w.is_empty()).collect();
+        let words: Vec<&str> = body
+            .split(|c: char| c.is_whitespace() || c == ',')
+            .filter(|w| !w.is_empty())
+            .collect();
         if words.len() != 4 {
             return Err(err(
                 "import",
-                format!("{source} line {line_no}: expected 4 numbers `x y z r`, got {} fields", words.len()),
+                format!(
+                    "{source} line {line_no}: expected 4 numbers `x y z r`, got {} fields",
+                    words.len()
+                ),
             ));
         }
         let mut v = [0.0; 4];
         for (i, w) in words.iter().enumerate() {
-            v[i] = w.parse::<f64>().map_err(|_| {
-                err("import", format!("{source} line {line_no}: `{w}` is not a number"))
-            })?;
+            v[i] = w
+                .parse::<f64>()
+                .map_err(|_| err("import", format!("{source} line {line_no}: `{w}` is not a number")))?;
             if !v[i].is_finite() {
                 return Err(err("import", format!("{source} line {line_no}: `{w}` is not finite")));
             }
         }
         if v[3] <= 0.0 {
-            return Err(err("import", format!("{source} line {line_no}: the radius {} must be > 0 m", v[3])));
+            return Err(err(
+                "import",
+                format!("{source} line {line_no}: the radius {} must be > 0 m", v[3]),
+            ));
         }
         if let Some(vs) = &spec.vessel
             && 2.0 * v[3] >= vs.smallest_dimension()
@@ -796,13 +879,26 @@ pub fn import(text: &str, source: &str, spec: &ImportSpec) -> Result<Specimen, S
         pos.push([v[0], v[1], v[2]]);
         rad.push(v[3]);
         if rad.len() as u64 > MAX_COUNT {
-            return Err(err("import", format!("{source}: more than the limit of {MAX_COUNT} particles")));
+            return Err(err(
+                "import",
+                format!("{source}: more than the limit of {MAX_COUNT} particles"),
+            ));
         }
     }
     if rad.len() < 2 {
-        return Err(err("import", format!("{source}: {} particles; a specimen needs at least 2", rad.len())));
+        return Err(err(
+            "import",
+            format!("{source}: {} particles; a specimen needs at least 2", rad.len()),
+        ));
     }
-    let mut p = Packer::new(pos, rad, 1.0, spec.packing_modulus, spec.vessel.clone(), spec.max_iterations);
+    let mut p = Packer::new(
+        pos,
+        rad,
+        1.0,
+        spec.packing_modulus,
+        spec.vessel.clone(),
+        spec.max_iterations,
+    );
     let crit = Crit {
         force_ratio: spec.force_ratio,
         loose: LOOSE_OVERLAP,
@@ -816,7 +912,10 @@ pub fn import(text: &str, source: &str, spec: &ImportSpec) -> Result<Specimen, S
         let removed = p.remove_floaters(spec.min_contacts, spec.bond_gap_ratio);
         floaters += removed;
         if p.n() < 2 {
-            return Err(err("min_contacts", "fewer than 2 particles are left after the floaters are removed"));
+            return Err(err(
+                "min_contacts",
+                "fewer than 2 particles are left after the floaters are removed",
+            ));
         }
         if removed == 0 || !spec.relax || pass == 7 {
             break;
@@ -844,12 +943,19 @@ pub fn import(text: &str, source: &str, spec: &ImportSpec) -> Result<Specimen, S
     let mut genesis = serde_json::to_value(spec).map_err(|e| err("", format!("cannot record the spec: {e}")))?;
     if let serde_json::Value::Object(m) = &mut genesis {
         m.insert("import".into(), source.into());
-        let h: String = Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect();
+        let h: String = Sha256::digest(text.as_bytes())
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect();
         m.insert("sha256".into(), h.into());
     }
     let method = format!(
         "import of {source}{}, frictionless linear contacts (E* = {} Pa)",
-        if spec.relax { " relaxed with FIRE" } else { " (not relaxed)" },
+        if spec.relax {
+            " relaxed with FIRE"
+        } else {
+            " (not relaxed)"
+        },
         spec.packing_modulus
     );
     finish(p, ev, genesis, vessel, method, spec.bond_gap_ratio, floaters, t0)
@@ -897,7 +1003,10 @@ fn finish(
         }
     }
     if p.pos.iter().flatten().any(|x| !x.is_finite()) {
-        return Err(err("packing_modulus", "the relaxation diverged (a position became NaN or infinite)"));
+        return Err(err(
+            "packing_modulus",
+            "the relaxation diverged (a position became NaN or infinite)",
+        ));
     }
     let report = GenesisReport {
         method,
@@ -1091,7 +1200,11 @@ impl Packer {
     }
 
     fn stress(&self, ev: &Eval) -> f64 {
-        if self.stress_volume > 0.0 { ev.virial / (3.0 * self.stress_volume) } else { 0.0 }
+        if self.stress_volume > 0.0 {
+            ev.virial / (3.0 * self.stress_volume)
+        } else {
+            0.0
+        }
     }
 
     /// Rebuilds the pair list with a skin of at least `gap_ratio` times the
@@ -1138,9 +1251,8 @@ impl Packer {
         }
         let dims = [0, 1, 2].map(|k| ((ext[k] / c).floor() as usize + 1).max(1));
         let ncell = dims[0] * dims[1] * dims[2];
-        let cell_coord = |x: [f64; 3]| {
-            [0, 1, 2].map(|k| (((x[k] - lo[k]) / c).floor().max(0.0) as usize).min(dims[k] - 1))
-        };
+        let cell_coord =
+            |x: [f64; 3]| [0, 1, 2].map(|k| (((x[k] - lo[k]) / c).floor().max(0.0) as usize).min(dims[k] - 1));
         self.cell_start.clear();
         self.cell_start.resize(ncell + 1, 0);
         self.cell_of.clear();
@@ -1238,7 +1350,11 @@ impl Packer {
             let delta = sum - len;
             let fmag = self.kfac * rmin * rmin / sum * delta;
             // Coincident centres: push apart along x (deterministic).
-            let n = if len > 1e-12 * sum { [d[0] / len, d[1] / len, d[2] / len] } else { [1.0, 0.0, 0.0] };
+            let n = if len > 1e-12 * sum {
+                [d[0] / len, d[1] / len, d[2] / len]
+            } else {
+                [1.0, 0.0, 0.0]
+            };
             for k in 0..3 {
                 force[j][k] += fmag * n[k];
                 force[i][k] -= fmag * n[k];
@@ -1334,7 +1450,10 @@ impl Packer {
                 ));
             }
             if !ev.net_force.is_finite() {
-                return Err(err("packing_modulus", "the relaxation diverged (a force became NaN or infinite)"));
+                return Err(err(
+                    "packing_modulus",
+                    "the relaxation diverged (a force became NaN or infinite)",
+                ));
             }
             steps += 1;
             self.iterations += 1;

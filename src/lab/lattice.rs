@@ -21,7 +21,10 @@ pub enum Lattice {
 /// every touching pair. Its vessel is the spheres' bounding box.
 pub fn lattice_specimen(kind: Lattice, cells: [u32; 3], radius: f64) -> Result<Specimen, SceneError> {
     if !(radius.is_finite() && radius > 0.0) {
-        return Err(SceneError::new("radius", format!("must be finite and > 0 m, got {radius}")));
+        return Err(SceneError::new(
+            "radius",
+            format!("must be finite and > 0 m, got {radius}"),
+        ));
     }
     if cells.iter().any(|&c| c == 0 || c > 200) {
         return Err(SceneError::new("cells", "each count must lie in 1..=200"));
@@ -36,7 +39,10 @@ pub fn lattice_specimen(kind: Lattice, cells: [u32; 3], radius: f64) -> Result<S
                     }
                 }
             }
-            (2.0 * radius, [cells[0] as i64 - 1, cells[1] as i64 - 1, cells[2] as i64 - 1])
+            (
+                2.0 * radius,
+                [cells[0] as i64 - 1, cells[1] as i64 - 1, cells[2] as i64 - 1],
+            )
         }
         Lattice::FaceCentredCubic => {
             // Half-cell integer coordinates with an even sum.
@@ -61,14 +67,7 @@ pub fn lattice_specimen(kind: Lattice, cells: [u32; 3], radius: f64) -> Result<S
     // Neighbours: integer offsets of the nearest sites.
     let offsets: Vec<[i64; 3]> = match kind {
         Lattice::SimpleCubic => vec![[1, 0, 0], [0, 1, 0], [0, 0, 1]],
-        Lattice::FaceCentredCubic => vec![
-            [1, 1, 0],
-            [1, -1, 0],
-            [1, 0, 1],
-            [1, 0, -1],
-            [0, 1, 1],
-            [0, 1, -1],
-        ],
+        Lattice::FaceCentredCubic => vec![[1, 1, 0], [1, -1, 0], [1, 0, 1], [1, 0, -1], [0, 1, 1], [0, 1, -1]],
     };
     let index: std::collections::HashMap<[i64; 3], u32> =
         sites.iter().enumerate().map(|(i, s)| (*s, i as u32)).collect();
@@ -104,5 +103,12 @@ pub fn lattice_specimen(kind: Lattice, cells: [u32; 3], radius: f64) -> Result<S
         ..GenesisReport::default()
     };
     let genesis = serde_json::json!({"lattice": kind, "cells": cells, "radius": radius});
-    Ok(Specimen::new(genesis, Vessel::Prism { size }, vec![radius; n], position, bonds, report))
+    Ok(Specimen::new(
+        genesis,
+        Vessel::Prism { size },
+        vec![radius; n],
+        position,
+        bonds,
+        report,
+    ))
 }

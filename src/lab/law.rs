@@ -95,15 +95,19 @@ impl LawFile {
         let grain = table(&root, "grain")?.unwrap_or_default();
         for key in grain.keys() {
             if key != "density" {
-                return Err(SceneError::new(format!("grain.{key}"), "unknown key; [grain] has `density`"));
+                return Err(SceneError::new(
+                    format!("grain.{key}"),
+                    "unknown key; [grain] has `density`",
+                ));
             }
         }
         let density = positive(
             "grain.density",
-            number(&grain, "grain", "density")?.ok_or_else(|| SceneError::new("grain.density", "is required (kg/m^3)"))?,
+            number(&grain, "grain", "density")?
+                .ok_or_else(|| SceneError::new("grain.density", "is required (kg/m^3)"))?,
         )?;
-        let contact =
-            table(&root, "contact")?.ok_or_else(|| SceneError::new("contact", "is required: the grains' contact law"))?;
+        let contact = table(&root, "contact")?
+            .ok_or_else(|| SceneError::new("contact", "is required: the grains' contact law"))?;
         let bond = table(&root, "bond")?.ok_or_else(|| SceneError::new("bond", "is required: the grains' bond law"))?;
         for (name, t) in [("contact", &contact), ("bond", &bond)] {
             if t.contains_key("materials") {

@@ -26,7 +26,7 @@
 
 use super::measure::{self, Envelope, Moduli};
 use super::specimen::{Specimen, Vessel, json_hash};
-use super::{CurvePoint, Crack, law::LawFile};
+use super::{Crack, CurvePoint, law::LawFile};
 use crate::Vec3;
 use crate::engine::Simulation;
 use crate::error::{RunError, SceneError};
@@ -136,7 +136,7 @@ impl Default for TestOptions {
             stop_fraction: 0.7,
             strain_limit: None,
             max_steps: 5_000_000,
-            record_every: 20,
+            record_every: 50,
             confinement: 0.0,
             servo_relaxation: 0.5,
             servo_tolerance: 0.01,
@@ -158,7 +158,10 @@ impl TestOptions {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(SceneError::new(format!("test.{f}"), format!("must be finite and > 0, got {v}")))
+                Err(SceneError::new(
+                    format!("test.{f}"),
+                    format!("must be finite and > 0, got {v}"),
+                ))
             }
         };
         pos("strain_rate", self.strain_rate)?;
@@ -196,10 +199,7 @@ impl TestOptions {
             ));
         }
         if kind != TestKind::Triaxial && self.confinement != 0.0 {
-            return Err(SceneError::new(
-                "test.confinement",
-                "applies to the triaxial test only",
-            ));
+            return Err(SceneError::new("test.confinement", "applies to the triaxial test only"));
         }
         if !(self.servo_relaxation > 0.0 && self.servo_relaxation <= 1.0) {
             return Err(SceneError::new(
@@ -619,7 +619,11 @@ impl LabTest {
             },
             _ => Drive::Platens { bottom: 0, top: 1 },
         };
-        let lateral = if kind == TestKind::Triaxial { vec![2, 3, 4, 5] } else { Vec::new() };
+        let lateral = if kind == TestKind::Triaxial {
+            vec![2, 3, 4, 5]
+        } else {
+            Vec::new()
+        };
 
         // The radial gauge: the outer grains of the mid-height band.
         let zc = 0.5 * (z_lo + z_hi);
@@ -636,7 +640,11 @@ impl LabTest {
             let (e, d, outer) = match specimen.vessel {
                 Vessel::Cylinder { .. } => {
                     let rho = (p[0] * p[0] + p[1] * p[1]).sqrt();
-                    (Vec3::new(p[0], p[1], 0.0) / rho.max(1e-300), rho, outer_radius - rho - rad[i])
+                    (
+                        Vec3::new(p[0], p[1], 0.0) / rho.max(1e-300),
+                        rho,
+                        outer_radius - rho - rad[i],
+                    )
                 }
                 Vessel::Prism { .. } => {
                     let (gx, gy) = (hi(0) - p[0].abs() - rad[i], hi(1) - p[1].abs() - rad[i]);
@@ -646,7 +654,11 @@ impl LabTest {
                         (Vec3::new(0.0, p[1].signum(), 0.0), p[1].abs(), gy)
                     }
                 }
-                Vessel::Disc { .. } => (Vec3::new(p[0].signum(), 0.0, 0.0), p[0].abs(), hi(0) - p[0].abs() - rad[i]),
+                Vessel::Disc { .. } => (
+                    Vec3::new(p[0].signum(), 0.0, 0.0),
+                    p[0].abs(),
+                    hi(0) - p[0].abs() - rad[i],
+                ),
             };
             if outer <= 2.0 * r_mean && d > 0.0 {
                 members.push((i, e, d));
@@ -773,7 +785,10 @@ impl LabTest {
             if let Some(cl) = bond.contact_law
                 && !bond.contact_excluded
             {
-                add(sim.contact_laws[cl as usize].report(&k, &bond.contact).force_on_b.norm());
+                add(sim.contact_laws[cl as usize]
+                    .report(&k, &bond.contact)
+                    .force_on_b
+                    .norm());
             }
         }
         for c in &sim.neighbors.pairs {
@@ -794,9 +809,8 @@ impl LabTest {
         match &self.drive {
             Drive::Platens { bottom, top } => (self.sim.walls[*bottom].point.z, self.sim.walls[*top].point.z),
             Drive::Grips { members, .. } => {
-                let mean = |g: &[usize]| {
-                    g.iter().map(|&i| self.sim.particles.position[i].z).sum::<f64>() / g.len() as f64
-                };
+                let mean =
+                    |g: &[usize]| g.iter().map(|&i| self.sim.particles.position[i].z).sum::<f64>() / g.len() as f64;
                 (mean(&members[0]), mean(&members[1]))
             }
         }
@@ -909,7 +923,11 @@ impl LabTest {
         let v = (self.opts.servo_relaxation * area * (target - measured) / (k * dt)).clamp(-cap, cap);
         let n = wall.normal;
         set_wall_velocity(&mut self.sim, w, n * v);
-        if target > 0.0 { (measured - target).abs() / target } else { 0.0 }
+        if target > 0.0 {
+            (measured - target).abs() / target
+        } else {
+            0.0
+        }
     }
 
     fn servo_lateral(&mut self, target: f64) -> f64 {
@@ -1018,7 +1036,11 @@ impl LabTest {
                 let e1 = self.servo(1, target, area);
                 self.sim.advance()?;
                 self.drain_breaks(files, &mut counts, 0.0).map_err(RunError::Io)?;
-                settled = if err_lat.max(e0).max(e1) < opts.servo_tolerance { settled + 1 } else { 0 };
+                settled = if err_lat.max(e0).max(e1) < opts.servo_tolerance {
+                    settled + 1
+                } else {
+                    0
+                };
                 if settled >= 100 {
                     break;
                 }
@@ -1065,7 +1087,8 @@ impl LabTest {
             }
             self.sim.advance()?;
             let strain = sign * self.axial_strain();
-            self.drain_breaks(files, &mut counts, sign * strain).map_err(RunError::Io)?;
+            self.drain_breaks(files, &mut counts, sign * strain)
+                .map_err(RunError::Io)?;
             let forces = self.platen_forces();
             let stress = sign * self.stress_of(forces);
             if stress > peak {
@@ -1146,7 +1169,11 @@ impl LabTest {
             .unwrap_or(0);
         let at = &curve[near_peak];
         self.summary.quasi_static = QuasiStatic {
-            kinetic_to_strain_at_peak: if at.strain_energy > 0.0 { at.kinetic_energy / at.strain_energy } else { 0.0 },
+            kinetic_to_strain_at_peak: if at.strain_energy > 0.0 {
+                at.kinetic_energy / at.strain_energy
+            } else {
+                0.0
+            },
             unbalanced_ratio_at_peak: at.unbalanced_ratio,
             max_kinetic_to_strain_before_peak: ks_before_peak,
             max_platen_imbalance_before_peak: imbalance_before_peak,
@@ -1354,18 +1381,50 @@ struct Outputs {
 pub const CURVE_COLUMNS: &[(&str, &str, &str)] = &[
     ("step", "-", "engine step"),
     ("time", "s", "simulated time"),
-    ("axial_strain", "-", "platen or grip gap change over the initial length, compression positive"),
-    ("lateral_strain", "-", "radial gauge (or lateral walls) strain, compression positive"),
+    (
+        "axial_strain",
+        "-",
+        "platen or grip gap change over the initial length, compression positive",
+    ),
+    (
+        "lateral_strain",
+        "-",
+        "radial gauge (or lateral walls) strain, compression positive",
+    ),
     ("volumetric_strain", "-", "axial + 2 lateral, compression positive"),
-    ("axial_stress", "Pa", "mean platen (grip) force over the initial cross-section (Brazilian: 2F/(pi D t)), compression positive"),
-    ("lateral_stress", "Pa", "mean stress on the lateral walls, compression positive (0 without)"),
-    ("force_bottom", "N", "force on the bottom platen or grip along z, compression positive"),
-    ("force_top", "N", "force on the top platen or grip along z, compression positive"),
+    (
+        "axial_stress",
+        "Pa",
+        "mean platen (grip) force over the initial cross-section (Brazilian: 2F/(pi D t)), compression positive",
+    ),
+    (
+        "lateral_stress",
+        "Pa",
+        "mean stress on the lateral walls, compression positive (0 without)",
+    ),
+    (
+        "force_bottom",
+        "N",
+        "force on the bottom platen or grip along z, compression positive",
+    ),
+    (
+        "force_top",
+        "N",
+        "force on the top platen or grip along z, compression positive",
+    ),
     ("cracks_tension", "-", "tensile bond breaks so far"),
     ("cracks_shear", "-", "other bond breaks so far"),
-    ("kinetic_energy", "J", "translational and rotational kinetic energy of the grains"),
+    (
+        "kinetic_energy",
+        "J",
+        "translational and rotational kinetic energy of the grains",
+    ),
     ("strain_energy", "J", "strain energy of bonds and contacts"),
-    ("unbalanced_ratio", "-", "mean |net force| of the free grains over the mean pair force"),
+    (
+        "unbalanced_ratio",
+        "-",
+        "mean |net force| of the free grains over the mean pair force",
+    ),
 ];
 
 /// Columns of `cracks.csv`.
@@ -1385,7 +1444,11 @@ pub const CRACK_COLUMNS: &[(&str, &str, &str)] = &[
     ("sigma", "Pa", "normal stress at failure, tension positive"),
     ("tau", "Pa", "shear stress at failure"),
     ("strength", "Pa", "strength crossed"),
-    ("axial_strain", "-", "the test's axial strain at the break, compression positive"),
+    (
+        "axial_strain",
+        "-",
+        "the test's axial strain at the break, compression positive",
+    ),
 ];
 
 impl Outputs {
