@@ -80,6 +80,17 @@ impl TestKind {
     }
 }
 
+/// How the axial load is applied.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Loading {
+    /// Rigid frictionless planar walls seated on the end grains.
+    Platens,
+    /// The end slabs of grains (`grip_fraction` of the height each) driven
+    /// as rigid grips.
+    Grips,
+}
+
 /// The options of a test (the `[test]` table; every key has a default).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -108,7 +119,15 @@ pub struct TestOptions {
     /// every wall is within it, and the largest excursion during loading is
     /// reported.
     pub servo_tolerance: f64,
-    /// Thickness of each direct-tension grip as a fraction of the height.
+    /// How the load is applied: "platens" (default for UCS, Brazilian and
+    /// triaxial) or "grips" (the only choice, and the default, of direct
+    /// tension; UCS may take either, to measure how far seating matters).
+    pub loading: Option<Loading>,
+    /// Friction coefficient of the platens on the grains (default 0, but
+    /// 0.5 for the Brazilian test: between frictionless platens a granular
+    /// disc rolls about its axis and the load drops with no crack).
+    pub platen_friction: Option<f64>,
+    /// Thickness of each grip as a fraction of the height.
     pub grip_fraction: f64,
     /// Height of the mid-height band of the radial gauge, as a fraction of
     /// the specimen height.
@@ -140,6 +159,8 @@ impl Default for TestOptions {
             confinement: 0.0,
             servo_relaxation: 0.5,
             servo_tolerance: 0.01,
+            loading: None,
+            platen_friction: None,
             grip_fraction: 0.1,
             gauge_fraction: 1.0 / 3.0,
             density_scale: 1.0,
@@ -208,6 +229,29 @@ impl TestOptions {
             ));
         }
         pos("servo_tolerance", self.servo_tolerance)?;
+        match (kind, self.loading) {
+            (TestKind::Tension, Some(Loading::Platens)) => {
+                return Err(SceneError::new(
+                    "test.loading",
+                    "direct tension pulls on grips; \"platens\" cannot pull",
+                ));
+            }
+            (TestKind::Brazilian | TestKind::Triaxial, Some(Loading::Grips)) => {
+                return Err(SceneError::new(
+                    "test.loading",
+                    format!("the {} test loads through platens only", kind.name()),
+                ));
+            }
+            _ => {}
+        }
+        if let Some(f) = self.platen_friction
+            && !(f.is_finite() && f >= 0.0)
+        {
+            return Err(SceneError::new(
+                "test.platen_friction",
+                format!("must be finite and >= 0, got {f}"),
+            ));
+        }
         if !(self.grip_fraction > 0.0 && self.grip_fraction < 0.4) {
             return Err(SceneError::new(
                 "test.grip_fraction",
@@ -227,6 +271,21 @@ impl TestOptions {
             ));
         }
         Ok(())
+    }
+
+    /// The platens' friction coefficient, resolved.
+    pub fn platen_friction(&self, kind: TestKind) -> f64 {
+        self.platen_friction
+            .unwrap_or(if kind == TestKind::Brazilian { 0.5 } else { 0.0 })
+    }
+
+    /// The loading, resolved.
+    pub fn loading(&self, kind: TestKind) -> Loading {
+        self.loading.unwrap_or(if kind == TestKind::Tension {
+            Loading::Grips
+        } else {
+            Loading::Platens
+        })
     }
 
     fn strain_limit(&self, kind: TestKind) -> f64 {
@@ -439,6 +498,13 @@ impl LabTest {
     /// seats the loading. Nothing is written.
     pub fn new(kind: TestKind, specimen: &Specimen, law: &LawFile, opts: &TestOptions) -> Result<LabTest, RunError> {
         opts.validate(kind).map_err(scene_error)?;
+        // Recorded resolved, so the job hash says what ran.
+        let opts = &TestOptions {
+            loading: Some(opts.loading(kind)),
+            strain_limit: Some(opts.strain_limit(kind)),
+            platen_friction: Some(opts.platen_friction(kind)),
+            ..opts.clone()
+        };
         specimen.validate().map_err(scene_error)?;
         if specimen.bonds.is_empty() {
             return Err(scene_error(SceneError::new(
@@ -520,7 +586,7 @@ impl LabTest {
         );
         platen.insert("modulus".into(), toml::Value::Float(law.platen_modulus));
         platen.insert("stiffness_ratio".into(), toml::Value::Float(1.0));
-        platen.insert("friction".into(), toml::Value::Float(0.0));
+        platen.insert("friction".into(), toml::Value::Float(opts.platen_friction(kind)));
         root.insert(
             "contact_law".into(),
             toml::Value::Array(vec![law_entry(&law.contact), toml::Value::Table(platen)]),
@@ -553,8 +619,8 @@ impl LabTest {
         };
         let mut grip_members: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
         let mut length0 = height;
-        match kind {
-            TestKind::Ucs | TestKind::Brazilian | TestKind::Triaxial => {
+        match opts.loading(kind) {
+            Loading::Platens => {
                 walls.push(wall("bottom", [0.0, 0.0, z_lo], [0.0, 0.0, 1.0]));
                 walls.push(wall("top", [0.0, 0.0, z_hi], [0.0, 0.0, -1.0]));
                 if kind == TestKind::Triaxial {
@@ -564,7 +630,7 @@ impl LabTest {
                     walls.push(wall("y_plus", [0.0, hi(1), 0.0], [0.0, -1.0, 0.0]));
                 }
             }
-            TestKind::Tension => {
+            Loading::Grips => {
                 let grip = opts.grip_fraction * height;
                 for i in 0..n {
                     if pos[i][2] < z_lo + grip {
@@ -612,12 +678,12 @@ impl LabTest {
             sim.set_time_step(dt);
         }
 
-        let drive = match kind {
-            TestKind::Tension => Drive::Grips {
+        let drive = match opts.loading(kind) {
+            Loading::Grips => Drive::Grips {
                 schedules: [0, 1],
                 members: grip_members,
             },
-            _ => Drive::Platens { bottom: 0, top: 1 },
+            Loading::Platens => Drive::Platens { bottom: 0, top: 1 },
         };
         let lateral = if kind == TestKind::Triaxial {
             vec![2, 3, 4, 5]
@@ -889,7 +955,8 @@ impl LabTest {
                 set_wall_velocity(&mut self.sim, t, Vec3::new(0.0, 0.0, -v));
             }
             Drive::Grips { schedules, .. } => {
-                // Tension: the grips move apart.
+                // Tension pulls the grips apart, compression pushes them together.
+                let v = if self.kind == TestKind::Tension { v } else { -v };
                 let [b, t] = *schedules;
                 self.sim.schedules[b].segments[0].velocity = Vec3::new(0.0, 0.0, -v);
                 self.sim.schedules[t].segments[0].velocity = Vec3::new(0.0, 0.0, v);
