@@ -202,6 +202,9 @@ fn main() -> ExitCode {
                         b.critical_dt,
                         b.steps
                     );
+                    if let Some(w) = bondlab::lab::equilibrium_warning(&b.sim) {
+                        eprintln!("bondlab: {label}: warning: {w}");
+                    }
                     ExitCode::SUCCESS
                 }
                 Err(e) => fail(&label, &e),

@@ -108,3 +108,90 @@ pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()>
     }
     std::fs::rename(&tmp, path)
 }
+
+/// The unbalanced-force ratio of a simulation now: the mean |net force| of
+/// the `free` particles over the mean magnitude of the pair forces, as PFC
+/// defines it. A bond and its parallel contact count as two forces (a
+/// pre-loaded bond and its contact cancel in the pair's net force, yet each
+/// carries load).
+pub fn unbalanced_ratio(sim: &crate::engine::Simulation, free: &[usize]) -> f64 {
+    let p = &sim.particles;
+    let net: f64 = free.iter().map(|&i| p.force[i].norm()).sum::<f64>() / free.len().max(1) as f64;
+    // Bond and parallel contact are counted apart: a pre-loaded bond and
+    // its contact cancel in the pair's net force but each carries load.
+    let (mut sum, mut count) = (0.0, 0usize);
+    let mut add = |f: f64| {
+        if f > 0.0 && f.is_finite() {
+            sum += f;
+            count += 1;
+        }
+    };
+    for bond in &sim.bonds {
+        let (a, b) = (bond.a as usize, bond.b as usize);
+        let raw = sim.pair_bodies(a, b);
+        let k = crate::geometry::PairKinematics {
+            bodies: Some(&raw),
+            ..sim.pair_kinematics(a, b)
+        };
+        let law = &sim.bond_laws[bond.law as usize];
+        if bond.intact || law.acts_when_broken() {
+            add(law.report(&k, &bond.bond).force_on_b.norm());
+        }
+        if let Some(cl) = bond.contact_law
+            && !bond.contact_excluded
+        {
+            add(sim.contact_laws[cl as usize]
+                .report(&k, &bond.contact)
+                .force_on_b
+                .norm());
+        }
+    }
+    for c in &sim.neighbors.pairs {
+        let k = sim.pair_kinematics(c.a as usize, c.b as usize);
+        let law = &sim.contact_laws[c.law as usize];
+        if law.is_active(&k, &c.state) {
+            add(law.report(&k, &c.state).force_on_b.norm());
+        }
+    }
+    if count == 0 {
+        return if net == 0.0 { 0.0 } else { f64::INFINITY };
+    }
+    net / (sum / count as f64)
+}
+
+/// Largest unbalanced-force ratio a bonded scene may start with before
+/// `bondlab check` warns.
+pub const EQUILIBRIUM_WARNING_RATIO: f64 = 1e-3;
+
+/// A warning when a bonded scene does not start in equilibrium: its free
+/// particles' unbalanced-force ratio at step 0 exceeds
+/// [`EQUILIBRIUM_WARNING_RATIO`], with how many intact bonds join
+/// overlapping spheres whose contacts push while the bonds start unloaded.
+pub fn equilibrium_warning(sim: &crate::engine::Simulation) -> Option<String> {
+    if sim.bonds.is_empty() {
+        return None;
+    }
+    let p = &sim.particles;
+    let free: Vec<usize> = (0..p.len()).filter(|&i| p.fixed[i].is_empty()).collect();
+    let ratio = unbalanced_ratio(sim, &free);
+    if !(ratio > EQUILIBRIUM_WARNING_RATIO) {
+        return None;
+    }
+    let (mut pushing, mut worst) = (0usize, 0.0f64);
+    for b in sim.bonds.iter().filter(|b| b.intact && b.contact_law.is_some()) {
+        let (i, j) = (b.a as usize, b.b as usize);
+        let overlap = p.radius[i] + p.radius[j] - (p.position[j] - p.position[i]).norm();
+        if overlap > 0.0 {
+            pushing += 1;
+            worst = worst.max(overlap / p.radius[i].min(p.radius[j]));
+        }
+    }
+    Some(format!(
+        "the bonded scene is not in equilibrium at step 0: unbalanced-force ratio {ratio:.3e} (> {EQUILIBRIUM_WARNING_RATIO:e}); \
+         {pushing} of {} bonds join overlapping spheres (up to {:.2e} of the smaller radius) whose contacts push from step 0 \
+         while the bonds start unloaded, so bonds may break with no load applied. Make the specimen with `bondlab genesis` \
+         and load it with `bondlab test`, which installs each such bond carrying its contact's force",
+        sim.bonds.len(),
+        worst
+    ))
+}

@@ -825,49 +825,7 @@ impl LabTest {
     /// grains over the mean magnitude of the pair forces (bonds and
     /// contacts), as PFC defines it.
     pub fn unbalanced_ratio(&self) -> f64 {
-        let p = &self.sim.particles;
-        let net: f64 = self.free.iter().map(|&i| p.force[i].norm()).sum::<f64>() / self.free.len().max(1) as f64;
-        // Bond and parallel contact are counted apart: a pre-loaded bond and
-        // its contact cancel in the pair's net force but each carries load.
-        let sim = &self.sim;
-        let (mut sum, mut count) = (0.0, 0usize);
-        let mut add = |f: f64| {
-            if f > 0.0 && f.is_finite() {
-                sum += f;
-                count += 1;
-            }
-        };
-        for bond in &sim.bonds {
-            let (a, b) = (bond.a as usize, bond.b as usize);
-            let raw = sim.pair_bodies(a, b);
-            let k = crate::geometry::PairKinematics {
-                bodies: Some(&raw),
-                ..sim.pair_kinematics(a, b)
-            };
-            let law = &sim.bond_laws[bond.law as usize];
-            if bond.intact || law.acts_when_broken() {
-                add(law.report(&k, &bond.bond).force_on_b.norm());
-            }
-            if let Some(cl) = bond.contact_law
-                && !bond.contact_excluded
-            {
-                add(sim.contact_laws[cl as usize]
-                    .report(&k, &bond.contact)
-                    .force_on_b
-                    .norm());
-            }
-        }
-        for c in &sim.neighbors.pairs {
-            let k = sim.pair_kinematics(c.a as usize, c.b as usize);
-            let law = &sim.contact_laws[c.law as usize];
-            if law.is_active(&k, &c.state) {
-                add(law.report(&k, &c.state).force_on_b.norm());
-            }
-        }
-        if count == 0 {
-            return if net == 0.0 { 0.0 } else { f64::INFINITY };
-        }
-        net / (sum / count as f64)
+        super::unbalanced_ratio(&self.sim, &self.free)
     }
 
     /// Positions of the loading along z (bottom, top), m.
