@@ -149,7 +149,10 @@ fn a_bonded_specimen_starts_in_equilibrium_and_breaks_nothing_before_it_is_loade
     assert!(s.preloaded_bonds > 0);
     // Only the grains that touched the vessel are out of balance once it is gone.
     assert!(s.initial_unbalanced_ratio < 1e-2, "{}", s.initial_unbalanced_ratio);
-    assert_eq!(s.cracks.total, 0, "bonds broke by 4e-4 strain (a tenth of the peak strain)");
+    assert_eq!(
+        s.cracks.total, 0,
+        "bonds broke by 4e-4 strain (a tenth of the peak strain)"
+    );
 }
 
 #[test]

@@ -187,19 +187,24 @@ fn run_json_states_the_run() {
 }
 
 #[test]
-fn the_demo_runs_and_says_where_its_outputs_went() {
+fn the_demo_runs_a_ucs_test_and_prints_ucs_e_nu_cracks_and_its_plot() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("demo");
     let out = Command::new(env!("CARGO_BIN_EXE_bondlab"))
         .args(["demo", "--quiet", "--out", dir.to_str().unwrap()])
         .output()
         .unwrap();
-    assert!(out.status.success());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let stdout = String::from_utf8_lossy(&out.stdout);
+    for word in ["UCS", "E ", "nu ", "cracks", "curve.png"] {
+        assert!(stdout.contains(word), "{word} missing from: {stdout}");
+    }
     assert!(stdout.contains(dir.to_str().unwrap()), "{stdout}");
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
-    // The column is pulled to failure: bonds break.
-    assert!(v["bonds_broken"].as_u64().unwrap() > 0);
+    assert!(dir.join("ucs/curve.png").exists() && dir.join("specimen.json").exists());
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("ucs/summary.json")).unwrap()).unwrap();
+    assert_eq!(v["status"], "completed");
+    assert!(v["cracks"]["total"].as_u64().unwrap() > 0);
 }
 
 #[test]
@@ -249,10 +254,17 @@ fn gap_bonding_with_zero_tolerance_bonds_exactly_touching_spheres() {
 
 #[test]
 fn a_closed_output_pipe_is_not_a_crash() {
-    // `bondlab demo | head -1`: the reader goes away after the first line.
+    // `bondlab run ... | head -1`: the reader goes away after the first line.
     let tmp = tempfile::tempdir().unwrap();
+    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/default.toml");
     let mut child = Command::new(env!("CARGO_BIN_EXE_bondlab"))
-        .args(["demo", "--quiet", "--out", tmp.path().join("d").to_str().unwrap()])
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            tmp.path().join("d").to_str().unwrap(),
+        ])
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
