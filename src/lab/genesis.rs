@@ -77,6 +77,13 @@ pub const DEFAULT_COUNT: u64 = 2000;
 pub const MAX_COUNT: u64 = 5_000_000;
 /// Overlap ratio below which a packing is loose (carries no load).
 const LOOSE_OVERLAP: f64 = 1e-7;
+/// Stress servo: fraction of the estimated scale correction applied per step.
+const SERVO_GAIN: f64 = 0.01;
+/// Stress servo: largest relative change of the radii per step.
+const SERVO_MAX: f64 = 2e-5;
+/// Stress target: the packing is first brought to this multiple of the
+/// target (at most 1% of the modulus), then unloaded to it.
+const OVERCOMPRESS: f64 = 10.0;
 
 /// The `[specimen]` table of a genesis.
 ///
@@ -551,21 +558,38 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
         force_ratio: spec.force_ratio,
         loose: LOOSE_OVERLAP,
         max_steps: u64::MAX,
+        servo: None,
     };
     let stage = Crit {
         force_ratio: 1e-2,
         loose: 1e-3,
         max_steps: 3000,
+        servo: None,
     };
+    p.servo_limit = scale_for(0.9);
     let mut solid = 1.0 - ip;
     let mut last_loose_solid = solid;
     let mut jam_solid: Option<f64> = None;
-    let mut stress_lo: Option<(f64, f64)> = None;
-    let mut stress_hi: Option<(f64, f64)> = None;
     // Growth stages.
     loop {
-        let (end, _) = p.relax(&stage)?;
+        let (end, e) = p.relax(&stage)?;
         let is_loose = end == End::Loose;
+        if let Target::Porosity(t) = spec.target
+            && end == End::Equilibrium
+            && e.max_overlap > 1.5 * spec.max_overlap_ratio
+        {
+            // Rough equilibrium already: the overlaps will not relax away.
+            return Err(err(
+                "target.porosity",
+                format!(
+                    "{t} is out of reach: the packing jammed near porosity {:.4}, and at {:.4} the overlaps                      already reach {:.2}% of the radius (max_overlap_ratio allows {:.2}%)",
+                    1.0 - jam_solid.unwrap_or(solid),
+                    1.0 - solid,
+                    100.0 * e.max_overlap,
+                    100.0 * spec.max_overlap_ratio
+                ),
+            ));
+        }
         if is_loose {
             last_loose_solid = solid;
         } else if jam_solid.is_none() {
@@ -579,15 +603,8 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
                 let step = if solid < 0.5 { 0.02 } else { 0.01 };
                 solid = (solid + step).min(1.0 - t);
             }
-            Target::Stress(t) => {
+            Target::Stress(_) => {
                 if !is_loose {
-                    let (end, ev) = p.relax(&loose)?;
-                    let sigma = p.stress(&ev);
-                    if end == End::Loose || sigma < t {
-                        stress_lo = Some((p.scale, sigma));
-                    } else {
-                        stress_hi = Some((p.scale, sigma));
-                    }
                     break;
                 }
                 if solid > 0.9 {
@@ -651,70 +668,24 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
             }
         }
         Target::Stress(t) => {
+            let servo = Crit {
+                servo: Some((t, spec.stress_tolerance)),
+                ..loose
+            };
+            // Over-compress first (the network is far from jamming there and
+            // settles fast), then unload to the target: 2-3x fewer
+            // iterations than loading straight to it.
+            let over = OVERCOMPRESS.min(0.01 * spec.packing_modulus / t);
+            if over > 1.5 {
+                p.relax(&Crit {
+                    servo: Some((over * t, 0.1)),
+                    force_ratio: 1e-3,
+                    ..loose
+                })?;
+            }
             let mut pass = 0;
-            let mut slope: Option<f64> = None;
-            let mut side = 0i32;
-            let e = p.eval_now();
-            let mut sigma = p.stress(&e);
             loop {
-                // Illinois regula falsi on the relaxed stress against the scale.
-                let mut k = 0;
-                while (sigma - t).abs() > spec.stress_tolerance * t {
-                    k += 1;
-                    if k > 60 {
-                        return Err(err(
-                            "target.stress",
-                            format!("not reached after 60 relaxations (last {sigma:.4e} Pa); {}", jam_text(jam_solid)),
-                        ));
-                    }
-                    let s = p.scale;
-                    if sigma < t {
-                        if stress_lo.map(|l| l.0 != s).unwrap_or(true) {
-                            if side == -1
-                                && let Some(h) = stress_hi.as_mut()
-                            {
-                                h.1 = t + 0.5 * (h.1 - t);
-                            }
-                            side = -1;
-                        }
-                        stress_lo = Some((s, sigma));
-                    } else {
-                        if stress_hi.map(|h| h.0 != s).unwrap_or(true) {
-                            if side == 1
-                                && let Some(l) = stress_lo.as_mut()
-                            {
-                                l.1 = t - 0.5 * (t - l.1);
-                            }
-                            side = 1;
-                        }
-                        stress_hi = Some((s, sigma));
-                    }
-                    let next = match (stress_lo, stress_hi) {
-                        (Some(l), Some(h)) => {
-                            let x = l.0 + (t - l.1) * (h.0 - l.0) / (h.1 - l.1);
-                            if x > l.0 && x < h.0 { x } else { 0.5 * (l.0 + h.0) }
-                        }
-                        (Some(l), None) => match slope {
-                            Some(c) => l.0 + ((t - l.1) / c).clamp(1e-7 * l.0, 0.003 * l.0),
-                            None => l.0 * 1.002,
-                        },
-                        (None, Some(h)) => match slope {
-                            Some(c) => h.0 - ((h.1 - t) / c).clamp(1e-7 * h.0, 0.003 * h.0),
-                            None => h.0 * 0.998,
-                        },
-                        (None, None) => s * 1.002,
-                    };
-                    let prev = (p.scale, sigma);
-                    p.set_scale(next);
-                    let (_, e) = p.relax(&loose)?;
-                    sigma = p.stress(&e);
-                    if sigma > 0.0 && prev.1 > 0.0 && (next - prev.0).abs() > 0.0 {
-                        let c = (sigma - prev.1) / (next - prev.0);
-                        if c > 0.0 {
-                            slope = Some(c);
-                        }
-                    }
-                }
+                p.relax(&servo)?;
                 let removed = p.remove_floaters(spec.min_contacts, spec.bond_gap_ratio);
                 floaters += removed;
                 if p.n() < 2 {
@@ -724,12 +695,6 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
                 if removed == 0 || pass >= 8 {
                     break;
                 }
-                // Brackets from before the removal are stale.
-                stress_lo = None;
-                stress_hi = None;
-                side = 0;
-                let (_, e) = p.relax(&loose)?;
-                sigma = p.stress(&e);
             }
             ev = p.eval_now();
         }
@@ -807,6 +772,7 @@ pub fn import(text: &str, source: &str, spec: &ImportSpec) -> Result<Specimen, S
         force_ratio: spec.force_ratio,
         loose: LOOSE_OVERLAP,
         max_steps: u64::MAX,
+        servo: None,
     };
     let mut floaters = 0;
     for pass in 0..8 {
@@ -964,6 +930,10 @@ struct Crit {
     loose: f64,
     /// Step cap of this relaxation.
     max_steps: u64,
+    /// Stress servo: (target stress, Pa; relative tolerance). The radii are
+    /// scaled at every step towards the target and the relaxation ends only
+    /// in equilibrium within the tolerance.
+    servo: Option<(f64, f64)>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -1014,6 +984,10 @@ struct Packer {
     scale: f64,
     /// E* pi.
     kfac: f64,
+    /// E*, Pa.
+    modulus: f64,
+    /// Largest scale the stress servo may reach.
+    servo_limit: f64,
     walls: Option<Vessel>,
     /// Volume the stress is averaged over, m^3.
     stress_volume: f64,
@@ -1042,6 +1016,8 @@ impl Packer {
             rel,
             scale,
             kfac: modulus * PI,
+            modulus,
+            servo_limit: f64::INFINITY,
             stress_volume: 0.0,
             walls,
             pairs: Vec::new(),
@@ -1299,7 +1275,7 @@ impl Packer {
     /// budget runs out.
     fn relax(&mut self, crit: &Crit) -> Result<(End, Eval), SceneError> {
         const DT0: f64 = 0.05;
-        const DT_MAX: f64 = 0.5;
+        const DT_MAX: f64 = 1.0;
         const ALPHA0: f64 = 0.1;
         const N_MIN: u32 = 5;
         let n = self.n();
@@ -1312,14 +1288,34 @@ impl Packer {
         let mut steps = 0u64;
         loop {
             let ev = self.eval_now();
-            if ev.contacts == 0 || (ev.max_overlap < crit.loose && ev.max_wall < crit.loose) {
-                return Ok((End::Loose, ev));
-            }
-            if ev.ratio() < crit.force_ratio {
-                return Ok((End::Equilibrium, ev));
-            }
-            if steps >= crit.max_steps {
-                return Ok((End::Cap, ev));
+            let sigma = self.stress(&ev);
+            let end = if let Some((t, tol)) = crit.servo {
+                if ev.contacts > 0 && ev.ratio() < crit.force_ratio && (sigma - t).abs() <= tol * t {
+                    Some(End::Equilibrium)
+                } else {
+                    None
+                }
+            } else if ev.contacts == 0 || (ev.max_overlap < crit.loose && ev.max_wall < crit.loose) {
+                Some(End::Loose)
+            } else if ev.ratio() < crit.force_ratio {
+                Some(End::Equilibrium)
+            } else if steps >= crit.max_steps {
+                Some(End::Cap)
+            } else {
+                None
+            };
+            if let Some(end) = end {
+                if std::env::var_os("GENESIS_TRACE").is_some() {
+                    eprintln!(
+                        "relax n={} scale={:.6e} steps={steps} {end:?} ratio={:.2e} overlap={:.2e} stress={:.4e}",
+                        n,
+                        self.scale,
+                        ev.ratio(),
+                        ev.max_overlap,
+                        self.stress(&ev)
+                    );
+                }
+                return Ok((end, ev));
             }
             if self.iterations >= self.budget {
                 return Err(err(
@@ -1338,6 +1334,18 @@ impl Packer {
             }
             steps += 1;
             self.iterations += 1;
+            if steps % 5000 == 0 && std::env::var_os("GENESIS_TRACE").is_some() {
+                eprintln!("  step {steps} dt={dt:.3} ratio={:.2e} overlap={:.2e} stress={sigma:.4e}", ev.ratio(), ev.max_overlap);
+            }
+            if let Some((t, _)) = crit.servo {
+                // sigma ~ E*/2 (delta / R) near jamming: move a hundredth of
+                // the way to the target per step, at most 2e-5 of the scale.
+                let rate = (SERVO_GAIN * (t - sigma) / (0.5 * self.modulus)).clamp(-SERVO_MAX, SERVO_MAX);
+                self.set_scale(self.scale * (1.0 + rate));
+                if self.scale > self.servo_limit {
+                    return Err(err("target.stress", "the radii grew past a solid fraction of 0.9 without reaching it"));
+                }
+            }
             // FIRE on accelerations a = F / m.
             let (mut p, mut vv, mut aa) = (0.0, 0.0, 0.0);
             for i in 0..n {
@@ -1420,6 +1428,13 @@ impl Packer {
             adj[fill[b as usize]] = a;
             fill[b as usize] += 1;
         }
+        if let Some(v) = &self.walls {
+            for i in 0..n {
+                let r = self.rad[i];
+                let (d, k) = wall_distances(v, self.pos[i]);
+                count[i] += d[..k].iter().filter(|&&g| g - r <= gap_ratio * r).count() as u32;
+            }
+        }
         let mut removed = vec![false; n];
         let mut stack: Vec<usize> = (0..n).filter(|&i| count[i] < min).collect();
         for &i in &stack {
@@ -1473,4 +1488,31 @@ fn radial(wall: &mut impl FnMut(f64, [f64; 3]), a: f64, x: [f64; 3], u: usize, v
         dir[u] = -1.0;
     }
     wall(a - rr, dir);
+}
+
+/// Distances from `x` to each wall surface of the vessel (positive inside),
+/// m, and how many surfaces it has.
+pub fn wall_distances(v: &Vessel, x: [f64; 3]) -> ([f64; 6], usize) {
+    let mut d = [0.0; 6];
+    match *v {
+        Vessel::Prism { size } => {
+            for k in 0..3 {
+                d[2 * k] = 0.5 * size[k] - x[k];
+                d[2 * k + 1] = 0.5 * size[k] + x[k];
+            }
+            (d, 6)
+        }
+        Vessel::Cylinder { diameter, height } => {
+            d[0] = 0.5 * diameter - (x[0] * x[0] + x[1] * x[1]).sqrt();
+            d[1] = 0.5 * height - x[2];
+            d[2] = 0.5 * height + x[2];
+            (d, 3)
+        }
+        Vessel::Disc { diameter, thickness } => {
+            d[0] = 0.5 * diameter - (x[0] * x[0] + x[2] * x[2]).sqrt();
+            d[1] = 0.5 * thickness - x[1];
+            d[2] = 0.5 * thickness + x[1];
+            (d, 3)
+        }
+    }
 }
