@@ -99,9 +99,17 @@ fn stress_target_reached_and_recomputed() {
     let spec = small(800, Target::Stress(1e5));
     let s = generate(&spec).unwrap();
     let r = &s.report;
-    assert!((r.locked_in_stress - 1e5).abs() <= 0.02 * 1e5, "stress {}", r.locked_in_stress);
+    assert!(
+        (r.locked_in_stress - 1e5).abs() <= 0.02 * 1e5,
+        "stress {}",
+        r.locked_in_stress
+    );
     let again = stress(&s, spec.packing_modulus);
-    assert!((again - r.locked_in_stress).abs() <= 1e-6 * 1e5, "recomputed {again} vs {}", r.locked_in_stress);
+    assert!(
+        (again - r.locked_in_stress).abs() <= 1e-6 * 1e5,
+        "recomputed {again} vs {}",
+        r.locked_in_stress
+    );
     // sigma / E* = 1e-4: overlaps of a few 1e-3 of the radius.
     assert!(r.max_overlap_ratio < 0.01, "max overlap {}", r.max_overlap_ratio);
     assert_inside(&s, 0.01);
@@ -214,7 +222,9 @@ fn import_lattice_free_and_in_vessel() {
     assert_eq!(s.genesis["import"], "lattice.txt");
     assert_eq!(s.genesis["sha256"].as_str().unwrap().len(), 64);
     // The bounding box is the vessel, centred at the origin.
-    let Vessel::Prism { size } = s.vessel else { panic!("prism expected") };
+    let Vessel::Prism { size } = s.vessel else {
+        panic!("prism expected")
+    };
     assert!(size.iter().all(|&x| x > 0.0079 && x < 0.0081), "{size:?}");
     assert_inside(&s, 1e-9);
     // In a vessel: the same, walls present, relaxation off.
@@ -227,7 +237,11 @@ fn import_lattice_free_and_in_vessel() {
         .lines()
         .filter(|l| !l.starts_with('#'))
         .map(|l| {
-            let v: Vec<f64> = l.split([',', ' ', '\t']).filter(|w| !w.is_empty()).map(|w| w.parse().unwrap()).collect();
+            let v: Vec<f64> = l
+                .split([',', ' ', '\t'])
+                .filter(|w| !w.is_empty())
+                .map(|w| w.parse().unwrap())
+                .collect();
             format!("{} {} {} {}\n", v[0] - 0.003, v[1] - 0.003, v[2] - 0.003, v[3])
         })
         .collect::<String>();
@@ -352,9 +366,18 @@ fn toml_form_parses_and_errors_read_well() {
     )
     .unwrap();
     assert_eq!(f.specimen.count, None);
-    let e = toml::from_str::<File>("[specimen]\ntarget = { poro = 0.38 }\n").err().unwrap().to_string();
-    assert!(e.contains("porosity") && e.contains("stress") && !e.contains("untagged"), "{e}");
-    let e = toml::from_str::<File>("[specimen]\ncounts = 3\n").err().unwrap().to_string();
+    let e = toml::from_str::<File>("[specimen]\ntarget = { poro = 0.38 }\n")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("porosity") && e.contains("stress") && !e.contains("untagged"),
+        "{e}"
+    );
+    let e = toml::from_str::<File>("[specimen]\ncounts = 3\n")
+        .err()
+        .unwrap()
+        .to_string();
     assert!(e.contains("counts"), "{e}");
 }
 

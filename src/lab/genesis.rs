@@ -78,7 +78,7 @@ pub const MAX_COUNT: u64 = 5_000_000;
 /// Overlap ratio below which a packing is loose (carries no load).
 const LOOSE_OVERLAP: f64 = 1e-7;
 /// Stress servo: fraction of the estimated scale correction applied per step.
-const SERVO_GAIN: f64 = 0.01;
+const SERVO_GAIN: f64 = 0.03;
 /// Stress servo: largest relative change of the radii per step.
 const SERVO_MAX: f64 = 2e-5;
 /// Stress target: the packing is first brought to this multiple of the
@@ -326,10 +326,16 @@ fn err(field: impl Into<String>, reason: impl Into<String>) -> SceneError {
 
 fn check_common(modulus: f64, gap: f64, force_ratio: f64, max_iterations: u64) -> Result<(), SceneError> {
     if !(modulus.is_finite() && modulus > 0.0) {
-        return Err(err("packing_modulus", format!("must be a finite stiffness > 0 Pa, got {modulus}")));
+        return Err(err(
+            "packing_modulus",
+            format!("must be a finite stiffness > 0 Pa, got {modulus}"),
+        ));
     }
     if !(gap.is_finite() && (0.0..=1.0).contains(&gap)) {
-        return Err(err("bond_gap_ratio", format!("must be in [0, 1] (a fraction of the smaller radius), got {gap}")));
+        return Err(err(
+            "bond_gap_ratio",
+            format!("must be in [0, 1] (a fraction of the smaller radius), got {gap}"),
+        ));
     }
     if !(force_ratio.is_finite() && force_ratio > 0.0 && force_ratio < 1.0) {
         return Err(err("force_ratio", format!("must be in (0, 1), got {force_ratio}")));
@@ -352,7 +358,11 @@ fn draw_radii(sizes: &SizeSpec, n: usize, rng: &mut rand_pcg::Pcg64) -> Vec<f64>
             let mut left = n - counts.iter().sum::<usize>();
             // Largest remainder, ties to the first class.
             let mut order: Vec<usize> = (0..radii.len()).collect();
-            order.sort_by(|&a, &b| (exact[b] - exact[b].floor()).total_cmp(&(exact[a] - exact[a].floor())).then(a.cmp(&b)));
+            order.sort_by(|&a, &b| {
+                (exact[b] - exact[b].floor())
+                    .total_cmp(&(exact[a] - exact[a].floor()))
+                    .then(a.cmp(&b))
+            });
             for &k in order.iter().cycle() {
                 if left == 0 {
                     break;
@@ -402,7 +412,10 @@ fn validate_sizes(sizes: &SizeSpec) -> Result<(), SceneError> {
     match sizes {
         SizeSpec::Uniform { ratio } => {
             if !(ratio.is_finite() && *ratio >= 1.0 && *ratio <= 100.0) {
-                return Err(err("sizes.ratio", format!("must be r_max / r_min in [1, 100], got {ratio}")));
+                return Err(err(
+                    "sizes.ratio",
+                    format!("must be r_max / r_min in [1, 100], got {ratio}"),
+                ));
             }
         }
         SizeSpec::List { radii, fractions } => {
@@ -417,21 +430,32 @@ fn validate_sizes(sizes: &SizeSpec) -> Result<(), SceneError> {
             }
             for (i, r) in radii.iter().enumerate() {
                 if !(r.is_finite() && *r > 0.0) {
-                    return Err(err(format!("sizes.radii[{i}]"), format!("must be finite and > 0, got {r}")));
+                    return Err(err(
+                        format!("sizes.radii[{i}]"),
+                        format!("must be finite and > 0, got {r}"),
+                    ));
                 }
             }
-            let (lo, hi) = radii.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)));
+            let (lo, hi) = radii
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)));
             if hi / lo > 100.0 {
                 return Err(err("sizes.radii", format!("span a ratio {} > 100", hi / lo)));
             }
             for (i, f) in fractions.iter().enumerate() {
                 if !(f.is_finite() && *f >= 0.0) {
-                    return Err(err(format!("sizes.fractions[{i}]"), format!("must be a volume fraction >= 0, got {f}")));
+                    return Err(err(
+                        format!("sizes.fractions[{i}]"),
+                        format!("must be a volume fraction >= 0, got {f}"),
+                    ));
                 }
             }
             let s: f64 = fractions.iter().sum();
             if (s - 1.0).abs() > 1e-6 {
-                return Err(err("sizes.fractions", format!("are volume fractions and must sum to 1, they sum to {s}")));
+                return Err(err(
+                    "sizes.fractions",
+                    format!("are volume fractions and must sum to 1, they sum to {s}"),
+                ));
             }
         }
     }
@@ -452,7 +476,12 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
     let spec = spec.resolved();
     spec.vessel.validate("vessel")?;
     validate_sizes(&spec.sizes)?;
-    check_common(spec.packing_modulus, spec.bond_gap_ratio, spec.force_ratio, spec.max_iterations)?;
+    check_common(
+        spec.packing_modulus,
+        spec.bond_gap_ratio,
+        spec.force_ratio,
+        spec.max_iterations,
+    )?;
     match spec.target {
         Target::Porosity(p) => {
             if !(p.is_finite() && p > 0.0 && p < 1.0) {
@@ -488,10 +517,16 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
         ));
     }
     if !(spec.stress_tolerance.is_finite() && spec.stress_tolerance > 0.0 && spec.stress_tolerance < 1.0) {
-        return Err(err("stress_tolerance", format!("must be in (0, 1), got {}", spec.stress_tolerance)));
+        return Err(err(
+            "stress_tolerance",
+            format!("must be in (0, 1), got {}", spec.stress_tolerance),
+        ));
     }
     if !(spec.max_overlap_ratio.is_finite() && spec.max_overlap_ratio > 0.0) {
-        return Err(err("max_overlap_ratio", format!("must be > 0, got {}", spec.max_overlap_ratio)));
+        return Err(err(
+            "max_overlap_ratio",
+            format!("must be > 0, got {}", spec.max_overlap_ratio),
+        ));
     }
     let volume = spec.vessel.volume();
     let (m1, m3) = moments(&spec.sizes);
@@ -513,7 +548,7 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
             }
             let s = r / m1;
             let c = ((1.0 - est_porosity) * volume / (4.0 / 3.0 * PI * m3 * s * s * s)).round();
-            if !(c <= MAX_COUNT as f64) {
+            if c.is_nan() || c > MAX_COUNT as f64 {
                 return Err(err(
                     "mean_radius",
                     format!("{r} m gives about {c:.3e} particles in the vessel, more than the limit {MAX_COUNT}"),
@@ -524,10 +559,16 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
         (None, None) => unreachable!("resolved() fills the count"),
     };
     if n < 2 {
-        return Err(err(count_field, format!("gives {n} particles: a specimen needs at least 2")));
+        return Err(err(
+            count_field,
+            format!("gives {n} particles: a specimen needs at least 2"),
+        ));
     }
     if n > MAX_COUNT {
-        return Err(err(count_field, format!("{n} particles is more than the limit {MAX_COUNT}")));
+        return Err(err(
+            count_field,
+            format!("{n} particles is more than the limit {MAX_COUNT}"),
+        ));
     }
     let mut rng = rand_pcg::Pcg64::seed_from_u64(spec.seed);
     let rel = draw_radii(&spec.sizes, n as usize, &mut rng);
@@ -553,7 +594,30 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
     for &r in &rel {
         pos.push(random_inside(&spec.vessel, r * s0, &mut rng));
     }
-    let mut p = Packer::new(pos, rel, s0, spec.packing_modulus, Some(spec.vessel.clone()), spec.max_iterations);
+    // Number the particles along z, then y, then x, in slabs of about two
+    // diameters, so that neighbours are near in memory (2-3x faster force
+    // loops than the random order).
+    let (rel, pos) = {
+        let c = 4.0 * rel_max * scale_for(1.0 - est_porosity.min(0.3));
+        let key = |x: &[f64; 3]| {
+            let q = x.map(|v| (v / c).floor() as i64);
+            (q[2], q[1], q[0])
+        };
+        let mut order: Vec<usize> = (0..pos.len()).collect();
+        order.sort_by_key(|&i| key(&pos[i]));
+        (
+            order.iter().map(|&i| rel[i]).collect::<Vec<_>>(),
+            order.iter().map(|&i| pos[i]).collect::<Vec<_>>(),
+        )
+    };
+    let mut p = Packer::new(
+        pos,
+        rel,
+        s0,
+        spec.packing_modulus,
+        Some(spec.vessel.clone()),
+        spec.max_iterations,
+    );
     let loose = Crit {
         force_ratio: spec.force_ratio,
         loose: LOOSE_OVERLAP,
@@ -608,7 +672,10 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
                     break;
                 }
                 if solid > 0.9 {
-                    return Err(err("target.stress", "the packing did not jam below a solid fraction of 0.9"));
+                    return Err(err(
+                        "target.stress",
+                        "the packing did not jam below a solid fraction of 0.9",
+                    ));
                 }
                 let step = if solid < 0.5 { 0.02 } else { 0.01 };
                 solid += step;
@@ -657,7 +724,10 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
                 let removed = p.remove_floaters(spec.min_contacts, spec.bond_gap_ratio);
                 floaters += removed;
                 if p.n() < 2 {
-                    return Err(err("min_contacts", "fewer than 2 particles are left after the floaters are removed"));
+                    return Err(err(
+                        "min_contacts",
+                        "fewer than 2 particles are left after the floaters are removed",
+                    ));
                 }
                 pass += 1;
                 if removed == 0 || pass >= 8 {
@@ -689,7 +759,10 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
                 let removed = p.remove_floaters(spec.min_contacts, spec.bond_gap_ratio);
                 floaters += removed;
                 if p.n() < 2 {
-                    return Err(err("min_contacts", "fewer than 2 particles are left after the floaters are removed"));
+                    return Err(err(
+                        "min_contacts",
+                        "fewer than 2 particles are left after the floaters are removed",
+                    ));
                 }
                 pass += 1;
                 if removed == 0 || pass >= 8 {
@@ -707,7 +780,16 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
         "radius expansion with FIRE relaxation, frictionless linear contacts (E* = {} Pa), analytic walls",
         spec.packing_modulus
     );
-    finish(p, ev, genesis, spec.vessel.clone(), method, spec.bond_gap_ratio, floaters, t0)
+    finish(
+        p,
+        ev,
+        genesis,
+        spec.vessel.clone(),
+        method,
+        spec.bond_gap_ratio,
+        floaters,
+        t0,
+    )
 }
 
 /// Imports an external packing: lines `x y z r` (m; whitespace or commas,
@@ -715,7 +797,12 @@ pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
 /// floater removal and bonding as [`generate`].
 pub fn import(text: &str, source: &str, spec: &ImportSpec) -> Result<Specimen, SceneError> {
     let t0 = std::time::Instant::now();
-    check_common(spec.packing_modulus, spec.bond_gap_ratio, spec.force_ratio, spec.max_iterations)?;
+    check_common(
+        spec.packing_modulus,
+        spec.bond_gap_ratio,
+        spec.force_ratio,
+        spec.max_iterations,
+    )?;
     if let Some(v) = &spec.vessel {
         v.validate("vessel")?;
     }
@@ -727,24 +814,33 @@ pub fn import(text: &str, source: &str, spec: &ImportSpec) -> Result<Specimen, S
         if body.is_empty() {
             continue;
         }
-        let words: Vec<&str> = body.split(|c: char| c.is_whitespace() || c == ',').filter(|w| !w.is_empty()).collect();
+        let words: Vec<&str> = body
+            .split(|c: char| c.is_whitespace() || c == ',')
+            .filter(|w| !w.is_empty())
+            .collect();
         if words.len() != 4 {
             return Err(err(
                 "import",
-                format!("{source} line {line_no}: expected 4 numbers `x y z r`, got {} fields", words.len()),
+                format!(
+                    "{source} line {line_no}: expected 4 numbers `x y z r`, got {} fields",
+                    words.len()
+                ),
             ));
         }
         let mut v = [0.0; 4];
         for (i, w) in words.iter().enumerate() {
-            v[i] = w.parse::<f64>().map_err(|_| {
-                err("import", format!("{source} line {line_no}: `{w}` is not a number"))
-            })?;
+            v[i] = w
+                .parse::<f64>()
+                .map_err(|_| err("import", format!("{source} line {line_no}: `{w}` is not a number")))?;
             if !v[i].is_finite() {
                 return Err(err("import", format!("{source} line {line_no}: `{w}` is not finite")));
             }
         }
         if v[3] <= 0.0 {
-            return Err(err("import", format!("{source} line {line_no}: the radius {} must be > 0 m", v[3])));
+            return Err(err(
+                "import",
+                format!("{source} line {line_no}: the radius {} must be > 0 m", v[3]),
+            ));
         }
         if let Some(vs) = &spec.vessel
             && 2.0 * v[3] >= vs.smallest_dimension()
@@ -761,13 +857,26 @@ pub fn import(text: &str, source: &str, spec: &ImportSpec) -> Result<Specimen, S
         pos.push([v[0], v[1], v[2]]);
         rad.push(v[3]);
         if rad.len() as u64 > MAX_COUNT {
-            return Err(err("import", format!("{source}: more than the limit of {MAX_COUNT} particles")));
+            return Err(err(
+                "import",
+                format!("{source}: more than the limit of {MAX_COUNT} particles"),
+            ));
         }
     }
     if rad.len() < 2 {
-        return Err(err("import", format!("{source}: {} particles; a specimen needs at least 2", rad.len())));
+        return Err(err(
+            "import",
+            format!("{source}: {} particles; a specimen needs at least 2", rad.len()),
+        ));
     }
-    let mut p = Packer::new(pos, rad, 1.0, spec.packing_modulus, spec.vessel.clone(), spec.max_iterations);
+    let mut p = Packer::new(
+        pos,
+        rad,
+        1.0,
+        spec.packing_modulus,
+        spec.vessel.clone(),
+        spec.max_iterations,
+    );
     let crit = Crit {
         force_ratio: spec.force_ratio,
         loose: LOOSE_OVERLAP,
@@ -782,7 +891,10 @@ pub fn import(text: &str, source: &str, spec: &ImportSpec) -> Result<Specimen, S
         let removed = p.remove_floaters(spec.min_contacts, spec.bond_gap_ratio);
         floaters += removed;
         if p.n() < 2 {
-            return Err(err("min_contacts", "fewer than 2 particles are left after the floaters are removed"));
+            return Err(err(
+                "min_contacts",
+                "fewer than 2 particles are left after the floaters are removed",
+            ));
         }
         if removed == 0 || !spec.relax || pass == 7 {
             break;
@@ -810,12 +922,19 @@ pub fn import(text: &str, source: &str, spec: &ImportSpec) -> Result<Specimen, S
     let mut genesis = serde_json::to_value(spec).map_err(|e| err("", format!("cannot record the spec: {e}")))?;
     if let serde_json::Value::Object(m) = &mut genesis {
         m.insert("import".into(), source.into());
-        let h: String = Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect();
+        let h: String = Sha256::digest(text.as_bytes())
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect();
         m.insert("sha256".into(), h.into());
     }
     let method = format!(
         "import of {source}{}, frictionless linear contacts (E* = {} Pa)",
-        if spec.relax { " relaxed with FIRE" } else { " (not relaxed)" },
+        if spec.relax {
+            " relaxed with FIRE"
+        } else {
+            " (not relaxed)"
+        },
         spec.packing_modulus
     );
     finish(p, ev, genesis, vessel, method, spec.bond_gap_ratio, floaters, t0)
@@ -863,7 +982,10 @@ fn finish(
         }
     }
     if p.pos.iter().flatten().any(|x| !x.is_finite()) {
-        return Err(err("packing_modulus", "the relaxation diverged (a position became NaN or infinite)"));
+        return Err(err(
+            "packing_modulus",
+            "the relaxation diverged (a position became NaN or infinite)",
+        ));
     }
     let report = GenesisReport {
         method,
@@ -1067,7 +1189,11 @@ impl Packer {
     }
 
     fn stress(&self, ev: &Eval) -> f64 {
-        if self.stress_volume > 0.0 { ev.virial / (3.0 * self.stress_volume) } else { 0.0 }
+        if self.stress_volume > 0.0 {
+            ev.virial / (3.0 * self.stress_volume)
+        } else {
+            0.0
+        }
     }
 
     /// Rebuilds the pair list with a skin of at least `gap_ratio` times the
@@ -1114,9 +1240,8 @@ impl Packer {
         }
         let dims = [0, 1, 2].map(|k| ((ext[k] / c).floor() as usize + 1).max(1));
         let ncell = dims[0] * dims[1] * dims[2];
-        let cell_coord = |x: [f64; 3]| {
-            [0, 1, 2].map(|k| (((x[k] - lo[k]) / c).floor().max(0.0) as usize).min(dims[k] - 1))
-        };
+        let cell_coord =
+            |x: [f64; 3]| [0, 1, 2].map(|k| (((x[k] - lo[k]) / c).floor().max(0.0) as usize).min(dims[k] - 1));
         self.cell_start.clear();
         self.cell_start.resize(ncell + 1, 0);
         self.cell_of.clear();
@@ -1214,7 +1339,11 @@ impl Packer {
             let delta = sum - len;
             let fmag = self.kfac * rmin * rmin / sum * delta;
             // Coincident centres: push apart along x (deterministic).
-            let n = if len > 1e-12 * sum { [d[0] / len, d[1] / len, d[2] / len] } else { [1.0, 0.0, 0.0] };
+            let n = if len > 1e-12 * sum {
+                [d[0] / len, d[1] / len, d[2] / len]
+            } else {
+                [1.0, 0.0, 0.0]
+            };
             for k in 0..3 {
                 force[j][k] += fmag * n[k];
                 force[i][k] -= fmag * n[k];
@@ -1253,12 +1382,12 @@ impl Packer {
                         }
                     }
                     Vessel::Cylinder { diameter, height } => {
-                        radial(&mut wall, 0.5 * diameter, x, 0, 1);
+                        radial(&mut wall, 0.5 * diameter, r, x, 0, 1);
                         wall(0.5 * height - x[2], [0.0, 0.0, -1.0]);
                         wall(0.5 * height + x[2], [0.0, 0.0, 1.0]);
                     }
                     Vessel::Disc { diameter, thickness } => {
-                        radial(&mut wall, 0.5 * diameter, x, 0, 2);
+                        radial(&mut wall, 0.5 * diameter, r, x, 0, 2);
                         wall(0.5 * thickness - x[1], [0.0, -1.0, 0.0]);
                         wall(0.5 * thickness + x[1], [0.0, 1.0, 0.0]);
                     }
@@ -1330,20 +1459,31 @@ impl Packer {
                 ));
             }
             if !ev.net_force.is_finite() {
-                return Err(err("packing_modulus", "the relaxation diverged (a force became NaN or infinite)"));
+                return Err(err(
+                    "packing_modulus",
+                    "the relaxation diverged (a force became NaN or infinite)",
+                ));
             }
             steps += 1;
             self.iterations += 1;
-            if steps % 5000 == 0 && std::env::var_os("GENESIS_TRACE").is_some() {
-                eprintln!("  step {steps} dt={dt:.3} ratio={:.2e} overlap={:.2e} stress={sigma:.4e}", ev.ratio(), ev.max_overlap);
+            if steps.is_multiple_of(5000) && std::env::var_os("GENESIS_TRACE").is_some() {
+                eprintln!(
+                    "  step {steps} dt={dt:.3} ratio={:.2e} overlap={:.2e} stress={sigma:.4e}",
+                    ev.ratio(),
+                    ev.max_overlap
+                );
             }
             if let Some((t, _)) = crit.servo {
-                // sigma ~ E*/2 (delta / R) near jamming: move a hundredth of
-                // the way to the target per step, at most 2e-5 of the scale.
+                // sigma ~ E*/2 (delta / R) near jamming: move 3% of the way
+                // to the target per step, at most 2e-5 of the scale (0.01 to
+                // 0.3 measured: 0.03 and above settle 1.5-5x faster than 0.01).
                 let rate = (SERVO_GAIN * (t - sigma) / (0.5 * self.modulus)).clamp(-SERVO_MAX, SERVO_MAX);
                 self.set_scale(self.scale * (1.0 + rate));
                 if self.scale > self.servo_limit {
-                    return Err(err("target.stress", "the radii grew past a solid fraction of 0.9 without reaching it"));
+                    return Err(err(
+                        "target.stress",
+                        "the radii grew past a solid fraction of 0.9 without reaching it",
+                    ));
                 }
             }
             // FIRE on accelerations a = F / m.
@@ -1429,10 +1569,10 @@ impl Packer {
             fill[b as usize] += 1;
         }
         if let Some(v) = &self.walls {
-            for i in 0..n {
+            for (i, c) in count.iter_mut().enumerate() {
                 let r = self.rad[i];
                 let (d, k) = wall_distances(v, self.pos[i]);
-                count[i] += d[..k].iter().filter(|&&g| g - r <= gap_ratio * r).count() as u32;
+                *c += d[..k].iter().filter(|&&g| g - r <= gap_ratio * r).count() as u32;
             }
         }
         let mut removed = vec![false; n];
@@ -1478,8 +1618,13 @@ impl Packer {
 /// The contact of a sphere at `x` with the side of a cylinder of radius `a`
 /// whose axis is normal to the plane of coordinates `u`, `v`.
 #[inline]
-fn radial(wall: &mut impl FnMut(f64, [f64; 3]), a: f64, x: [f64; 3], u: usize, v: usize) {
-    let rr = (x[u] * x[u] + x[v] * x[v]).sqrt();
+fn radial(wall: &mut impl FnMut(f64, [f64; 3]), a: f64, r: f64, x: [f64; 3], u: usize, v: usize) {
+    let r2 = x[u] * x[u] + x[v] * x[v];
+    // Far from the side (the usual case): no contact, no square root.
+    if a > r && r2 < (a - r) * (a - r) {
+        return;
+    }
+    let rr = r2.sqrt();
     let mut dir = [0.0; 3];
     if rr > 0.0 {
         dir[u] = -x[u] / rr;

@@ -287,7 +287,10 @@ impl Specimen {
         }
         for (i, &r) in self.radius.iter().enumerate() {
             if !(r.is_finite() && r > 0.0) {
-                return Err(SceneError::new(format!("radius[{i}]"), format!("must be finite and > 0 m, got {r}")));
+                return Err(SceneError::new(
+                    format!("radius[{i}]"),
+                    format!("must be finite and > 0 m, got {r}"),
+                ));
             }
         }
         for (i, p) in self.position.iter().enumerate() {
