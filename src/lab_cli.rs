@@ -137,6 +137,7 @@ pub struct TestArgs<'a> {
     pub strain_rate: Option<f64>,
     pub confinement: &'a [f64],
     pub bond_seed: Option<u64>,
+    pub rate_check: bool,
     pub quiet: bool,
 }
 
@@ -252,7 +253,69 @@ pub fn test(a: TestArgs) -> ExitCode {
         }
         opts.confinement = c;
     }
+    if a.rate_check {
+        return rate_check(kind, &specimen, &law, &opts, &out, a.quiet, &label);
+    }
     run_one(kind, &specimen, &law, &opts, &out, a.quiet, &label)
+}
+
+/// The same test at the rate asked and at half of it.
+fn rate_check(
+    kind: TestKind,
+    specimen: &Specimen,
+    law: &LawFile,
+    opts: &TestOptions,
+    out: &Path,
+    quiet: bool,
+    label: &str,
+) -> ExitCode {
+    let half = TestOptions {
+        strain_rate: 0.5 * opts.strain_rate,
+        ..opts.clone()
+    };
+    // Both are set up (and so validated) before either runs.
+    let tests = [
+        (opts, "rate_full", LabTest::new(kind, specimen, law, opts)),
+        (&half, "rate_half", LabTest::new(kind, specimen, law, &half)),
+    ];
+    let mut peaks = Vec::new();
+    for (o, name, t) in tests {
+        let t = match t {
+            Ok(t) => t,
+            Err(e) => return refuse(label, &e),
+        };
+        let dir = out.join(name);
+        match t.run(&dir, quiet) {
+            Ok(s) => {
+                print_summary(&s, &dir);
+                peaks.push((o.strain_rate, s.peak_stress, s.strain_at_peak, s.wall_time_s));
+            }
+            Err(e) => {
+                eprintln!("bondlab: {label}: test failed: {e}");
+                return ExitCode::from(1);
+            }
+        }
+    }
+    let rel = (peaks[0].1 - peaks[1].1) / peaks[1].1;
+    let json = serde_json::json!({
+        "test": kind.name(),
+        "rate": peaks[0].0, "peak": peaks[0].1, "strain_at_peak": peaks[0].2, "wall_time_s": peaks[0].3,
+        "half_rate": peaks[1].0, "half_rate_peak": peaks[1].1, "half_rate_strain_at_peak": peaks[1].2,
+        "half_rate_wall_time_s": peaks[1].3,
+        "relative_difference": rel,
+    });
+    if let Err(e) = bondlab::lab::write_atomic(&out.join("rate_check.json"), json.to_string().as_bytes()) {
+        return refuse(&out.display().to_string(), &e);
+    }
+    say!(
+        "rate check: peak {:.4} MPa at {:e} 1/s, {:.4} MPa at {:e} 1/s: relative difference {:+.3}% (rate_check.json)",
+        peaks[0].1 / 1e6,
+        peaks[0].0,
+        peaks[1].1 / 1e6,
+        peaks[1].0,
+        100.0 * rel
+    );
+    ExitCode::SUCCESS
 }
 
 fn run_one(

@@ -116,6 +116,11 @@ enum Command {
         /// Seed of the per-bond strength draws (overrides the options file).
         #[arg(long)]
         bond_seed: Option<u64>,
+        /// Rate-convergence check: run the test at its rate and at half of
+        /// it (into `rate_full/` and `rate_half/`) and write
+        /// `rate_check.json` with both peaks and their relative difference.
+        #[arg(long)]
+        rate_check: bool,
         /// No progress output.
         #[arg(long, short)]
         quiet: bool,
@@ -251,6 +256,7 @@ fn main() -> ExitCode {
             strain_rate,
             confinement,
             bond_seed,
+            rate_check,
             quiet,
         } => lab_cli::test(lab_cli::TestArgs {
             kind: &kind,
@@ -261,6 +267,7 @@ fn main() -> ExitCode {
             strain_rate,
             confinement: &confinement,
             bond_seed,
+            rate_check,
             quiet,
         }),
     }

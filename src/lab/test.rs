@@ -381,8 +381,12 @@ pub struct Summary {
     pub brazilian_strength: Option<f64>,
     /// Confining stress (triaxial), Pa.
     pub confinement: Option<f64>,
-    /// Largest relative error of the confinement during axial loading.
+    /// Largest relative error of the confinement during axial loading up
+    /// to the peak (after the ramp).
     pub max_confinement_error: Option<f64>,
+    /// Largest relative error of the confinement over the whole axial
+    /// stage (the walls lag the post-peak dilation).
+    pub max_confinement_error_overall: Option<f64>,
     /// Moduli (UCS, tension, triaxial).
     pub moduli: Option<Moduli>,
     /// Cracks over the whole test.
@@ -778,6 +782,7 @@ impl LabTest {
             brazilian_strength: None,
             confinement: (kind == TestKind::Triaxial).then_some(opts.confinement),
             max_confinement_error: None,
+            max_confinement_error_overall: None,
             moduli: None,
             cracks: CrackCounts::default(),
             cracks_at_peak: 0,
@@ -1090,6 +1095,7 @@ impl LabTest {
         let (mut peak, mut peak_strain, mut peak_force, mut peak_cracks) = (0.0f64, 0.0, 0.0, 0u64);
         let mut peak_row = 0usize;
         let mut max_conf_err: f64 = 0.0;
+        let mut conf_err_to_peak: f64 = 0.0;
         let mut ks_before_peak: f64 = 0.0;
         let mut imbalance_before_peak: f64 = 0.0;
         self.record(files, &counts)?;
@@ -1122,6 +1128,7 @@ impl LabTest {
                 peak_force = sign * 0.5 * (forces[0] + forces[1]);
                 peak_cracks = counts.total;
                 peak_row = files.curve_points.len();
+                conf_err_to_peak = max_conf_err;
             }
             let steps_done = self.sim.step - step0;
             if steps_done % opts.record_every == 0 {
@@ -1212,7 +1219,10 @@ impl LabTest {
             TestKind::Ucs => self.summary.ucs = Some(peak),
             TestKind::Tension => self.summary.tensile_strength = Some(peak),
             TestKind::Brazilian => self.summary.brazilian_strength = Some(peak),
-            TestKind::Triaxial => self.summary.max_confinement_error = Some(max_conf_err),
+            TestKind::Triaxial => {
+                self.summary.max_confinement_error = Some(conf_err_to_peak);
+                self.summary.max_confinement_error_overall = Some(max_conf_err);
+            }
         }
         if self.kind != TestKind::Brazilian {
             let peak_index = curve
