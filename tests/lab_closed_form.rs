@@ -58,3 +58,54 @@ fn simple_cubic_column_modulus_is_the_series_of_its_springs_and_poisson_is_zero(
     assert!(m.poisson_ratio.abs() < 1e-3, "nu {}", m.poisson_ratio);
     assert_eq!(s.cracks.total, 0);
 }
+
+#[test]
+fn brazilian_formula_matches_the_elastic_discs_stress_at_its_centre() {
+    // Unbreakable bonds on the committed disc, loaded to a small strain.
+    let spec = bondlab::lab::specimen::Specimen::read(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/lab/disc_1k.specimen.json"),
+    )
+    .unwrap();
+    let law = LawFile::parse(
+        &bondlab::lab::law::DEFAULT_LAW
+            .replace(
+                "tensile_strength = { mean = 30e6, std = 6e6 }",
+                "tensile_strength = 1e30",
+            )
+            .replace("cohesion = { mean = 60e6, std = 12e6 }", "cohesion = 1e30"),
+    )
+    .unwrap();
+    let opts = TestOptions {
+        strain_rate: 1.0,
+        strain_limit: Some(1e-3),
+        plots: false,
+        vtk: false,
+        ..TestOptions::default()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let s = LabTest::new(TestKind::Brazilian, &spec, &law, &opts)
+        .unwrap()
+        .run(dir.path(), true)
+        .unwrap();
+    assert_eq!(s.cracks.total, 0);
+    let ratio = s.centre_stress_ratio.unwrap();
+    let c = s.centre_stress.unwrap();
+    // Elastic disc (Hertz 1883): sigma_xx = -2P/(pi D t), sigma_zz = 6P/(pi D t) at the centre.
+    println!(
+        "centre stress {c:?}, ratio {ratio}, zz ratio {}",
+        c[2] / s.brazilian_strength.unwrap()
+    );
+    // The discretisation error: the region (radius D/8, about 30 grains of
+    // a disc 7 grains thick) averages a field that varies by a few per cent
+    // over it, and the grains' arrangement is random. Measured: 0.956 and
+    // 3.013 (docs/lab-tests.md); bounds of 10% and 5%.
+    assert!(
+        (ratio - 1.0).abs() < 0.10,
+        "sigma_xx at the centre over 2P/(pi D t) = {ratio}"
+    );
+    let zz = c[2] / s.brazilian_strength.unwrap();
+    assert!(
+        (zz / 3.0 - 1.0).abs() < 0.05,
+        "sigma_zz at the centre over 2P/(pi D t) = {zz}, elastic 3"
+    );
+}

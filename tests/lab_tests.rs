@@ -340,3 +340,28 @@ create = "gap"
         .unwrap();
     assert!(!String::from_utf8_lossy(&o.stderr).contains("warning"));
 }
+
+#[test]
+fn triaxial_holds_its_confinement_and_peaks_above_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let opts = TestOptions {
+        confinement: 5e6,
+        ..fast()
+    };
+    let s = LabTest::new(TestKind::Triaxial, &specimen("prism_2k.specimen.json"), &law(), &opts)
+        .unwrap()
+        .run(dir.path(), true)
+        .unwrap();
+    assert_eq!(s.stop_reason, StopReason::PostPeak);
+    assert_eq!(s.confinement, Some(5e6));
+    // The servo keeps every lateral wall within 2% of 5 MPa up to the peak.
+    assert!(s.max_confinement_error.unwrap() < 0.02, "{:?}", s.max_confinement_error);
+    assert!(s.peak_stress > 5e6 && s.cracks.total > 0);
+    let curve = std::fs::read_to_string(dir.path().join("curve.csv")).unwrap();
+    let first: Vec<&str> = curve.lines().nth(1).unwrap().split(',').collect();
+    // Recorded from the start of the axial stage: the isotropic stage is behind it.
+    let lateral: f64 = first[6].parse().unwrap();
+    assert!((lateral / 5e6 - 1.0).abs() < 0.01, "{lateral}");
+    let m = s.moduli.unwrap();
+    assert!(m.young_modulus > 1e9 && m.poisson_ratio > 0.0, "{m:?}");
+}

@@ -81,6 +81,41 @@ pub fn moduli(curve: &[CurvePoint], peak_index: usize, sign: f64, deviatoric: bo
     None
 }
 
+/// The mean stress tensor (Love-Weber) in a cylinder of `radius` about the
+/// line through `centre` along `axis` (unit), spanning the whole specimen
+/// along it: (1 / V) sum over the pairs whose contact point lies inside of
+/// the force on the second grain times the branch vector from the first,
+/// symmetrised; V is the cylinder's volume within `length`. Compression
+/// positive, Pa, global components.
+pub fn region_stress(
+    sim: &crate::engine::Simulation,
+    centre: crate::Vec3,
+    axis: crate::Vec3,
+    radius: f64,
+    length: f64,
+) -> nalgebra::Matrix3<f64> {
+    let p = &sim.particles;
+    let mut s = nalgebra::Matrix3::zeros();
+    for (a, b) in sim.active_pairs() {
+        let l = p.position[b] - p.position[a];
+        let d = l.norm();
+        if d == 0.0 {
+            continue;
+        }
+        let n = l / d;
+        let at = p.position[a] + n * (p.radius[a] + 0.5 * (d - p.radius[a] - p.radius[b]));
+        let r = at - centre;
+        let off_axis = r - axis * r.dot(&axis);
+        if off_axis.norm() > radius || r.dot(&axis).abs() > 0.5 * length {
+            continue;
+        }
+        let f = sim.pair_report(a, b).1.force_on_b;
+        s += f * l.transpose();
+    }
+    let volume = std::f64::consts::PI * radius * radius * length;
+    0.5 * (s + s.transpose()) / volume
+}
+
 /// The Mohr-Coulomb envelope fitted to the peaks of a triaxial series:
 /// sigma_1 = ucs + q sigma_3, with q = (1 + sin phi) / (1 - sin phi).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -379,6 +379,13 @@ pub struct Summary {
     pub tensile_strength: Option<f64>,
     /// Brazilian strength 2 P / (pi D t), Pa.
     pub brazilian_strength: Option<f64>,
+    /// Brazilian: the Love-Weber stress at the disc's centre (a cylinder of
+    /// radius D/8 through the thickness), compression positive,
+    /// [xx, yy, zz], Pa, at the recorded point nearest the peak.
+    pub centre_stress: Option<[f64; 3]>,
+    /// Brazilian: -sigma_xx at the centre over 2 F / (pi D t) at that point
+    /// (1 for an elastic continuum).
+    pub centre_stress_ratio: Option<f64>,
     /// Confining stress (triaxial), Pa.
     pub confinement: Option<f64>,
     /// Largest relative error of the confinement during axial loading up
@@ -468,6 +475,8 @@ pub struct LabTest {
     /// Summary fields known at set-up.
     summary: Summary,
     initial_unbalanced: f64,
+    /// Brazilian: the centre stress and the formula's stress at each record.
+    centre_stresses: Vec<([f64; 3], f64)>,
 }
 
 fn scene_error(e: SceneError) -> RunError {
@@ -780,6 +789,8 @@ impl LabTest {
             ucs: None,
             tensile_strength: None,
             brazilian_strength: None,
+            centre_stress: None,
+            centre_stress_ratio: None,
             confinement: (kind == TestKind::Triaxial).then_some(opts.confinement),
             max_confinement_error: None,
             max_confinement_error_overall: None,
@@ -813,6 +824,7 @@ impl LabTest {
             lateral0: Vec::new(),
             summary,
             initial_unbalanced: 0.0,
+            centre_stresses: Vec::new(),
         };
         t.axial0 = t.axial_positions();
         t.lateral0 = t.lateral_positions();
@@ -1200,6 +1212,10 @@ impl LabTest {
             .map(|(i, _)| i)
             .unwrap_or(0);
         let at = &curve[near_peak];
+        if let Some(&(s, formula)) = self.centre_stresses.get(near_peak) {
+            self.summary.centre_stress = Some(s);
+            self.summary.centre_stress_ratio = Some(-s[0] / formula);
+        }
         self.summary.quasi_static = QuasiStatic {
             kinetic_to_strain_at_peak: if at.strain_energy > 0.0 {
                 at.kinetic_energy / at.strain_energy
@@ -1240,8 +1256,23 @@ impl LabTest {
         Ok(())
     }
 
-    fn record(&self, files: &mut Outputs, counts: &CrackCounts) -> Result<CurvePoint, RunError> {
+    fn record(&mut self, files: &mut Outputs, counts: &CrackCounts) -> Result<CurvePoint, RunError> {
         let row = self.curve_point(counts);
+        if let Some((diameter, thickness)) = self.disc {
+            let (bottom, top) = self.axial_positions();
+            let n = self.sim.particles.len() as f64;
+            let x = self.sim.particles.position.iter().map(|p| p.x).sum::<f64>() / n;
+            let y = self.sim.particles.position.iter().map(|p| p.y).sum::<f64>() / n;
+            let s = measure::region_stress(
+                &self.sim,
+                Vec3::new(x, y, 0.5 * (bottom + top)),
+                Vec3::y(),
+                diameter / 8.0,
+                thickness,
+            );
+            self.centre_stresses
+                .push(([s[(0, 0)], s[(1, 1)], s[(2, 2)]], row.axial_stress));
+        }
         for (k, v) in [
             ("kinetic energy", row.kinetic_energy),
             ("axial stress", row.axial_stress),
