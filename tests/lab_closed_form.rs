@@ -109,3 +109,48 @@ fn brazilian_formula_matches_the_elastic_discs_stress_at_its_centre() {
         "sigma_zz at the centre over 2P/(pi D t) = {zz}, elastic 3"
     );
 }
+
+/// The FCC block's edge effect, measured (docs/lab-tests.md): E and nu
+/// against the bulk closed form (E = 4k/(3a), nu = 1/3) for 3, 5 and 7
+/// cells across. About 80 s: `cargo test --release --test lab_closed_form
+/// -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn fcc_block_moduli_approach_the_bulk_closed_form_as_one_over_n() {
+    let (r, eb, ep) = (1e-3, 10e9, 10e9);
+    let mut errors = Vec::new();
+    for n in [3u32, 5, 7] {
+        let spec = lattice_specimen(Lattice::FaceCentredCubic, [n, n, 2 * n], r).unwrap();
+        let opts = TestOptions {
+            strain_rate: 0.05,
+            strain_limit: Some(1e-4),
+            ramp_strain: 1e-5,
+            record_every: 10,
+            plots: false,
+            vtk: false,
+            ..TestOptions::default()
+        };
+        let test = LabTest::new(TestKind::Ucs, &spec, &elastic_law(eb, ep), &opts).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let s = test.run(dir.path(), true).unwrap();
+        let pi = std::f64::consts::PI;
+        let (kb, kw) = (eb * pi * r / 2.0, ep * pi * r);
+        let a = 2.0 * 2f64.sqrt() * r;
+        let e_bulk = 4.0 * kb / (3.0 * a);
+        // The lattice in series with the two platen contacts (2 grains per a^2 of face).
+        let nz = 2.0 * n as f64;
+        let expected = (nz * a + 2.0 * r) / (nz * a / e_bulk + a * a / kw);
+        let m = s.moduli.unwrap();
+        let err = m.young_modulus / expected - 1.0;
+        println!(
+            "{n} cells across: E {:.5e} (closed form {expected:.5e}, {err:+.3}), nu {:.4}",
+            m.young_modulus, m.poisson_ratio
+        );
+        errors.push((err, m.poisson_ratio));
+    }
+    assert!(
+        errors
+            .windows(2)
+            .all(|w| w[1].0.abs() < w[0].0.abs() && (w[1].1 - 1.0 / 3.0).abs() < (w[0].1 - 1.0 / 3.0).abs())
+    );
+}
