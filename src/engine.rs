@@ -880,7 +880,12 @@ impl Simulation {
             e.gravitational -= p.mass[i] * self.settings.gravity.dot(&p.position[i]);
         }
         for c in &self.neighbors.pairs {
-            let k = self.pair_kinematics(c.a as usize, c.b as usize);
+            // The laws that mirror a peer from the raw states read them here too.
+            let raw = self.pair_bodies(c.a as usize, c.b as usize);
+            let k = PairKinematics {
+                bodies: Some(&raw),
+                ..self.pair_kinematics(c.a as usize, c.b as usize)
+            };
             e.contact_strain += self.contact_laws[c.law as usize].strain_energy(&k, &c.state);
         }
         for w in &self.neighbors.wall_pairs {

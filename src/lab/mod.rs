@@ -113,7 +113,7 @@ pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()>
 /// the `free` particles over the mean magnitude of the pair forces, as PFC
 /// defines it. A bond and its parallel contact count as two forces (a
 /// pre-loaded bond and its contact cancel in the pair's net force, yet each
-/// carries load).
+/// carries load). 0 when no pair carries a force.
 pub fn unbalanced_ratio(sim: &crate::engine::Simulation, free: &[usize]) -> f64 {
     let p = &sim.particles;
     let net: f64 = free.iter().map(|&i| p.force[i].norm()).sum::<f64>() / free.len().max(1) as f64;
@@ -147,14 +147,21 @@ pub fn unbalanced_ratio(sim: &crate::engine::Simulation, free: &[usize]) -> f64 
         }
     }
     for c in &sim.neighbors.pairs {
-        let k = sim.pair_kinematics(c.a as usize, c.b as usize);
+        let (a, b) = (c.a as usize, c.b as usize);
+        let raw = sim.pair_bodies(a, b);
+        let k = crate::geometry::PairKinematics {
+            bodies: Some(&raw),
+            ..sim.pair_kinematics(a, b)
+        };
         let law = &sim.contact_laws[c.law as usize];
         if law.is_active(&k, &c.state) {
             add(law.report(&k, &c.state).force_on_b.norm());
         }
     }
     if count == 0 {
-        return if net == 0.0 { 0.0 } else { f64::INFINITY };
+        // No pair carries a force (a fresh specimen of laws with no initial
+        // force): nothing to be out of balance against.
+        return 0.0;
     }
     net / (sum / count as f64)
 }
