@@ -13,36 +13,47 @@
 //!    allowed.
 //! 2. Growth stages: the radii are all multiplied by one factor (solid
 //!    fraction +0.02 per stage below 0.5, +0.01 above) and the packing is
-//!    relaxed with FIRE (Bitzek et al. 2006, with the FIRE 2.0 backtracking
-//!    of Guénolé et al. 2020) on the elastic energy of frictionless linear
-//!    contacts, `k_n = E* pi min(Ra,Rb)^2 / (Ra+Rb)` between spheres (the form
-//!    of `src/laws/linear.rs`) and `k = E* pi R` on the analytic walls
+//!    relaxed (at most 3000 iterations, until loose or a rough equilibrium)
+//!    with FIRE (Bitzek et al. 2006, with the FIRE 2.0 backtracking of
+//!    Guénolé et al. 2020) on the elastic energy of frictionless linear
+//!    contacts, `k_n = E* pi min(Ra,Rb)^2 / (Ra+Rb)` between spheres (the
+//!    form of `src/laws/linear.rs`) and `k = E* pi R` on the analytic walls
 //!    (cylinder side and end planes; six prism planes; a disc is a cylinder
-//!    of axis y). FIRE is a damped dynamics that needs no time-step tuning
-//!    and converges far faster than PFC cycling with local damping: the
-//!    masses are `m_i = E* pi R_i` (every particle has the same contact
-//!    frequency), the time unit is dimensionless.
+//!    of axis y). FIRE is a damped dynamics with an adaptive time step and
+//!    needs no damping tuning; the masses are `m_i = E* pi R_i` (every
+//!    particle has the same contact frequency) and the time unit is
+//!    dimensionless (`dt <= 1`).
 //! 3. The target:
 //!    * porosity: the growth stops at the target solid fraction and the
 //!      packing relaxes to equilibrium at fixed radii. A target below what
-//!      the packing can reach without large overlaps (the largest
+//!      the packing reaches without large overlaps (the largest
 //!      sphere-sphere overlap above `max_overlap_ratio` of the smaller
-//!      radius) is an error naming `target.porosity` that says at which
-//!      porosity the packing jammed; a target above the jamming porosity
-//!      (the spheres would not touch) is an error too.
-//!    * stress: the growth stops when the packing jams; then the radius
-//!      scale is found by Illinois regula falsi on the relaxed mean stress
-//!      until it is within `stress_tolerance` of the target.
-//! 4. Floaters (particles with fewer than `min_contacts` bondable
-//!    neighbours, see below; walls are not counted) are removed, repeatedly,
-//!    since a removal can make others floaters; the packing is relaxed again
-//!    and, for a porosity target, the radii are rescaled so that the porosity
-//!    of the particles kept is the target; this repeats until no floater is
-//!    left (at most 8 passes).
+//!      radius) is an error naming `target.porosity` that says between
+//!      which porosities the packing jammed; a target above the jamming
+//!      porosity (the spheres would not touch) is an error too.
+//!    * stress: the growth stops when the packing jams; a servo then scales
+//!      the radii at every FIRE iteration towards the target (3% of the
+//!      estimated correction per iteration, at most 2e-5 of the radius)
+//!      until the packing is in equilibrium with the stress within
+//!      `stress_tolerance`. The packing is first brought to 10x the target
+//!      (at most 1% of the modulus; unbalanced ratio 1e-3) and then unloaded
+//!      to it: a network far from jamming settles fast, and unloading keeps
+//!      it; measured 2-3x fewer iterations than loading straight to 0.1 MPa
+//!      (E* = 1 GPa puts 0.1 MPa at overlaps of ~2e-3 R, very near
+//!      jamming, where FIRE converges slowly).
+//! 4. Floaters are removed, repeatedly (a removal can make others
+//!    floaters): a floater has fewer than `min_contacts` contacts, a contact
+//!    being a bondable neighbour (see 5) or a wall within the same gap.
+//!    Walls are counted because a sphere pressed on a wall by two
+//!    neighbours carries load: removing those unjammed the packing
+//!    (measured: 24% of the particles went, the stress fell from 0.1 MPa to
+//!    ~5 Pa); with walls counted 1.5-3% go and the stress hardly moves. The
+//!    packing is relaxed again (a stress target re-servoed, a porosity
+//!    target rescaled to the porosity of the particles kept) and this
+//!    repeats until no floater is left (at most 8 passes). Ids stay compact,
+//!    in order.
 //! 5. Bonds on every pair with gap `<= bond_gap_ratio * min(Ra, Rb)`
-//!    (overlapping pairs included). A floater's "contacts" are these
-//!    bondable pairs, so every particle of the specimen has at least
-//!    `min_contacts` bonds.
+//!    (overlapping pairs included), sorted.
 //!
 //! **Equilibrium** is the unbalanced-force ratio (mean over particles of
 //! |net force| over the mean magnitude of the contact forces, wall contacts
@@ -59,10 +70,26 @@
 //! Everything is single-threaded and in a fixed order: the same spec gives a
 //! bit-identical specimen.
 //!
-//! # Measured (release build, one core of the shared machine)
+//! # Measured
 //!
-//! See `cargo test --release --test genesis -- --ignored --nocapture timing`;
-//! the numbers are in the table of [`generate`].
+//! Default spec (cylinder 50 x 100 mm, uniform radii with ratio 1.66,
+//! stress target 0.1 MPa, E* = 1 GPa, bond gap 0.01 R), release build, one
+//! thread, on a 2-core machine shared with two other builds (load average
+//! ~5, so the wall times are 1.2-1.5x the CPU times):
+//!
+//! | count | wall time | iterations | kept | porosity | Z (touching) | Z (bonded) | max overlap |
+//! |------:|----------:|-----------:|-----:|---------:|-------------:|-----------:|------------:|
+//! |  2000 |    4.4-6.7 s |  28 928 |  1956 |   0.404 |  5.30 |  5.67 | 2.2e-3 R |
+//! | 10000 |       58 s |  54 314 |  9829 |   0.386 |  5.61 |  6.00 | 2.4e-3 R |
+//!
+//! by `GENESIS_COUNTS=2000,10000 cargo test --release --test genesis --
+//! --ignored --nocapture timing`. The porosity is high because of the
+//! walls: 10 (2000 particles) and 18 (10 000) particles across the
+//! diameter; frictionless packings jam near 0.36 in bulk. About 100 ns per
+//! particle per iteration, 60% of it in the pair-force loop (a pair list
+//! with a skin of 0.2 mean radius over a cell grid of 2 R_max + skin,
+//! rebuilt when a particle may have moved half the skin; particles numbered
+//! in spatial slabs; 0.4 R of skin cost 1.7x more).
 
 use crate::error::SceneError;
 use crate::lab::specimen::{GenesisReport, Specimen, Vessel};
@@ -84,6 +111,8 @@ const SERVO_MAX: f64 = 2e-5;
 /// Stress target: the packing is first brought to this multiple of the
 /// target (at most 1% of the modulus), then unloaded to it.
 const OVERCOMPRESS: f64 = 10.0;
+/// Skin of the pair list, as a fraction of the mean radius.
+const SKIN: f64 = 0.2;
 
 /// The `[specimen]` table of a genesis.
 ///
@@ -130,8 +159,9 @@ pub struct GenesisSpec {
     /// (default 1e9 Pa).
     #[serde(default = "default_modulus")]
     pub packing_modulus: f64,
-    /// A particle with fewer bondable neighbours than this is a floater and
-    /// is removed (walls are not counted; default 3).
+    /// A particle with fewer contacts than this is a floater and is
+    /// removed; a contact is a bondable neighbour or a wall within the bond
+    /// gap (walls are counted; default 3).
     #[serde(default = "default_min_contacts")]
     pub min_contacts: u32,
     /// Bonds join every pair whose gap is at most this fraction of the
@@ -466,11 +496,9 @@ fn validate_sizes(sizes: &SizeSpec) -> Result<(), SceneError> {
 ///
 /// Deterministic: the same spec gives a bit-identical specimen.
 ///
-/// Measured in the default cylinder (50 x 100 mm, uniform sizes 1.66,
-/// stress target 0.1 MPa, E* = 1 GPa), release build, on one core of the
-/// shared 2-core machine, by
-/// `cargo test --release --test genesis -- --ignored --nocapture timing`:
-/// see the module's README table (filled in below).
+/// Errors (naming the field) on a bad spec, on a target out of reach and
+/// when the iteration budget `max_iterations` runs out; never panics. The
+/// timings are in the module documentation.
 pub fn generate(spec: &GenesisSpec) -> Result<Specimen, SceneError> {
     let t0 = std::time::Instant::now();
     let spec = spec.resolved();
@@ -1200,7 +1228,7 @@ impl Packer {
     /// largest radius (so every bondable pair is listed).
     fn rebuild_with_skin(&mut self, gap_ratio: f64) {
         let mean = self.rad.iter().sum::<f64>() / self.n() as f64;
-        let skin = (0.4 * mean).max(2.0 * gap_ratio * self.rel_max * self.scale);
+        let skin = (SKIN * mean).max(2.0 * gap_ratio * self.rel_max * self.scale);
         self.build(skin);
     }
 
@@ -1309,7 +1337,7 @@ impl Packer {
     fn eval_now(&mut self) -> Eval {
         if self.needs_rebuild() {
             let mean = self.rad.iter().sum::<f64>() / self.n() as f64;
-            self.build(0.4 * mean);
+            self.build(SKIN * mean);
         }
         self.eval()
     }
@@ -1434,16 +1462,6 @@ impl Packer {
                 None
             };
             if let Some(end) = end {
-                if std::env::var_os("GENESIS_TRACE").is_some() {
-                    eprintln!(
-                        "relax n={} scale={:.6e} steps={steps} {end:?} ratio={:.2e} overlap={:.2e} stress={:.4e}",
-                        n,
-                        self.scale,
-                        ev.ratio(),
-                        ev.max_overlap,
-                        self.stress(&ev)
-                    );
-                }
                 return Ok((end, ev));
             }
             if self.iterations >= self.budget {
@@ -1466,13 +1484,6 @@ impl Packer {
             }
             steps += 1;
             self.iterations += 1;
-            if steps.is_multiple_of(5000) && std::env::var_os("GENESIS_TRACE").is_some() {
-                eprintln!(
-                    "  step {steps} dt={dt:.3} ratio={:.2e} overlap={:.2e} stress={sigma:.4e}",
-                    ev.ratio(),
-                    ev.max_overlap
-                );
-            }
             if let Some((t, _)) = crit.servo {
                 // sigma ~ E*/2 (delta / R) near jamming: move 3% of the way
                 // to the target per step, at most 2e-5 of the scale (0.01 to
@@ -1617,7 +1628,7 @@ impl Packer {
 
 /// The contact of a sphere at `x` with the side of a cylinder of radius `a`
 /// whose axis is normal to the plane of coordinates `u`, `v`.
-#[inline]
+#[inline(always)]
 fn radial(wall: &mut impl FnMut(f64, [f64; 3]), a: f64, r: f64, x: [f64; 3], u: usize, v: usize) {
     let r2 = x[u] * x[u] + x[v] * x[v];
     // Far from the side (the usual case): no contact, no square root.
