@@ -81,6 +81,12 @@
 //! |------:|----------:|-----------:|-----:|---------:|-------------:|-----------:|------------:|
 //! |  2000 |    4.4-6.7 s |  28 928 |  1956 |   0.404 |  5.30 |  5.67 | 2.2e-3 R |
 //! | 10000 |       58 s |  54 314 |  9829 |   0.386 |  5.61 |  6.00 | 2.4e-3 R |
+//! | 20000 |      744 s | 328 195 | 19635 |   0.381 |  5.72 |  6.10 | 3.0e-3 R |
+//!
+//! (20 000: 550 s of CPU.) The cost per iteration scales with N, but the
+//! iterations to reach an unbalanced ratio of 1e-4 at 0.1 MPa / 1 GPa (a
+//! packing a hair past jamming, where FIRE is slow) grew 6x from 10 000 to
+//! 20 000 particles: that, not the force loop, is what to improve next.
 //!
 //! by `GENESIS_COUNTS=2000,10000 cargo test --release --test genesis --
 //! --ignored --nocapture timing`. The porosity is high because of the
