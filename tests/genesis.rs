@@ -91,7 +91,11 @@ fn porosity_target_reached_inside_small_overlaps() {
     assert!((r.porosity - phi).abs() < 1e-12);
     assert_inside(&s, 0.08);
     assert!(r.max_overlap_ratio < 0.08, "max overlap {}", r.max_overlap_ratio);
-    assert!(r.unbalanced_ratio < 1e-4, "unbalanced {}", r.unbalanced_ratio);
+    assert!(
+        r.unbalanced_ratio < spec.force_ratio,
+        "unbalanced {}",
+        r.unbalanced_ratio
+    );
 }
 
 #[test]
@@ -110,10 +114,14 @@ fn stress_target_reached_and_recomputed() {
         "recomputed {again} vs {}",
         r.locked_in_stress
     );
-    // sigma / E* = 1e-4: overlaps of a few 1e-3 of the radius.
+    // sigma / E* = 3.3e-6 (0.1 MPa on 30 GPa): overlaps well below 1% of the radius.
     assert!(r.max_overlap_ratio < 0.01, "max overlap {}", r.max_overlap_ratio);
     assert_inside(&s, 0.01);
-    assert!(r.unbalanced_ratio < 1e-4);
+    assert!(
+        r.unbalanced_ratio < spec.force_ratio,
+        "unbalanced {}",
+        r.unbalanced_ratio
+    );
 }
 
 #[test]
@@ -352,7 +360,7 @@ fn toml_form_parses_and_errors_read_well() {
         count = 2000
         seed = 1
         target = { stress = 1e5 }
-        packing_modulus = 1e9
+        packing_modulus = 30e9
         min_contacts = 3
         bond_gap_ratio = 0.01
     "#;

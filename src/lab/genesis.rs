@@ -57,7 +57,7 @@
 //!
 //! **Equilibrium** is the unbalanced-force ratio (mean over particles of
 //! |net force| over the mean magnitude of the contact forces, wall contacts
-//! included) below `force_ratio` (1e-4 by default), or a *loose* packing: no
+//! included) below `force_ratio` (1e-3 by default), or a *loose* packing: no
 //! overlap larger than 1e-7 of the smaller radius (nothing carries load).
 //!
 //! **Stress**: the mean isotropic stress of the contact forces over the
@@ -72,30 +72,20 @@
 //!
 //! # Measured
 //!
-//! Default spec (cylinder 50 x 100 mm, uniform radii with ratio 1.66,
-//! stress target 0.1 MPa, E* = 1 GPa, bond gap 0.01 R), release build, one
-//! thread, on a 2-core machine shared with two other builds (load average
-//! ~5, so the wall times are 1.2-1.5x the CPU times):
-//!
-//! | count | wall time | iterations | kept | porosity | Z (touching) | Z (bonded) | max overlap |
-//! |------:|----------:|-----------:|-----:|---------:|-------------:|-----------:|------------:|
-//! |  2000 |    4.4-6.7 s |  28 928 |  1956 |   0.404 |  5.30 |  5.67 | 2.2e-3 R |
-//! | 10000 |       58 s |  54 314 |  9829 |   0.386 |  5.61 |  6.00 | 2.4e-3 R |
-//! | 20000 |      744 s | 328 195 | 19635 |   0.381 |  5.72 |  6.10 | 3.0e-3 R |
-//!
-//! (20 000: 550 s of CPU.) The cost per iteration scales with N, but the
-//! iterations to reach an unbalanced ratio of 1e-4 at 0.1 MPa / 1 GPa (a
-//! packing a hair past jamming, where FIRE is slow) grew 6x from 10 000 to
-//! 20 000 particles: that, not the force loop, is what to improve next.
-//!
-//! by `GENESIS_COUNTS=2000,10000 cargo test --release --test genesis --
-//! --ignored --nocapture timing`. The porosity is high because of the
-//! walls: 10 (2000 particles) and 18 (10 000) particles across the
-//! diameter; frictionless packings jam near 0.36 in bulk. About 100 ns per
-//! particle per iteration, 60% of it in the pair-force loop (a pair list
-//! with a skin of 0.2 mean radius over a cell grid of 2 R_max + skin,
-//! rebuilt when a particle may have moved half the skin; particles numbered
-//! in spatial slabs; 0.4 R of skin cost 1.7x more).
+//! The genesis times, porosities and coordination numbers of the default
+//! spec at 2,000, 10,000 and 20,000 grains are in docs/lab-tests.md with the
+//! commands that reproduce them (`scripts/lab/study.sh`,
+//! `scripts/lab/ten_k.sh`; the `timing` test below prints them too:
+//! `GENESIS_COUNTS=2000,10000 cargo test --release --test genesis --
+//! --ignored --nocapture timing`). About 100 ns per particle per
+//! iteration, 60% of it in the pair-force loop (a pair list with a skin of
+//! 0.2 mean radius over a cell grid of 2 R_max + skin, rebuilt when a
+//! particle may have moved half the skin; particles numbered in spatial
+//! slabs). What costs is the number of iterations near jamming: at
+//! 0.1 MPa / 1 GPa and an unbalanced ratio of 1e-4 they grew 6x from 10,000
+//! to 20,000 grains (54,314 to 328,195 iterations, 58 s to 744 s). The
+//! porosity is high because of the walls (10 grains across the diameter at
+//! 2,000, 18 at 10,000); frictionless packings jam near 0.36 in bulk.
 
 use crate::error::SceneError;
 use crate::lab::specimen::{GenesisReport, Specimen, Vessel};
@@ -129,7 +119,7 @@ const SKIN: f64 = 0.2;
 /// count = 2000              # or mean_radius = 0.0011 (m), not both
 /// seed = 1
 /// target = { stress = 1e5 } # or target = { porosity = 0.38 }
-/// packing_modulus = 1e9
+/// packing_modulus = 30e9
 /// min_contacts = 3
 /// bond_gap_ratio = 0.01
 /// ```
@@ -162,7 +152,9 @@ pub struct GenesisSpec {
     pub target: Target,
     /// E*, Pa, of the frictionless linear packing contact:
     /// `k_n = E* pi min(Ra,Rb)^2 / (Ra+Rb)`, and `E* pi R` on a wall
-    /// (default 1e9 Pa).
+    /// (default 30e9 Pa, the embedded law's contact modulus: pack with the
+    /// modulus of the law the specimen will be tested with, since the
+    /// overlaps are those of this stiffness at the target stress).
     #[serde(default = "default_modulus")]
     pub packing_modulus: f64,
     /// A particle with fewer contacts than this is a floater and is
@@ -178,7 +170,9 @@ pub struct GenesisSpec {
     #[serde(default = "default_initial_porosity")]
     pub initial_porosity: f64,
     /// Equilibrium: the unbalanced-force ratio (mean |net force| over mean
-    /// contact force) to reach (default 1e-4).
+    /// contact force) to reach (default 1e-3: the tests install each bond
+    /// carrying its contact's force, so a pair's residual does not reach a
+    /// test; 1e-4 took three times as long for the same porosity and bonds).
     #[serde(default = "default_force_ratio")]
     pub force_ratio: f64,
     /// Relative tolerance on a stress target (default 0.02).
@@ -251,7 +245,7 @@ fn default_seed() -> u64 {
     1
 }
 fn default_modulus() -> f64 {
-    1e9
+    30e9
 }
 fn default_min_contacts() -> u32 {
     3
@@ -263,7 +257,7 @@ fn default_initial_porosity() -> f64 {
     0.65
 }
 fn default_force_ratio() -> f64 {
-    1e-4
+    1e-3
 }
 fn default_stress_tolerance() -> f64 {
     0.02
