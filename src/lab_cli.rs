@@ -376,13 +376,12 @@ pub fn demo(out: &Path, quiet: bool) -> ExitCode {
     };
     let law = LawFile::parse(DEFAULT_LAW).expect("the embedded law parses");
     let dir = out.join("ucs");
-    run_one(
-        TestKind::Ucs,
-        &specimen,
-        &law,
-        &TestOptions::default(),
-        &dir,
-        quiet,
-        "demo",
-    )
+    // Twice the default rate keeps the demo under a minute; its UCS is about
+    // 1% above the quasi-static value (docs/lab-tests.md, rate check).
+    let opts = TestOptions {
+        strain_rate: 1.0,
+        ..TestOptions::default()
+    };
+    say!("demo: UCS test at a strain rate of 1 1/s (the default of `bondlab test` is 0.5 1/s)");
+    run_one(TestKind::Ucs, &specimen, &law, &opts, &dir, quiet, "demo")
 }
