@@ -50,7 +50,7 @@ pub fn moduli(curve: &[CurvePoint], peak_index: usize, sign: f64, deviatoric: bo
     let stress = |p: &CurvePoint| sign * (p.axial_stress - if deviatoric { p.lateral_stress } else { 0.0 });
     let pre = &curve[..=peak_index.min(curve.len().checked_sub(1)?)];
     let peak = stress(pre.last()?);
-    if !(peak > 0.0) {
+    if peak.is_nan() || peak <= 0.0 {
         return None;
     }
     for (lo, hi) in [(0.4, 0.6), (0.3, 0.7), (0.2, 0.8)] {

@@ -181,7 +181,7 @@ pub fn equilibrium_warning(sim: &crate::engine::Simulation) -> Option<String> {
     let p = &sim.particles;
     let free: Vec<usize> = (0..p.len()).filter(|&i| p.fixed[i].is_empty()).collect();
     let ratio = unbalanced_ratio(sim, &free);
-    if !(ratio > EQUILIBRIUM_WARNING_RATIO) {
+    if ratio.is_nan() || ratio <= EQUILIBRIUM_WARNING_RATIO {
         return None;
     }
     let (mut pushing, mut worst) = (0usize, 0.0f64);

@@ -645,10 +645,10 @@ impl LabTest {
             }
             Loading::Grips => {
                 let grip = opts.grip_fraction * height;
-                for i in 0..n {
-                    if pos[i][2] < z_lo + grip {
+                for (i, p) in pos.iter().enumerate() {
+                    if p[2] < z_lo + grip {
                         grip_members[0].push(i);
-                    } else if pos[i][2] > z_hi - grip {
+                    } else if p[2] > z_hi - grip {
                         grip_members[1].push(i);
                     }
                 }
@@ -1143,7 +1143,7 @@ impl LabTest {
                 conf_err_to_peak = max_conf_err;
             }
             let steps_done = self.sim.step - step0;
-            if steps_done % opts.record_every == 0 {
+            if steps_done.is_multiple_of(opts.record_every) {
                 let row = self.record(files, &counts)?;
                 if strain > opts.ramp_strain && stress >= 0.999 * peak {
                     let mean = 0.5 * (row.platen_forces[0] + row.platen_forces[1]).abs();
@@ -1156,7 +1156,7 @@ impl LabTest {
                     ks_before_peak = ks_before_peak.max(row.kinetic_energy / row.strain_energy);
                 }
             }
-            if opts.vtk && opts.vtk_every > 0 && steps_done % opts.vtk_every == 0 {
+            if opts.vtk && opts.vtk_every > 0 && steps_done.is_multiple_of(opts.vtk_every) {
                 self.write_vtk(out, &mut vtk_entries).map_err(RunError::Io)?;
             }
             if !quiet && last_print.elapsed().as_secs_f64() > 2.0 {
@@ -1187,7 +1187,7 @@ impl LabTest {
                 None
             };
             if let Some(reason) = stop {
-                if (self.sim.step - step0) % opts.record_every != 0 {
+                if !(self.sim.step - step0).is_multiple_of(opts.record_every) {
                     self.record(files, &counts)?;
                 }
                 self.summary.stop_reason = reason;
