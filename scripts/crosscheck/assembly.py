@@ -142,13 +142,25 @@ def balance(case, steps, torque_from_pairs):
     return out
 
 
+def curve_summary(case, curve):
+    """The curve's events (rows step, time, fx, fy, fz, bonds_intact at every step): the first step with fewer
+    intact bonds than at step 0, the bonds left at the end, and the peak of the axial force (fz, compression of
+    the grip positive)."""
+    n0 = curve[0][5]
+    first = next((r[0] for r in curve if r[5] < n0), None)
+    peak = max(curve, key=lambda r: r[4])
+    return {"ids": case.curve, "bonds_at_step_0": n0, "bonds_at_last_step": curve[-1][5], "first_break": first,
+            "peak_fz": peak[4], "peak_step": peak[0]}
+
+
 def pair_events(case, crow):
-    """State changes per pair (appear, disappear, bonded -> broken), counted, with the first few."""
+    """State changes per pair (appear, disappear, bonded -> broken), counted, with the first few (a selective
+    case: between its recorded steps)."""
     prev = {}
     present_prev = set()
     changes = []
     by_step = {}
-    for step in range(case.nsteps + 1):
+    for step in case.peer_steps():
         by_step[step] = {}
     for r in crow:
         by_step[r[0]][(r[2], r[3])] = r[4]
@@ -222,6 +234,9 @@ NSTEPS = _n
 LAW = CASE["law"]
 PROWS = []
 IROWS = []
+CROWS = []
+RECORD = set(CASE["record_steps"]) if CASE.get("record_steps") is not None else None
+CURVE = CASE.get("curve")
 
 
 def segment(it):
@@ -231,22 +246,35 @@ def segment(it):
     return CASE["segments"][-1]
 
 
+def intact(p):
+    if LAW == "cohfrict":
+        return not p.cohesionBroken
+    return LAW == "jcfpm" and p.isCohesive
+
+
 def record_step():
     it = O.iter
-    for k in range(len(CASE["bodies"])):
-        st = O.bodies[k].state
-        PROWS.append([it, k] + list(O.forces.f(k)) + list(O.forces.t(k)) + list(st.pos) + list(st.vel)
-                     + list(st.angVel))
-    for i in O.interactions:
-        if not i.isReal:
-            continue
-        g, p = i.geom, i.phys
-        row = [it, i.id1, i.id2] + list(g.normal) + list(p.normalForce) + list(p.shearForce)
-        if LAW == "cohfrict":
-            row += list(p.moment_twist) + list(p.moment_bending) + [int(p.cohesionBroken)]
-        elif LAW == "jcfpm":
-            row += [int(p.isCohesive)]
-        IROWS.append(row)
+    if RECORD is None or it in RECORD:
+        for k in range(len(CASE["bodies"])):
+            st = O.bodies[k].state
+            PROWS.append([it, k] + list(O.forces.f(k)) + list(O.forces.t(k)) + list(st.pos) + list(st.vel)
+                         + list(st.angVel))
+        for i in O.interactions:
+            if not i.isReal:
+                continue
+            g, p = i.geom, i.phys
+            row = [it, i.id1, i.id2] + list(g.normal) + list(p.normalForce) + list(p.shearForce)
+            if LAW == "cohfrict":
+                row += list(p.moment_twist) + list(p.moment_bending) + [int(p.cohesionBroken)]
+            elif LAW == "jcfpm":
+                row += [int(p.isCohesive)]
+            IROWS.append(row)
+    if CURVE is not None:
+        f = [0.0, 0.0, 0.0]
+        for k in CURVE:
+            fk = O.forces.f(k)
+            f = [f[0] + fk[0], f[1] + fk[1], f[2] + fk[2]]
+        CROWS.append([it] + f + [sum(1 for i in O.interactions if i.isReal and intact(i.phys))])
     seg = segment(it)
     for k, b in enumerate(CASE["bodies"]):
         if b["fixed"]:
@@ -301,6 +329,10 @@ with open(sys.argv[1] + "/particles.raw", "w") as fh:
 with open(sys.argv[1] + "/pairs.raw", "w") as fh:
     for r in IROWS:
         fh.write(",".join(r17(x) if isinstance(x, float) else str(x) for x in r) + "\n")
+if CURVE is not None:
+    with open(sys.argv[1] + "/curve.raw", "w") as fh:
+        for r in CROWS:
+            fh.write(",".join(r17(x) if isinstance(x, float) else str(x) for x in r) + "\n")
 print("wrote", len(PROWS), "particle rows and", len(IROWS), "interaction rows")
 '''
 
@@ -310,6 +342,9 @@ def yade_translate(case):
     d = peer_yade.translate(case)       # the same material, law and Newton options as a two-particle case
     d["bonds"] = [list(b) for b in case.bonds]
     d.pop("bond", None)
+    if case.selective:
+        d["record_steps"] = case.peer_steps()
+        d["curve"] = case.curve
     for b in d["bodies"]:
         b["fixed"] = bool(b["fixed"])
     return d
@@ -344,9 +379,15 @@ def yade_run(case, workdir, script_name):
     prows = _read_rows(os.path.join(workdir, "particles.raw"))
     irows = _read_rows(os.path.join(workdir, "pairs.raw")) if os.path.getsize(os.path.join(workdir, "pairs.raw")) else []
     n = len(case.particles)
-    if len(prows) != (case.nsteps + 1) * n:
-        fail(case, "yade", "particles.raw has %d rows, expected %d" % (len(prows), (case.nsteps + 1) * n))
-    return {"particles": prows, "pairs": irows}, cmd
+    want = len(case.peer_steps()) * n
+    if len(prows) != want:
+        fail(case, "yade", "particles.raw has %d rows, expected %d" % (len(prows), want))
+    raw = {"particles": prows, "pairs": irows}
+    if case.curve is not None:
+        raw["curve"] = _read_rows(os.path.join(workdir, "curve.raw"))
+        if [int(r[0]) for r in raw["curve"]] != list(range(case.nsteps + 1)):
+            fail(case, "yade", "curve.raw does not hold steps 0..%d" % case.nsteps)
+    return raw, cmd
 
 
 def yade_steps(case, raw):
@@ -360,10 +401,10 @@ def yade_steps(case, raw):
     by_step = {}
     for r in raw["pairs"]:
         by_step.setdefault(int(r[0]), []).append(r)
-    for k in range(case.nsteps + 1):
+    for j, k in enumerate(case.peer_steps()):
         p = []
         for i in range(n):
-            r = pr[k * n + i]
+            r = pr[j * n + i]
             assert int(r[0]) == k and int(r[1]) == i
             f = r[2:5]
             if case.particles[i]["motion"] == "free":   # O.forces holds no gravity: NewtonIntegrator adds it
@@ -658,12 +699,10 @@ def lammps_check(case):
                        "may act)")
         if p["smooth"]:
             why.append("smooth")
-        adj = {}
-        for a, b in case.bonds:
-            adj.setdefault(a, set()).add(b)
-            adj.setdefault(b, set()).add(a)
-        if _peel_order(case.bonds) is None:
-            why.append("the bonds contain a cycle (only a forest of bonds can be peeled off per-atom forces)")
+        if case.output_pairs != "none" and _peel_order(case.bonds) is None:
+            # pairs = "none" (a specimen): no per-bond rows, so nothing to peel; any bond graph, breaks allowed
+            why.append("the bonds contain a cycle (only a forest of bonds can be peeled off per-atom forces; "
+                       "[output] pairs = \"none\" records none)")
     if why:
         fail(case, "lammps", "not generated for an assembly: " + "; ".join(why))
 
@@ -703,7 +742,14 @@ def lammps_input(case):
     if bpm:
         a("units lj\natom_style bpm/sphere\nboundary f f f\nnewton on off\ncomm_modify vel yes\natom_modify map array\n")
         a("region box block %s %s %s %s %s %s\n" % ((_g(-h), _g(h)) * 3))
-        a("create_box 1 box bond/types 1 extra/bond/per/atom 6 extra/special/per/atom 24\n")
+        deg = {}
+        for b in case.bonds:
+            for i in b:
+                deg[i] = deg.get(i, 0) + 1
+        most = max(deg.values()) if deg else 0
+        # room for create_bonds: a lattice's 6 bonds and 24 specials; a specimen's grain may have a dozen bonds
+        a("create_box 1 box bond/types 1 extra/bond/per/atom %d extra/special/per/atom %d\n"
+          % ((6, 24) if most <= 6 else (most, 400)))
     else:
         a("units lj\natom_style sphere\nboundary f f f\nnewton on\ncomm_modify vel yes\natom_modify map array\n")
         a("region box block %s %s %s %s %s %s\ncreate_box 1 box\n" % ((_g(-h), _g(h)) * 3))
@@ -727,9 +773,26 @@ def lammps_input(case):
         a("fix 1 all nve/bpm/sphere\ntimestep %s\n" % _g(case.dt))
         a("thermo 0\nthermo_modify lost ignore lost/bond ignore\n")
         a("compute nb all nbond/atom\ncompute q all property/atom quatw quati quatj quatk\n")
-        a("dump d all custom 1 dump.atoms id x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz c_nb "
-          "c_q[1] c_q[2] c_q[3] c_q[4]\n"
-          "dump_modify d format float %.17g sort id\n")
+        if case.selective:
+            # a specimen: the atoms at the recorded steps and the step after each (two dumps), and at every step
+            # the curve's atoms and the number of intact bonds (half the sum of nbond/atom)
+            every, last = case.every, case.nsteps
+            a("dump d all custom %d dump.atoms id x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz c_nb "
+              "c_q[1] c_q[2] c_q[3] c_q[4]\n"
+              "dump_modify d format float %%.17g sort id\n" % every)
+            a("variable after equal stride(1,%d,%d)\n" % (last, every))
+            a("dump d1 all custom 1 dump.after id x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz c_nb "
+              "c_q[1] c_q[2] c_q[3] c_q[4]\n"
+              "dump_modify d1 format float %.17g sort id every v_after\n")
+            if case.curve is not None:
+                a("group curve id %s\n" % " ".join(str(i + 1) for i in case.curve))
+                a("dump dc curve custom 1 dump.curve id fx fy fz\ndump_modify dc format float %.17g sort id\n")
+                a("compute nbsum all reduce sum c_nb\nvariable intact equal c_nbsum/2\n"
+                  "fix fc all ave/time 1 1 1 v_intact file curve.intact format \" %.17g\"\n")
+        else:
+            a("dump d all custom 1 dump.atoms id x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz c_nb "
+              "c_q[1] c_q[2] c_q[3] c_q[4]\n"
+              "dump_modify d format float %.17g sort id\n")
     else:
         import peer_lammps
         import gen_lammps
@@ -775,12 +838,35 @@ def lammps_run(case, workdir, cmd, env):
     common.run_peer(case, "lammps", cmd, workdir, env=env, expect=["dump.atoms"] + ([] if bpm else ["dump.pairs"]))
     atoms = _read_local(os.path.join(workdir, "dump.atoms"))
     pairs = None if bpm else _read_local(os.path.join(workdir, "dump.pairs"))
+    out = {"atoms": atoms, "pairs": pairs}
+    if case.selective:
+        if not bpm:
+            fail(case, "lammps", "[output] particles, pairs and curve are generated for bpm/rotational only")
+        for k, v in _read_local(os.path.join(workdir, "dump.after")).items():
+            atoms.setdefault(k, v)
+        if case.curve is not None:
+            grip = _read_local(os.path.join(workdir, "dump.curve"))
+            intact = {}
+            with open(os.path.join(workdir, "curve.intact")) as fh:
+                for line in fh:
+                    if line.strip() and not line.startswith("#"):
+                        k, v = line.split()
+                        intact.setdefault(int(k), float(v))
+            if any(k not in grip or k not in intact for k in range(case.nsteps + 1)):
+                fail(case, "lammps", "dump.curve or curve.intact lacks steps of 0..%d" % case.nsteps)
+            rows = []
+            for k in range(case.nsteps + 1):
+                f = [0.0, 0.0, 0.0]
+                for r in grip[k]:
+                    f = [f[0] + r[1], f[1] + r[2], f[2] + r[3]]
+                rows.append([k] + f + [intact[k]])
+            out["curve"] = rows
     n = len(case.particles)
-    missing = [s for s in range(case.nsteps + 1) if s not in atoms or len(atoms[s]) != n
+    missing = [s for s in case.peer_steps() if s not in atoms or len(atoms[s]) != n
                or (pairs is not None and s not in pairs)]
     if missing:
         fail(case, "lammps", "the dumps lack %d of steps 0..%d (first %d)" % (len(missing), case.nsteps, missing[0]))
-    return {"atoms": atoms, "pairs": pairs}
+    return out
 
 
 def lammps_steps(case, raw):
@@ -794,7 +880,8 @@ def lammps_steps(case, raw):
         nbonds[b] = nbonds.get(b, 0) + 1
     steps = []
     problems = []
-    for k in range(case.nsteps + 1):
+    peel = bpm and case.output_pairs != "none"
+    for k in case.peer_steps():
         p = []
         nb = []
         for i, r in enumerate(raw["atoms"][k]):   # id x y z vx vy vz omegax.. fx.. tqx.. [c_nb]
@@ -804,7 +891,9 @@ def lammps_steps(case, raw):
                 nb.append(int(r[16]))
                 p[-1]["q"] = r[17:21]
         pairs = {}
-        if bpm:
+        if bpm and not peel:
+            pass                       # a specimen records no pairs (and its bonds may break)
+        elif bpm:
             if any(nb[i] != nbonds.get(i, 0) for i in range(n)):
                 problems.append("step %d: a bond broke (nbond/atom %s); the peeling assumes every bond intact" % (k, nb))
             rest_f = [list(q["f"]) for q in p]
@@ -981,6 +1070,8 @@ def integration(case, peer, steps):
         for key, vk, fk, inertia in (("velocity", "v", "f", m[i]), ("angular_velocity", "w", "t", I)):
             scale = max(norm(s.p[i][fk]) for s in steps) / inertia * dt or 1.0
             for n in range(len(steps) - 1):
+                if steps[n + 1].step != steps[n].step + 1:
+                    continue                # a selective case records pairs of consecutive steps only
                 a, b = steps[n].p[i], steps[n + 1].p[i]
                 dv = sub(b[vk], a[vk])
                 if peer == "yade":
@@ -989,12 +1080,12 @@ def integration(case, peer, steps):
                     for c in range(3):
                         err = max(err, min(abs(dv[c] - acc[c] * f) for f in (1.0 - d, 1.0 + d, 1.0)))
                 else:
-                    if (n + 1) in starts:
+                    if steps[n + 1].step in starts:
                         continue
                     acc = mul(add(a[fk], b[fk]), 0.5 * dt / inertia)
                     err = norm(sub(dv, acc))
                 if err / scale > worst[key]:
-                    worst[key], at[key] = err / scale, (n, i)
+                    worst[key], at[key] = err / scale, (steps[n].step, i)
     return {"velocity_residual": worst["velocity"], "velocity_residual_at": at["velocity"],
             "angular_velocity_residual": worst["angular_velocity"],
             "angular_velocity_residual_at": at["angular_velocity"]}

@@ -125,6 +125,21 @@ class Case:
     def driven(self):
         return [i for i, p in enumerate(self.particles) if p["motion"] == "driven"]
 
+    @property
+    def selective(self):
+        """An assembly whose [output] chooses what is recorded (particles, pairs, curve): a specimen-scale case,
+        whose peer records only the steps of peer_steps(), and the curve at every step."""
+        return getattr(self, "curve", None) is not None or getattr(self, "output_particles", None) is not None \
+            or getattr(self, "output_pairs", "all") != "all"
+
+    def peer_steps(self):
+        """The steps a peer records: every step, or for a selective case the recorded steps (0, every, ... and
+        the last) and the step after each (the integration check needs consecutive steps)."""
+        if not self.selective:
+            return list(range(self.nsteps + 1))
+        rec = [s for s in range(self.nsteps + 1) if s % self.every == 0 or s == self.nsteps]
+        return sorted(set(rec) | set(s + 1 for s in rec if s < self.nsteps))
+
     def free(self):
         return [i for i, p in enumerate(self.particles) if p["motion"] == "free"]
 
@@ -330,10 +345,25 @@ def load(path):
     c.nsteps = sum(ph["steps"] for ph in c.phases)
 
     out = doc.get("output", {})
-    _table(path, out, "output", {"every"})
+    _table(path, out, "output", {"every", "particles", "pairs", "curve"})
     c.every = _kind(path, "output.every", INT, out.get("every", 1))
     if c.every < 1:
         _err(path, "output.every", "must be >= 1")
+    # What the reference records (specimen-scale assemblies keep their files small): the particles listed (default
+    # "all"), the pairs ("all" or "none"), and the curve: the summed force on the listed particles at every step.
+    c.output_particles = None
+    c.output_pairs = "all"
+    c.curve = None
+    if "particles" in out and out["particles"] != "all":
+        c.output_particles = _ids(path, "output.particles", out["particles"], n)
+    if "pairs" in out:
+        if out["pairs"] not in ("all", "none"):
+            _err(path, "output.pairs", 'must be "all" or "none"')
+        c.output_pairs = out["pairs"]
+    if "curve" in out:
+        c.curve = _ids(path, "output.curve", out["curve"], n)
+    if (c.output_particles is not None or c.output_pairs != "all" or c.curve is not None) and not c.assembly:
+        _err(path, "output", "particles, pairs and curve are for assemblies")
 
     c.expect = None
     if "expect" in doc:
@@ -356,7 +386,15 @@ def load(path):
     return c
 
 
-MAX_PARTICLES = 100
+MAX_PARTICLES = 1000
+
+
+def _ids(path, where, v, n):
+    """A non-empty list of distinct particle ids in 0..n-1, sorted."""
+    if not isinstance(v, list) or not v or any(not isinstance(i, int) or isinstance(i, bool) or not 0 <= i < n
+                                               for i in v) or len(set(v)) != len(v):
+        _err(path, where, "a non-empty list of distinct particle ids (0..%d), or \"all\"" % (n - 1))
+    return sorted(v)
 
 
 def _bond_pairs(path, pairs, n):

@@ -71,11 +71,17 @@ def run_assembly(case, peer, out_root, work=None, quiet=False):
     header, raw, cmd = ad.run(case, wd)
     t_peer = (datetime.datetime.now(datetime.timezone.utc) - t0).total_seconds()
     steps = ad.steps(case, header, raw)
-    if [s.step for s in steps] != list(range(case.nsteps + 1)):
-        common.fail(case, peer, "the converted output does not hold steps 0..%d" % case.nsteps)
+    if [s.step for s in steps] != case.peer_steps():
+        common.fail(case, peer, "the converted output does not hold the steps it should (0..%d%s)"
+                    % (case.nsteps, ", selective" if case.selective else ""))
     crow = assembly.contact_rows(case, steps)
     prow = schema.particle_rows(steps, case.dt)
-    bal = assembly.balance(case, steps, getattr(assembly, TORQUES[peer])(case))
+    peeled = case.law == "lammps_bpm_rotational" and case.output_pairs == "none"
+    if peeled:
+        bal = {"skipped": "bpm/rotational with [output] pairs = \"none\": no per-bond forces (the bonds are not a "
+                          "forest and may break, so they cannot be peeled off the per-atom forces)"}
+    else:
+        bal = assembly.balance(case, steps, getattr(assembly, TORQUES[peer])(case))
     bal["bound"] = BALANCE_BOUND
     integ = assembly.integration(case, peer, steps)
     integ["bound"] = BALANCE_BOUND
@@ -116,15 +122,32 @@ def run_assembly(case, peer, out_root, work=None, quiet=False):
     problems = []
     if case.expect is not None and not case.expect["breaks"] and prov["events"]["breaks"]:
         problems.append("expected no break, got %s" % prov["events"]["breaks"][:3])
-    if not bal["force_residual"] <= BALANCE_BOUND or not bal.get("torque_residual", 0.0) <= BALANCE_BOUND:
+    if not bal.get("force_residual", 0.0) <= BALANCE_BOUND or not bal.get("torque_residual", 0.0) <= BALANCE_BOUND:
         problems.append("the pair forces do not add up to the particles' forces: residual %.3g (torque %s), bound %g"
-                        % (bal["force_residual"], bal.get("torque_residual"), BALANCE_BOUND))
+                        % (bal.get("force_residual"), bal.get("torque_residual"), BALANCE_BOUND))
     if not max(integ["velocity_residual"], integ["angular_velocity_residual"]) <= BALANCE_BOUND:
         problems.append("the free particles do not move by the recorded forces: velocity residual %.3g, angular "
                         "%.3g (bound %g)" % (integ["velocity_residual"], integ["angular_velocity_residual"],
                                              BALANCE_BOUND))
+    curve = None
+    if case.curve is not None:
+        curve = [[int(r[0]), int(r[0]) * case.dt] + list(r[1:4]) + [int(round(r[4]))] for r in raw["curve"]]
+        prov["curve"] = assembly.curve_summary(case, curve)
+    if case.selective:
+        prov["output"] = {"particles": case.output_particles or "all", "pairs": case.output_pairs,
+                          "curve": case.curve, "peer_steps": "the recorded steps and the step after each (the "
+                          "integration check); the curve at every step"}
+        if case.output_pairs == "none":
+            crow_written = []
+        else:
+            crow_written = crow
+        if case.output_particles is not None:
+            keep = set(case.output_particles)
+            prow = [r for r in prow if r[2] in keep]
+    else:
+        crow_written = crow
     prov["expect"] = {"declared": case.expect, "problems": problems}
-    write_reference(case, peer, out_root, prov, crow, prow, wd if work else None)
+    write_reference(case, peer, out_root, prov, crow_written, prow, wd if work else None, curve)
     if not work:
         shutil.rmtree(wd, ignore_errors=True)
     if not quiet:
@@ -132,7 +155,7 @@ def run_assembly(case, peer, out_root, work=None, quiet=False):
         print("%-40s %-8s steps %4d  %d particles, contacts %d..%d, breaks %d, peer %.1f s, balance f %.1e t %s, "
               "integration v %.1e w %.1e" % (
                   case.name, peer, case.nsteps, len(case.particles), ev["contacts_min"], ev["contacts_max"],
-                  len(ev["breaks"]), t_peer, bal["force_residual"],
+                  len(ev["breaks"]), t_peer, bal.get("force_residual", float("nan")),
                   "%.1e" % bal["torque_residual"] if "torque_residual" in bal else "-",
                   integ["velocity_residual"], integ["angular_velocity_residual"]))
     if problems:
@@ -140,15 +163,22 @@ def run_assembly(case, peer, out_root, work=None, quiet=False):
     return prov
 
 
-def write_reference(case, peer, out_root, prov, crow, prow, kept_work_dir):
-    """<out_root>/<peer>/<case>.{contacts,particles}.csv (subsampled to the case's [output].every) and
-    .provenance.json, with the outputs' paths and hashes added to prov."""
+CURVE_COLS = ["step", "time", "fx", "fy", "fz", "bonds_intact"]
+
+
+def write_reference(case, peer, out_root, prov, crow, prow, kept_work_dir, curve=None):
+    """<out_root>/<peer>/<case>.{contacts,particles}.csv (subsampled to the case's [output].every), the curve
+    (<case>.curve.csv, every step) when the case has one, and .provenance.json, with the outputs' paths and
+    hashes added to prov."""
     d = os.path.join(out_root, peer)
     os.makedirs(d, exist_ok=True)
     files = {}
-    for kind, hdr, rows in (("contacts", schema.CONTACT_COLS, crow), ("particles", schema.PARTICLE_COLS, prow)):
+    tables = [("contacts", schema.CONTACT_COLS, crow, True), ("particles", schema.PARTICLE_COLS, prow, True)]
+    if curve is not None:
+        tables.append(("curve", CURVE_COLS, curve, False))
+    for kind, hdr, rows, sub in tables:
         p = os.path.join(d, "%s.%s.csv" % (case.name, kind))
-        schema.write_csv(p, hdr, schema.subsample(rows, case.nsteps, case.every))
+        schema.write_csv(p, hdr, schema.subsample(rows, case.nsteps, case.every) if sub else rows)
         files[kind] = {"path": os.path.relpath(p, common.ROOT) if p.startswith(common.ROOT) else p,
                        "sha256": common.sha256_file(p)}
     prov["outputs"] = files

@@ -201,6 +201,29 @@ impl<'a> Reader<'a> {
         }
     }
 
+    /// `[output].pairs = "none"`: the reference lists no pair rows (a
+    /// specimen-scale case), so pairs are not compared.
+    pub(crate) fn records_no_pairs(&self) -> bool {
+        self.get(&["output", "pairs"]).and_then(|v| v.as_str()) == Some("none")
+    }
+
+    /// `[output].curve`: the particles whose summed force the reference
+    /// records at every step (`<case>.curve.csv`), if any.
+    pub(crate) fn curve_ids(&self) -> Result<Option<Vec<usize>>, String> {
+        match self.get(&["output", "curve"]) {
+            None => Ok(None),
+            Some(v) => v
+                .as_array()
+                .and_then(|a| {
+                    a.iter()
+                        .map(|x| x.as_integer().filter(|&i| i >= 0).map(|i| i as usize))
+                        .collect::<Option<Vec<_>>>()
+                })
+                .map(Some)
+                .ok_or_else(|| self.bad("output.curve", "a list of particle ids")),
+        }
+    }
+
     /// Whether particle `i` is integrated by the peer (`motion = "free"`)
     /// rather than driven by the phases.
     pub(crate) fn is_free(&self, p: &toml::Value) -> bool {

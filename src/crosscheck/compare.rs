@@ -51,6 +51,87 @@ pub struct FamilyError {
     pub floor: f64,
 }
 
+/// One step of a specimen's curve (`[output].curve`): the summed force on
+/// the curve's particles (the top grip) and the intact bonds, in bondlab and
+/// in the peer, at every step.
+#[derive(Clone, Copy, Debug)]
+pub struct CurvePoint {
+    /// Step number.
+    pub step: u64,
+    /// Time, s.
+    pub time: f64,
+    /// bondlab's summed force, N.
+    pub ours: [f64; 3],
+    /// The peer's summed force, N.
+    pub theirs: [f64; 3],
+    /// Intact bonds in bondlab.
+    pub bonds_ours: usize,
+    /// Intact bonds in the peer.
+    pub bonds_theirs: usize,
+}
+
+/// What a specimen's curve says: where the first bond breaks in each code,
+/// how far the axial forces (z) are apart until then, and the peaks.
+#[derive(Clone, Copy, Debug)]
+pub struct CurveAgreement {
+    /// The first step with fewer intact bonds than at step 0, in bondlab
+    /// and in the peer.
+    pub first_break: (Option<u64>, Option<u64>),
+    /// Largest |fz ours - fz theirs| / max(|fz theirs|, 1e-3 peak) over the
+    /// steps before the earlier first break.
+    pub max_rel_to_first_break: f64,
+    /// Where it is reached.
+    pub at_step: u64,
+    /// The peak axial force (largest fz) and its step, bondlab and peer.
+    pub peak_ours: (f64, u64),
+    /// The peer's peak.
+    pub peak_theirs: (f64, u64),
+}
+
+impl CurveAgreement {
+    /// (peak ours - peak theirs) / peak theirs.
+    pub fn peak_rel(&self) -> f64 {
+        (self.peak_ours.0 - self.peak_theirs.0) / self.peak_theirs.0
+    }
+}
+
+/// The agreement of a curve (none if it is empty).
+pub fn curve_agreement(curve: &[CurvePoint]) -> Option<CurveAgreement> {
+    let first = curve.first()?;
+    let first_break = |bonds: fn(&CurvePoint) -> usize| {
+        curve.iter().find(|c| bonds(c) < bonds(first)).map(|c| c.step)
+    };
+    let fb = (first_break(|c| c.bonds_ours), first_break(|c| c.bonds_theirs));
+    let peak = |f: fn(&CurvePoint) -> f64| {
+        curve
+            .iter()
+            .map(|c| (f(c), c.step))
+            .fold((f64::NEG_INFINITY, 0), |m, v| if v.0 > m.0 { v } else { m })
+    };
+    let (peak_ours, peak_theirs) = (peak(|c| c.ours[2]), peak(|c| c.theirs[2]));
+    let floor = 1e-3 * peak_theirs.0.abs();
+    let until = match fb {
+        (Some(a), Some(b)) => a.min(b),
+        (Some(a), None) | (None, Some(a)) => a,
+        (None, None) => u64::MAX,
+    };
+    let (mut max_rel, mut at_step) = (0.0, 0);
+    for c in curve.iter().filter(|c| c.step < until) {
+        let rel = (c.ours[2] - c.theirs[2]).abs() / c.theirs[2].abs().max(floor);
+        let rel = if rel.is_nan() { f64::INFINITY } else { rel };
+        if rel > max_rel {
+            (max_rel, at_step) = (rel, c.step);
+        }
+    }
+    Some(CurveAgreement {
+        first_break: fb,
+        max_rel_to_first_break: max_rel,
+        at_step,
+        peak_ours,
+        peak_theirs,
+    })
+}
+
 /// The result of replaying one case against one peer's reference.
 #[derive(Clone, Debug)]
 pub struct Outcome {
@@ -80,6 +161,8 @@ pub struct Outcome {
     pub step_errors: Vec<(u64, f64)>,
     /// The pair and particle histories, for overlays.
     pub samples: Vec<Sample>,
+    /// A specimen's curve at every step (`[output].curve`; else empty).
+    pub curve: Vec<CurvePoint>,
 }
 
 impl Outcome {
@@ -247,6 +330,14 @@ pub fn replay_scene(case: &Case, peer: &str, reference_dir: &Path, replay: Repla
         pcols.push((family, k));
     }
 
+    let reader = case.reader();
+    let no_pairs = reader.records_no_pairs();
+    let curve_ids = reader.curve_ids()?;
+    let theirs_curve = match &curve_ids {
+        None => BTreeMap::new(),
+        Some(_) => read_curve(&stem.with_extension("curve.csv"))?,
+    };
+    let mut curve = Vec::new();
     let mut families: BTreeMap<&'static str, Family> = BTreeMap::new();
     let mut mismatches: Vec<(u64, String)> = Vec::new();
     let mut samples = Vec::new();
@@ -258,6 +349,28 @@ pub fn replay_scene(case: &Case, peer: &str, reference_dir: &Path, replay: Repla
         if step > 0 {
             sim.advance()
                 .map_err(|e| format!("{}: bondlab failed at step {step}: {e}", case.name))?;
+        }
+        if let Some(ids) = &curve_ids {
+            let &(theirs, bonds_theirs) = theirs_curve.get(&step).ok_or_else(|| {
+                format!("{}: the reference's curve has no step {step}", case.name)
+            })?;
+            let mut ours = [0.0; 3];
+            for &i in ids {
+                let f = sim.particles.force.get(i).ok_or_else(|| {
+                    format!("{}: output.curve: particle {i} is not in the case", case.name)
+                })?;
+                for (o, v) in ours.iter_mut().zip([f.x, f.y, f.z]) {
+                    *o += v;
+                }
+            }
+            curve.push(CurvePoint {
+                step,
+                time: sim.time,
+                ours,
+                theirs,
+                bonds_ours: sim.bonds.iter().filter(|b| b.intact).count(),
+                bonds_theirs,
+            });
         }
         if !(step.is_multiple_of(every) || step == steps) {
             continue;
@@ -325,7 +438,7 @@ pub fn replay_scene(case: &Case, peer: &str, reference_dir: &Path, replay: Repla
             pair_rows += 1;
         }
         for (a, b) in sim.active_pairs() {
-            if !theirs_active.contains(&(a, b)) {
+            if !no_pairs && !theirs_active.contains(&(a, b)) {
                 mismatches.push((
                     step,
                     format!("step {step}: pair ({a}, {b}) is active in bondlab, not in {peer}"),
@@ -400,10 +513,19 @@ pub fn replay_scene(case: &Case, peer: &str, reference_dir: &Path, replay: Repla
     // over the largest radius when that is larger (a bond only bent or
     // twisted carries forces that are round-off of the moments: they are
     // compared with what they could be, not with their own noise).
-    let load_scale = families
+    let mut load_scale = families
         .get("pair force")
         .map_or(0.0, |f| f.scale(last))
         .max(families.get("pair moment").map_or(0.0, |f| f.scale(last)) / radius);
+    // A reference without pair rows (`[output].pairs = "none"`, a
+    // specimen): the particles' largest force (or torque over the largest
+    // radius) is the load scale instead.
+    if no_pairs {
+        load_scale = families
+            .get("force")
+            .map_or(0.0, |f| f.scale(last))
+            .max(families.get("torque").map_or(0.0, |f| f.scale(last)) / radius);
+    }
     let force_floor = 1e-3 * load_scale;
     // Velocities and spins are one kinematic scale (w R is a velocity): a
     // case that only spins its particles has velocities of round-off size
@@ -475,5 +597,21 @@ pub fn replay_scene(case: &Case, peer: &str, reference_dir: &Path, replay: Repla
         compared_until: last,
         step_errors: step_errors.into_iter().collect(),
         samples,
+        curve,
     })
+}
+
+/// A reference curve (`step,time,fx,fy,fz,bonds_intact`), by step.
+fn read_curve(path: &Path) -> Result<BTreeMap<u64, ([f64; 3], usize)>, String> {
+    let t = Table::read(path)?;
+    let k = |name| t.column(name, path);
+    let (fx, fy, fz, nb) = (k("fx")?, k("fy")?, k("fz")?, k("bonds_intact")?);
+    let mut out = BTreeMap::new();
+    for (&step, rows) in &t.rows {
+        for row in rows {
+            let f = [field(row, fx, path)?, field(row, fy, path)?, field(row, fz, path)?];
+            out.insert(step, (f, field(row, nb, path)?));
+        }
+    }
+    Ok(out)
 }

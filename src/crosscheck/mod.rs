@@ -16,7 +16,7 @@ pub mod report;
 mod yade;
 
 pub use case::Case;
-pub use compare::{FamilyError, Outcome, Sample, replay, replay_scene};
+pub use compare::{CurveAgreement, CurvePoint, FamilyError, Outcome, Sample, curve_agreement, replay, replay_scene};
 pub use lammps::BpmFit;
 
 use case::Reader;
@@ -145,6 +145,9 @@ pub const ASSEMBLY_WINDOWS: &[(&str, &str, u64)] = &[
     ("lammps_bpm_chain_bending", "lammps", 160),
     // 8 spheres on a plate: at most 1.3e-13 over the whole run.
     ("lammps_hertz_mindlin_cluster_impact", "lammps", 1000),
+    // Specimen-scale (323 grains, 810 bonds): provisional, to be measured.
+    ("yade_jcfpm_specimen_uniaxial", "yade", 1500),
+    ("lammps_bpm_specimen_uniaxial", "lammps", 2000),
 ];
 
 /// The case with a native bondlab law mapped onto the peer's (issue 3,

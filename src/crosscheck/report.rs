@@ -122,7 +122,41 @@ pub fn write(
     md.flush()
 }
 
+/// The columns of a curve file (`curves/<peer>/<case>.csv`, specimen
+/// cases): the summed force on the top grip at every step, N, and the intact
+/// bonds, in bondlab and in the peer.
+pub const CURVE_HEADER: &str =
+    "step,time_s,fx_bondlab,fy_bondlab,fz_bondlab,bonds_bondlab,fx_peer,fy_peer,fz_peer,bonds_peer";
+
+fn write_curve(dir: &Path, o: &Outcome) -> std::io::Result<()> {
+    let d = dir.join("curves").join(&o.peer);
+    std::fs::create_dir_all(&d)?;
+    let mut w = std::io::BufWriter::new(std::fs::File::create(d.join(format!("{}.csv", o.case)))?);
+    writeln!(w, "{CURVE_HEADER}")?;
+    for c in &o.curve {
+        // {:?} prints the shortest representation that reads back exactly.
+        writeln!(
+            w,
+            "{},{:?},{:?},{:?},{:?},{},{:?},{:?},{:?},{}",
+            c.step,
+            c.time,
+            c.ours[0],
+            c.ours[1],
+            c.ours[2],
+            c.bonds_ours,
+            c.theirs[0],
+            c.theirs[1],
+            c.theirs[2],
+            c.bonds_theirs
+        )?;
+    }
+    w.flush()
+}
+
 fn write_history(dir: &Path, o: &Outcome) -> std::io::Result<()> {
+    if !o.curve.is_empty() {
+        write_curve(dir, o)?;
+    }
     let d = dir.join("histories").join(&o.peer);
     std::fs::create_dir_all(&d)?;
     let mut w = std::io::BufWriter::new(std::fs::File::create(d.join(format!("{}.csv", o.case)))?);

@@ -197,7 +197,7 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
     material_of[1] = usize::from(own);
     if particles.len() > 2 {
         // An assembly is of one material: one law, one density.
-        if native || family == "yade_jcfpm" {
+        if native {
             return Err(r.bad("particle", "two [[particle]] tables for this law's replay"));
         }
         for (i, p) in particles.iter().enumerate() {
@@ -401,7 +401,26 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
             let made_at_0 = listed || (radii[0] + radii[1]).powi(2) - d2 >= 0.0;
             let residual = pair("residual_friction_angle");
             s += &format!("\n[[contact_law]]\nlaw = \"yade_jcfpm\"\n{materials}{elastic}{residual}");
-            if made_at_0 && t0 == t1 && strong {
+            if particles.len() > 2 {
+                // An assembly (a specimen): the listed pairs are the bonds.
+                // YADE's collider also makes every pair touching at
+                // iteration 0 and JCFpm makes it cohesive, so such a pair
+                // must be listed (make_specimen_case.py lists them).
+                if !(listed && strong) {
+                    return Err(r.bad(
+                        "bonds.pairs",
+                        "listed bonds and a tensile strength or cohesion for a JCFpm assembly",
+                    ));
+                }
+                jcfpm_touching_pairs_are_listed(&r, particles)?;
+                s += &format!(
+                    "\n[[bond_law]]\nlaw = \"yade_jcfpm\"\n{materials}{elastic}{residual}{}{}{}",
+                    pair("tensile_strength"),
+                    pair("cohesion"),
+                    pair("type")
+                );
+                s += &bond_pairs;
+            } else if made_at_0 && t0 == t1 && strong {
                 s += &format!(
                     "\n[[bond_law]]\nlaw = \"yade_jcfpm\"\n{materials}{elastic}{residual}{}{}{}",
                     pair("tensile_strength"),
@@ -425,4 +444,47 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
         every,
         tolerance: SINGLE_CONTACT,
     })
+}
+
+/// A JCFpm assembly's pairs touching at step 0 (YADE's collider test
+/// `(R1 + R2)^2 - d^2 >= 0`, interactionDetectionFactor 1) must all be
+/// listed bonds: YADE makes them interactions at iteration 0 and JCFpm
+/// makes those cohesive.
+fn jcfpm_touching_pairs_are_listed(r: &super::case::Reader, particles: &[toml::Value]) -> Result<(), String> {
+    let mut xs = Vec::with_capacity(particles.len());
+    for (i, p) in particles.iter().enumerate() {
+        let x = p
+            .get("position")
+            .ok_or_else(|| r.bad(&format!("particle[{i}].position"), "given"))?;
+        let radius = p
+            .get("radius")
+            .and_then(|v| v.as_float())
+            .ok_or_else(|| r.bad(&format!("particle[{i}].radius"), "a number"))?;
+        xs.push((r.vec3(&format!("particle[{i}].position"), x)?, radius));
+    }
+    let mut listed = std::collections::BTreeSet::new();
+    if let Some(pairs) = r.get(&["bonds", "pairs"]).and_then(|p| p.as_array()) {
+        for pair in pairs {
+            if let Some(&[a, b]) = pair
+                .as_array()
+                .map(|a| a.iter().filter_map(|x| x.as_integer()).collect::<Vec<_>>())
+                .as_deref()
+            {
+                listed.insert((a.min(b) as usize, a.max(b) as usize));
+            }
+        }
+    }
+    for i in 0..xs.len() {
+        for j in i + 1..xs.len() {
+            let ((xi, ri), (xj, rj)) = (xs[i], xs[j]);
+            let d2: f64 = (0..3).map(|k| (xj[k] - xi[k]) * (xj[k] - xi[k])).sum();
+            if (ri + rj).powi(2) - d2 >= 0.0 && !listed.contains(&(i, j)) {
+                return Err(r.bad(
+                    "bonds.pairs",
+                    &format!("the pair [{i}, {j}] touching at step 0 (YADE bonds it: JCFpm's iteration 0)"),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
