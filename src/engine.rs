@@ -47,6 +47,8 @@ pub struct Settings {
     pub setup_at_steps: Vec<u64>,
     /// How orientations are advanced.
     pub orientation_update: OrientationUpdate,
+    /// The arithmetic of the velocity-Verlet kicks.
+    pub kick_arithmetic: integrate::KickArithmetic,
 }
 
 /// A bond break, as written to `breaks.csv`.
@@ -431,7 +433,10 @@ fn peer_bond_load(
     let mut failure = None;
     let mut load = PairLoad::new(bond.a, bond.b, &k, &Response::default());
     if bond.intact {
-        let r = law.apply(&k, &mut bond.bond);
+        let (r, torques) = match law {
+            BondModel::LammpsBpmRotational(l) => l.force_and_torques(&k, &mut bond.bond),
+            _ => (law.apply(&k, &mut bond.bond), None),
+        };
         if r.failure.is_some() {
             bond.intact = false;
             failure = r.failure;
@@ -439,6 +444,12 @@ fn peer_bond_load(
         let mut km = k;
         midpoint_arms(&mut km, p, a, b);
         load = PairLoad::new(bond.a, bond.b, &km, &r);
+        // The peer's own torques, where the law gives them (bpm/rotational:
+        // its shear torque is not bit for bit the lever arm's).
+        if let Some([ta, tb]) = torques {
+            load.torque_a = ta;
+            load.torque_b = tb;
+        }
     }
     bond.contact_excluded = was_intact && !law.overlays_contact();
     if let Some(cl) = bond.contact_law
@@ -566,7 +577,11 @@ impl Simulation {
         let verlet = s.integrator == Integrator::VelocityVerlet;
 
         // 1. kick
-        if verlet {
+        let kick_arithmetic = s.kick_arithmetic;
+        let lammps_kick = verlet && kick_arithmetic != integrate::KickArithmetic::Bondlab;
+        if lammps_kick {
+            integrate::kick_lammps(&mut self.particles, dt, kick_arithmetic);
+        } else if verlet {
             integrate::kick(&mut self.particles, gravity, damping, dt, 0.5, 0.0);
         } else {
             integrate::kick(&mut self.particles, gravity, damping, dt, 1.0, 0.5);
@@ -595,7 +610,9 @@ impl Simulation {
         // 5. forces
         self.compute_forces(true);
         // 6. second half kick
-        if verlet {
+        if lammps_kick {
+            integrate::kick_lammps(&mut self.particles, dt, kick_arithmetic);
+        } else if verlet {
             integrate::kick(&mut self.particles, gravity, damping, dt, 0.5, 0.5);
         }
         Ok(())

@@ -73,6 +73,64 @@ fn damp(force: f64, velocity: f64, alpha: f64) -> f64 {
     force - alpha * force.abs() * velocity.signum()
 }
 
+/// The arithmetic of the velocity-Verlet half kicks.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum KickArithmetic {
+    /// v += (f / m) (dt / 2), w += (t / I) (dt / 2), with the damping and
+    /// gravity of [`kick`].
+    #[default]
+    Bondlab,
+    /// LAMMPS's fix nve/sphere (units lj, ftm2v = 1): dtf = dt / 2,
+    /// v += (dtf / m) f, w += ((dtf / 0.4) / (R R m)) t; no damping, no
+    /// gravity (LAMMPS's would be a force). The same values as
+    /// [`KickArithmetic::Bondlab`] up to the last bit, which matters where
+    /// the peer's own round-off is amplified (bpm/rotational's acos at small
+    /// angles).
+    LammpsSphere,
+    /// LAMMPS's fix nve/bpm/sphere: as [`KickArithmetic::LammpsSphere`] but
+    /// w += (dtf / (0.4 (R R m))) t.
+    LammpsBpmSphere,
+}
+
+/// One half kick in LAMMPS's order of operations (`which` is one of the
+/// LAMMPS variants of [`KickArithmetic`]).
+pub fn kick_lammps(particles: &mut Particles, dt: f64, which: KickArithmetic) {
+    let Particles {
+        mass,
+        radius,
+        force,
+        torque,
+        fixed,
+        velocity,
+        angular_velocity,
+        ..
+    } = particles;
+    let (mass, radius, force, torque, fixed) = (&*mass, &*radius, &*force, &*torque, &*fixed);
+    let dtf = 0.5 * dt;
+    let dtfrotate = dtf / 0.4;
+    for_chunks(velocity, angular_velocity, |start, velocity, angular_velocity| {
+        for (j, (v, w)) in velocity.iter_mut().zip(angular_velocity).enumerate() {
+            let i = start + j;
+            let fixed = fixed[i];
+            let dtfm = dtf / mass[i];
+            let dtirotate = if which == KickArithmetic::LammpsBpmSphere {
+                dtf / (0.4 * (radius[i] * radius[i] * mass[i]))
+            } else {
+                dtfrotate / (radius[i] * radius[i] * mass[i])
+            };
+            for k in 0..3 {
+                if !fixed.translation(k) {
+                    v[k] += dtfm * force[i][k];
+                }
+                if !fixed.rotation(k) {
+                    w[k] += dtirotate * torque[i][k];
+                }
+            }
+        }
+        None
+    });
+}
+
 /// v += a * fraction * dt for every free degree of freedom. The damping's
 /// velocity estimate is v + a * estimate_offset * dt (the velocity at the time
 /// the force was computed).

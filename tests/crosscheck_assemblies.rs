@@ -6,7 +6,7 @@
 //! prints the error growth over the whole run (`-- --nocapture`), the
 //! measurement the window comes from.
 
-use bondlab::crosscheck::{ASSEMBLY_WINDOWS, Case, is_mirrored, replay};
+use bondlab::crosscheck::{ASSEMBLY_WINDOWS, Case, curve_agreement, is_mirrored, replay};
 use std::path::PathBuf;
 
 fn root() -> PathBuf {
@@ -81,4 +81,63 @@ fn lammps_bonded_chain_bent_as_a_cantilever_then_vibrating_matches_lammps() {
 #[test]
 fn lammps_cluster_hitting_a_plate_matches_lammps_over_the_whole_impact() {
     assert_agrees_inside_its_window("lammps_hertz_mindlin_cluster_impact", "lammps");
+}
+
+/// A specimen-scale case (a bondlab specimen, `make_specimen_case.py`):
+/// agreement inside its window as any assembly, then the load curve (the
+/// summed force on the top grip at every step): the first break on the same
+/// step in both codes, the axial force within `to_first_break` (relative,
+/// floor 1e-3 of the peak) until then, and the peak within `peak` on the
+/// same step.
+fn assert_specimen_curve_agrees(case_name: &str, peer: &str, to_first_break: f64, peak: f64) {
+    let case = Case::find(&root(), case_name).unwrap();
+    let o = replay(&case, peer, &root().join("reference")).unwrap_or_else(|e| panic!("{e}"));
+    let mut line = format!(
+        "{case_name} ({peer}): within {:e} until step {:?}; largest relative error at steps:",
+        o.tolerance.relative, o.agrees_until
+    );
+    for (step, e) in o.step_errors.iter().step_by((o.step_errors.len() / 12).max(1)) {
+        line += &format!(" {step}:{e:.1e}");
+    }
+    println!("{line}");
+    for f in &o.families {
+        println!(
+            "{case_name} ({peer}): {:<12} max rel {:.3e} (step {}), max abs {:.3e}, floor {:.3e}",
+            f.family, f.max_rel, f.at_step, f.max_abs, f.floor
+        );
+    }
+    let c = curve_agreement(&o.curve).expect("a specimen case records its curve");
+    println!(
+        "{case_name} ({peer}): first break {:?}, curve to it within {:.2e} (step {}), peak {:?} vs {:?} ({:.2e})",
+        c.first_break,
+        c.max_rel_to_first_break,
+        c.at_step,
+        c.peak_ours,
+        c.peak_theirs,
+        c.peak_rel()
+    );
+    o.verdict().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        o.curve.len() as u64,
+        o.curve.last().unwrap().step + 1,
+        "the curve has every step"
+    );
+    assert!(c.first_break.0.is_some() && c.first_break.0 == c.first_break.1, "{c:?}");
+    assert!(c.max_rel_to_first_break <= to_first_break, "{c:?}");
+    assert_eq!(c.peak_ours.1, c.peak_theirs.1, "{c:?}");
+    assert!(c.peak_rel().abs() <= peak, "{c:?}");
+    assert!(
+        c.peak_theirs.1 > c.first_break.1.unwrap(),
+        "the peak comes after the first break: {c:?}"
+    );
+}
+
+#[test]
+fn yade_jcfpm_specimen_in_uniaxial_compression_matches_yade_through_its_first_break_and_peak() {
+    assert_specimen_curve_agrees("yade_jcfpm_specimen_uniaxial", "yade", 1e-6, 1e-6);
+}
+
+#[test]
+fn lammps_bpm_specimen_in_uniaxial_compression_matches_lammps_through_its_first_break_and_peak() {
+    assert_specimen_curve_agrees("lammps_bpm_specimen_uniaxial", "lammps", 1e-6, 1e-6);
 }

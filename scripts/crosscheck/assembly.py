@@ -758,7 +758,10 @@ def lammps_input(case):
     for i, q in enumerate(case.particles):
         a("set atom %d diameter %s\n" % (i + 1, _g(2 * q["radius"])))
     for i, q in enumerate(case.particles):
-        mass = DRIVEN_MASS if q["motion"] == "driven" else q["density"] * (4.0 / 3.0) * math.pi * q["radius"] ** 3
+        # bondlab's arithmetic for a sphere's mass (model.rs: density * 4 / 3 * pi * R^3, R^3 = (R R) R), so that
+        # the replay's masses are LAMMPS's to the bit
+        r = q["radius"]
+        mass = DRIVEN_MASS if q["motion"] == "driven" else q["density"] * 4.0 / 3.0 * math.pi * (r * r * r)
         a("set atom %d mass %s\n" % (i + 1, _g(mass)))
     a("neighbor 0.5 bin\nneigh_modify every 1 delay 0 check no\n")
     if bpm:

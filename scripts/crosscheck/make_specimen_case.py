@@ -49,7 +49,7 @@ LAWS = {
     "lammps_bpm_rotational": {
         "dt": 1e-6, "local_damping": None,
         "params": [("kr", 1.0e5, "N/m"), ("ks", 3.0e4, "N/m"), ("kt", 0.02, "N m/rad"), ("kb", 0.03, "N m/rad"),
-                   ("fcr", 10.0, "N"), ("fcs", 10.0, "N"), ("tct", 0.01, "N m"), ("tcb", 0.01, "N m")],
+                   ("fcr", 1.0, "N"), ("fcs", 2.0, "N"), ("tct", 0.001, "N m"), ("tcb", 0.001, "N m")],
     },
 }
 COMMITTED = {

@@ -12,7 +12,9 @@ force (the only pair of a single-contact case), fn, fs, mt and mb against
 time, bondlab as a line and the peer as dots, and under them the absolute
 difference of every compared pair quantity and of the particle positions
 (log scale: round-off, or the growth that separates an assembly's
-trajectories). Needs matplotlib (installed by .ci/run in the peers' venv).
+trajectories). A specimen-scale case's curve (REPORT_DIR/curves/<peer>/<case>.csv)
+is drawn as REPORT_DIR/plots/<peer>/<case>.curve.png: the axial force on the
+top grip in both codes and their relative difference. Needs matplotlib (installed by .ci/run in the peers' venv).
 """
 import csv
 import os
@@ -75,6 +77,34 @@ def plot(history, png, title):
     return True
 
 
+def plot_curve(path, png, title):
+    """A specimen's curve (curves/<peer>/<case>.csv): the axial force on the top grip against time for both
+    codes, and |bondlab - peer| / max(|peer|, 1e-3 peak) over time with the intact bonds."""
+    rows = list(csv.DictReader(open(path)))
+    t = [float(r["time_s"]) for r in rows]
+    ours = [float(r["fz_bondlab"]) for r in rows]
+    theirs = [float(r["fz_peer"]) for r in rows]
+    floor = 1e-3 * max(abs(x) for x in theirs)
+    rel = [max(abs(a - b) / max(abs(b), floor), 1e-17) for a, b in zip(ours, theirs)]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
+    axes[0].plot(t, ours, "-", lw=1.2, label="bondlab")
+    axes[0].plot(t[::20], theirs[::20], ".", ms=3, label="peer")
+    axes[0].set_xlabel("t (s)")
+    axes[0].set_ylabel("axial force on the top grip, fz (N)")
+    axes[0].legend()
+    axes[0].grid(alpha=0.3)
+    axes[1].semilogy(t, rel, "-", lw=1)
+    axes[1].set_xlabel("t (s)")
+    axes[1].set_ylabel("relative difference of fz (floor 1e-3 peak)")
+    axes[1].grid(alpha=0.3, which="both")
+    bonds = axes[1].twinx()
+    bonds.plot(t, [int(r["bonds_peer"]) for r in rows], color="0.5", lw=0.8)
+    bonds.set_ylabel("intact bonds (peer)")
+    fig.suptitle(title)
+    fig.savefig(png, dpi=90)
+    plt.close(fig)
+
+
 def main():
     if len(sys.argv) != 2:
         sys.exit(__doc__)
@@ -91,6 +121,10 @@ def main():
             r["case"], r["peer"], float(r["max_rel"]), float(r["tolerance_rel"]),
             "pass" if r["pass"] == "true" else "FAIL")
         if plot(history, os.path.join(out, r["case"] + ".png"), title):
+            made += 1
+        curve = os.path.join(report, "curves", r["peer"], r["case"] + ".csv")
+        if os.path.exists(curve):
+            plot_curve(curve, os.path.join(out, r["case"] + ".curve.png"), title)
             made += 1
     print("wrote %d overlays under %s/plots/" % (made, report))
 

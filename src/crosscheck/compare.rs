@@ -98,9 +98,7 @@ impl CurveAgreement {
 /// The agreement of a curve (none if it is empty).
 pub fn curve_agreement(curve: &[CurvePoint]) -> Option<CurveAgreement> {
     let first = curve.first()?;
-    let first_break = |bonds: fn(&CurvePoint) -> usize| {
-        curve.iter().find(|c| bonds(c) < bonds(first)).map(|c| c.step)
-    };
+    let first_break = |bonds: fn(&CurvePoint) -> usize| curve.iter().find(|c| bonds(c) < bonds(first)).map(|c| c.step);
     let fb = (first_break(|c| c.bonds_ours), first_break(|c| c.bonds_theirs));
     let peak = |f: fn(&CurvePoint) -> f64| {
         curve
@@ -351,14 +349,16 @@ pub fn replay_scene(case: &Case, peer: &str, reference_dir: &Path, replay: Repla
                 .map_err(|e| format!("{}: bondlab failed at step {step}: {e}", case.name))?;
         }
         if let Some(ids) = &curve_ids {
-            let &(theirs, bonds_theirs) = theirs_curve.get(&step).ok_or_else(|| {
-                format!("{}: the reference's curve has no step {step}", case.name)
-            })?;
+            let &(theirs, bonds_theirs) = theirs_curve
+                .get(&step)
+                .ok_or_else(|| format!("{}: the reference's curve has no step {step}", case.name))?;
             let mut ours = [0.0; 3];
             for &i in ids {
-                let f = sim.particles.force.get(i).ok_or_else(|| {
-                    format!("{}: output.curve: particle {i} is not in the case", case.name)
-                })?;
+                let f = sim
+                    .particles
+                    .force
+                    .get(i)
+                    .ok_or_else(|| format!("{}: output.curve: particle {i} is not in the case", case.name))?;
                 for (o, v) in ours.iter_mut().zip([f.x, f.y, f.z]) {
                     *o += v;
                 }

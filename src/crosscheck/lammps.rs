@@ -146,7 +146,14 @@ fn frame(case: &Case, orientation_update: &str) -> Result<Frame, String> {
     }
     let mut head = format!(
         "[simulation]\nsteps = {steps}\ntime_step = {dt:e}\nallow_supercritical = true\n\
-         integrator = \"velocity_verlet\"\nsetup_at_steps = [{}]\norientation_update = \"{orientation_update}\"\n",
+         integrator = \"velocity_verlet\"\nkick_arithmetic = \"{}\"\nsetup_at_steps = [{}]\n\
+         orientation_update = \"{orientation_update}\"\n",
+        // fix nve/bpm/sphere (bpm/rotational, which tracks orientations) or fix nve/sphere
+        if orientation_update == "richardson" {
+            "lammps_bpm_sphere"
+        } else {
+            "lammps_sphere"
+        },
         starts.join(", "),
     );
     let (material_of, densities) = materials_by_density(&r)?;

@@ -135,19 +135,24 @@ pub const ASSEMBLY_WINDOWS: &[(&str, &str, u64)] = &[
     ("yade_cohfrict_chain_bending", "yade", 2000),
     // 13 breaks (steps 366 to 454) on the same steps; at most 2.5e-10.
     ("yade_cohfrict_lattice_break", "yade", 1000),
-    // Not growth but LAMMPS's acos (docs/peers/lammps.md, section 7): the
-    // free atoms start from rest, so bond angles pass through 1e-6 to 1e-3
-    // rad (691 of 18,009 bond-steps, the reference's provenance), where
-    // acos turns a last-bit difference of a cosine into ~1e-16/angle. Pair
-    // forces agree to 3e-15 until step 120; from 130 such angles appear
-    // (1e-10), 4.2e-9 at 160 (the last step within 1e-8), then 1e-9 to
-    // 6.1e-7, bounded, to the end.
-    ("lammps_bpm_chain_bending", "lammps", 160),
-    // 8 spheres on a plate: at most 1.3e-13 over the whole run.
+    // Bit for bit LAMMPS's in every particle and to 1.5e-14 in the pair
+    // rows (peeled off the per-atom forces) over the whole run, since the
+    // replay takes LAMMPS's own bpm torques and nve/bpm/sphere's kick
+    // arithmetic (`kick_arithmetic`). Before, an ulp apart, the acos of
+    // angles passing through 1e-6..1e-3 rad (docs/peers/lammps.md, section
+    // 7) amplified it to 4.2e-9 at step 160 and 6e-7 later.
+    ("lammps_bpm_chain_bending", "lammps", 2000),
+    // 8 spheres on a plate: at most 1e-14 over the whole run.
     ("lammps_hertz_mindlin_cluster_impact", "lammps", 1000),
-    // Specimen-scale (323 grains, 810 bonds): provisional, to be measured.
+    // Specimen-scale (a bondlab specimen, 323 grains, 810 bonds, 1500 steps;
+    // scripts/crosscheck/make_specimen_case.py): bounded, 2.8e-10 to 9.2e-10
+    // from step 100 to the end through 343 breaks (the first at 534, on the
+    // same steps).
     ("yade_jcfpm_specimen_uniaxial", "yade", 1500),
-    ("lammps_bpm_specimen_uniaxial", "lammps", 2000),
+    // Bit for bit LAMMPS's (every recorded particle and the curve at every
+    // step) to step 1100, through the first breaks (757 on); then 3.8e-8 at
+    // 1200, at most 2.4e-7 (1500), bounded, as the breaks multiply.
+    ("lammps_bpm_specimen_uniaxial", "lammps", 1100),
 ];
 
 /// The case with a native bondlab law mapped onto the peer's (issue 3,

@@ -133,6 +133,13 @@ struct Elastic {
     f12: Vec3,
     /// R(q2)(Tt + Tb): the pure moment on B, lab.
     moment: Vec3,
+    /// LAMMPS's torques on 2 (B) and on 1 (A): R(q2)(Ts + Tt + Tb) and
+    /// R(q2)(Ts - Tt - Tb), Ts the shear torque LAMMPS forms from the
+    /// direction r0 x rb (not the lever arm of the shear force: the two
+    /// differ where the angle is round-off, as at the first step of every
+    /// bond in a general direction).
+    t12: Vec3,
+    t21: Vec3,
 }
 
 /// The pair's geometry as `compute` forms it.
@@ -217,6 +224,12 @@ impl LammpsBpmRotational {
             ks * r_mag * gamma * s[1],
             ks * r_mag * gamma * s[2],
         );
+        let t = norm3(cross(r0, rb));
+        let mut ts = Vec3::new(
+            0.5 * r_mag * ks * r_mag * gamma * t[0],
+            0.5 * r_mag * ks * r_mag * gamma * t[1],
+            0.5 * r_mag * ks * r_mag * gamma * t[2],
+        );
         // mq: the quaternion that turns z onto rb (Wang & Mora 2009)
         let mut temp = r_mag + rb[2];
         if temp < 0.0 {
@@ -269,12 +282,20 @@ impl LammpsBpmRotational {
             -0.5 * ks * r_mag * theta * sin_phi,
             0.0,
         );
+        let tsp = Vec3::new(
+            0.25 * ks * r_mag * r_mag * theta * sin_phi,
+            -0.25 * ks * r_mag * r_mag * theta * cos_phi,
+            0.0,
+        );
         fs += rot(mq, fsp);
+        ts += rot(mq, tsp);
         let tb = rot(mq, tbp);
         let tt = rot(mq, ttp);
         f_rot += fs;
         let f12 = rot(q2, f_rot);
         let moment = rot(q2, tt + tb);
+        let t12 = rot(q2, ts + tt + tb);
+        let t21 = rot(q2, ts - tt - tb);
         let breakage = fr / self.fcr + length(fs) / self.fcs + length(tb) / self.tcb + length(tt) / self.tct;
         Elastic {
             breakage: breakage.max(0.0),
@@ -284,11 +305,13 @@ impl LammpsBpmRotational {
             tt_mag: length(tt),
             f12,
             moment,
+            t12,
+            t21,
         }
     }
 
     /// `damping_forces`: added to the force on 2 and the pure moment on 2.
-    fn damping(&self, b: &PairBodies, rhat: Vec3, r: Vec3, f12: &mut Vec3, moment: &mut Vec3) {
+    fn damping(&self, b: &PairBodies, rhat: Vec3, r: Vec3, f12: &mut Vec3, moment: &mut Vec3, torques: &mut [Vec3; 2]) {
         let [gn, gs, gr, gt] = self.damping;
         if gn == 0.0 && gs == 0.0 && gr == 0.0 && gt == 0.0 {
             return;
@@ -304,16 +327,39 @@ impl LammpsBpmRotational {
         let s1 = cross(w1, r) * -0.5 - tmp;
         let s2 = cross(w2, r) * 0.5 + tmp;
         // The sliding force's torque 0.5 r x d on both is that of d at the
-        // middle of the centre line: the engine's lever arms.
-        *f12 += (s1 - s2) * gs;
+        // middle of the centre line (the engine's lever arms).
+        let d = (s1 - s2) * gs;
+        *f12 += d;
+        let td = cross(r, d) * 0.5;
+        torques[1] += td;
+        torques[0] += td;
         let vroll = cross(w1, rhat) - cross(w2, rhat);
-        *moment += cross(r, vroll) * (0.5 * gr);
+        let td = cross(r, vroll) * (0.5 * gr);
+        *moment += td;
+        torques[1] += td;
+        torques[0] -= td;
         let wn1 = rhat * dot(w1, rhat);
         let wn2 = rhat * dot(w2, rhat);
-        *moment += (wn1 - wn2) * (0.5 * gt);
+        let td = (wn1 - wn2) * (0.5 * gt);
+        *moment += td;
+        torques[1] += td;
+        torques[0] -= td;
     }
 
     fn force(&self, kin: &PairKinematics, state: &mut BondState) -> Response {
+        self.force_and_torques(kin, state).0
+    }
+
+    /// The force and pure moment on B, and LAMMPS's own torques on A and B
+    /// (`[t21, t12]`, what `compute` adds to atoms 1 and 2; none in the step
+    /// of a break). The engine applies these torques
+    /// ([`crate::engine`]'s `peer_bond_load`) rather than the lever arm of
+    /// the force at the midpoint plus the pure moment: equal in exact
+    /// arithmetic, but LAMMPS's shear torque comes from its own direction
+    /// r0 x rb, which where the shear angle is round-off (every bond at the
+    /// first step: acos(1 - ulp)) is noise with a component along the bond
+    /// that no lever arm has.
+    pub fn force_and_torques(&self, kin: &PairKinematics, state: &mut BondState) -> (Response, Option<[Vec3; 2]>) {
         let Some(b) = kin.bodies else {
             panic!("lammps_bpm_rotational needs the bodies' states: BondModel::reads_bodies must be honoured");
         };
@@ -342,20 +388,26 @@ impl LammpsBpmRotational {
                 tau: e.fs_mag,
                 strength: e.breakage,
             };
-            return Response {
-                failure: Some(f),
-                ..Response::default()
-            };
+            return (
+                Response {
+                    failure: Some(f),
+                    ..Response::default()
+                },
+                None,
+            );
         }
         let (mut f12, mut moment) = (e.f12, e.moment);
-        self.damping(b, rhat, r, &mut f12, &mut moment);
+        let mut torques = [e.t21, e.t12];
+        self.damping(b, rhat, r, &mut f12, &mut moment, &mut torques);
         if self.smooth {
             let mut sm = e.breakage * e.breakage;
             sm = 1.0 - sm * sm;
-            f12 = Vec3::new(f12[0] * sm, f12[1] * sm, f12[2] * sm);
-            moment = Vec3::new(moment[0] * sm, moment[1] * sm, moment[2] * sm);
+            let scale = |v: Vec3| Vec3::new(v[0] * sm, v[1] * sm, v[2] * sm);
+            f12 = scale(f12);
+            moment = scale(moment);
+            torques = [scale(torques[0]), scale(torques[1])];
         }
-        super::liggghts_gran::response(kin, f12, moment)
+        (super::liggghts_gran::response(kin, f12, moment), Some(torques))
     }
 }
 

@@ -716,6 +716,14 @@ impl Scene {
             ));
         }
         let gravity = vec3("simulation.gravity", sim_spec.gravity)?;
+        if sim_spec.kick_arithmetic != KickArithmeticSpec::Bondlab
+            && (damping != 0.0 || gravity != crate::Vec3::zeros())
+        {
+            return Err(SceneError::new(
+                "simulation.kick_arithmetic",
+                "LAMMPS's kicks have no local damping and no gravity (LAMMPS's gravity is a force)",
+            ));
+        }
         let overlap_limit = non_negative("simulation.max_initial_overlap", sim_spec.max_initial_overlap)?;
 
         // Materials.
@@ -1586,6 +1594,11 @@ impl Scene {
             orientation_update: match sim_spec.orientation_update {
                 OrientationUpdateSpec::Exact => crate::integrate::OrientationUpdate::Exact,
                 OrientationUpdateSpec::Richardson => crate::integrate::OrientationUpdate::Richardson,
+            },
+            kick_arithmetic: match sim_spec.kick_arithmetic {
+                KickArithmeticSpec::Bondlab => crate::integrate::KickArithmetic::Bondlab,
+                KickArithmeticSpec::LammpsSphere => crate::integrate::KickArithmetic::LammpsSphere,
+                KickArithmeticSpec::LammpsBpmSphere => crate::integrate::KickArithmetic::LammpsBpmSphere,
             },
             increments: match sim_spec.increment_geometry {
                 IncrementGeometrySpec::Current => IncrementGeometry::Current,

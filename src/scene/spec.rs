@@ -90,6 +90,10 @@ pub struct SimulationSpec {
     /// How orientations follow the spin: "exact" (default) or "richardson".
     #[serde(default)]
     pub orientation_update: OrientationUpdateSpec,
+    /// The arithmetic of the velocity-Verlet kicks: "bondlab" (default),
+    /// "lammps_sphere" or "lammps_bpm_sphere".
+    #[serde(default)]
+    pub kick_arithmetic: KickArithmeticSpec,
     /// Neighbour-list skin, m (default: 0.2 times the smallest radius).
     pub skin: Option<f64>,
     /// Largest overlap allowed between generated particles, as a fraction of
@@ -163,6 +167,19 @@ pub enum OrientationUpdateSpec {
     Exact,
     /// LAMMPS's Richardson update (fix nve/bpm/sphere).
     Richardson,
+}
+
+/// Names of [`crate::integrate::KickArithmetic`].
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum KickArithmeticSpec {
+    /// v += (f / m) h dt.
+    #[default]
+    Bondlab,
+    /// LAMMPS's fix nve/sphere order.
+    LammpsSphere,
+    /// LAMMPS's fix nve/bpm/sphere order.
+    LammpsBpmSphere,
 }
 
 /// Names of [`crate::geometry::IncrementGeometry`].
