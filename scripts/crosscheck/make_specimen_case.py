@@ -27,6 +27,7 @@ import json
 import math
 import os
 import sys
+import textwrap
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
@@ -124,7 +125,7 @@ def make(spec_path, law, name, steps=2000, every=100, velocity=0.2, grip=0.1, sa
                 "bond whatever its radii: Kr %s N/m, Ks %s N/m, Kt %s, Kb %s N m/rad; strengths Fcr %s N, Fcs %s N, "
                 "Tct %s, Tcb %s N m (B = Fr/Fcr + |Fs|/Fcs + |Tb|/Tcb + |Tt|/Tct >= 1 breaks). pair_style zero: "
                 "grains meet only through their bonds (no contact force, also after a break), which is what the "
-                "harness can compare (bondlab's contact_hooke_stiffness is refused for assemblies); the curve "
+                "harness can compare (the assembly generator refuses contact_hooke_stiffness); the curve "
                 "past the peak is therefore not a rock's. nve/bpm/sphere (Richardson quaternions); driven atoms "
                 "have mass 1e23."
                 % tuple(r17(p[k]) for k in ("kr", "ks", "kt", "kb", "fcr", "fcs", "tct", "tcb")))
@@ -151,6 +152,7 @@ after each (the integration check of the free particles).""" % (
         rel, shash, vtxt, PEER[law], law, n, 1e3 * rmin, 1e3 * rmax, len(all_bonds), len(spec_bonds), len(extra),
         grip, 1e3 * h, len(bottom), len(top), r17(velocity), 1e6 * velocity * steps * cfg["dt"], steps,
         r17(cfg["dt"]), velocity * steps * cfg["dt"] / h, len(free), what, every, sample, len(recorded))
+    header = "\n\n".join(textwrap.fill(" ".join(par.split()), 110) for par in header.split("\n\n"))
     desc = ("%s specimen: %d bonded grains (a bondlab specimen), bottom grip held, top grip driven down at %s m/s: "
             "uniaxial compression through the first breaks and the peak" % (law, n, r17(velocity)))
     L = [comment(header), "[case]", 'description = "%s"' % desc, 'law = "%s"' % law, 'peers = ["%s"]' % PEER[law],
