@@ -158,6 +158,11 @@ def run_assembly(case, peer, out_root, work=None, quiet=False):
                   len(ev["breaks"]), t_peer, bal.get("force_residual", float("nan")),
                   "%.1e" % bal["torque_residual"] if "torque_residual" in bal else "-",
                   integ["velocity_residual"], integ["angular_velocity_residual"]))
+        if "curve" in prov:
+            cv = prov["curve"]
+            print("%-40s %-8s curve: first break at step %s, bonds %d -> %d, peak fz %.6g N at step %d" % (
+                case.name, peer, cv["first_break"], cv["bonds_at_step_0"], cv["bonds_at_last_step"], cv["peak_fz"],
+                cv["peak_step"]))
     if problems:
         common.fail(case, peer, "; ".join(problems))
     return prov
