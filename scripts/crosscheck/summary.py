@@ -26,7 +26,11 @@ def what(d):
         ev = d["events"]
         s = "assembly: %d particles (%d free), %d bonds; %d..%d unbonded contacts" % (
             a["particles"], a["free"], a["bonds"], ev["contacts_min"], ev["contacts_max"])
-        if ev["breaks"]:
+        cv = d.get("curve")
+        if cv:
+            s += "; curve: bonds %d -> %d (first break @%s), peak fz %.6g N @%d" % (
+                cv["bonds_at_step_0"], cv["bonds_at_last_step"], cv["first_break"], cv["peak_fz"], cv["peak_step"])
+        elif ev["breaks"]:
             s += "; %d bonds break (first @%d)" % (len(ev["breaks"]), ev["breaks"][0]["step"])
         return s
     out = []
@@ -45,9 +49,10 @@ def mirror(d):
     m = d.get("mirror_agreement")
     if d.get("assembly"):
         b, i = d["balance"], d["integration"]
-        return "no mirror (assembly); balance %.0e, integration %.0e" % (
-            max(b["force_residual"], b.get("torque_residual", 0.0)),
-            max(i["velocity_residual"], i["angular_velocity_residual"]))
+        bal = ("%.0e" % max(b["force_residual"], b.get("torque_residual", 0.0)) if "force_residual" in b
+               else "not checked (no pair rows)")
+        return "no mirror (assembly); balance %s, integration %.0e" % (
+            bal, max(i["velocity_residual"], i["angular_velocity_residual"]))
     if not m:
         return "not checked"
     if m["bitwise"]:
