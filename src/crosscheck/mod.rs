@@ -150,8 +150,8 @@ pub const ASSEMBLY_WINDOWS: &[(&str, &str, u64)] = &[
     // same steps).
     ("yade_jcfpm_specimen_uniaxial", "yade", 1500),
     // Bit for bit LAMMPS's (every recorded particle and the curve at every
-    // step) to step 1100, through the first breaks (757 on); then 3.8e-8 at
-    // 1200, at most 2.4e-7 (1500), bounded, as the breaks multiply.
+    // step) to step 1100, through the first breaks (757 on); then 7.7e-8 at
+    // 1200, 1.5e-6 at 1500, 4e-8 at 2000 (the floor of this window), not growing.
     ("lammps_bpm_specimen_uniaxial", "lammps", 1100),
 ];
 
