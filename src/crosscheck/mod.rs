@@ -150,7 +150,7 @@ pub const ASSEMBLY_WINDOWS: &[(&str, &str, u64)] = &[
     // same steps).
     ("yade_jcfpm_specimen_uniaxial", "yade", 1500),
     // Bit for bit LAMMPS's (every recorded particle and the curve at every
-    // step) to step 1100, through the first breaks (757 on); then 7.7e-8 at
+    // step) to step 1160, through its first three breaks (757 on); then 7.7e-8 at
     // 1200, 1.5e-6 at 1500, 4e-8 at 2000 (the floor of this window), not growing.
     ("lammps_bpm_specimen_uniaxial", "lammps", 1100),
 ];
