@@ -365,3 +365,30 @@ fn triaxial_holds_its_confinement_and_peaks_above_it() {
     let m = s.moduli.unwrap();
     assert!(m.young_modulus > 1e9 && m.poisson_ratio > 0.0, "{m:?}");
 }
+
+#[test]
+fn genesis_refuses_a_vessel_too_small_and_an_unreachable_porosity_writing_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.json");
+    let spec = dir.path().join("g.toml");
+    std::fs::write(
+        &spec,
+        "[specimen]\nvessel = { shape = \"cylinder\", diameter = 0.05, height = 0.1 }\nmean_radius = 0.04\n",
+    )
+    .unwrap();
+    let err = refused(
+        &["genesis", spec.to_str().unwrap(), "--out", out.to_str().unwrap()],
+        &out,
+    );
+    assert!(err.contains("mean_radius"), "{err}");
+    std::fs::write(
+        &spec,
+        "[specimen]\nvessel = { shape = \"cylinder\", diameter = 0.01, height = 0.02 }\ncount = 300\ntarget = { porosity = 0.2 }\n",
+    )
+    .unwrap();
+    let err = refused(
+        &["genesis", spec.to_str().unwrap(), "--out", out.to_str().unwrap()],
+        &out,
+    );
+    assert!(err.contains("target.porosity"), "{err}");
+}

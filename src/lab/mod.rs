@@ -47,9 +47,8 @@ pub struct CurvePoint {
     /// Mean lateral (confining) stress on the lateral walls, compression
     /// positive, Pa (0 without lateral walls).
     pub lateral_stress: f64,
-    /// Force on each platen or grip, along its loading direction,
-    /// compression positive, N; in the order of [`CurvePoint::platen_names`]
-    /// of the test.
+    /// Force on each platen or grip along its loading direction, compression
+    /// positive, N: bottom, top, then (triaxial) the -x, +x, -y, +y walls.
     pub platen_forces: Vec<f64>,
     /// Bonds broken so far in tension (every tensile mode).
     pub cracks_tension: u64,

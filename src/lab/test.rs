@@ -987,6 +987,12 @@ impl LabTest {
 
     fn curve_point(&self, counts: &CrackCounts) -> CurvePoint {
         let forces = self.platen_forces();
+        let mut all_forces = forces.to_vec();
+        // The lateral walls' forces, compression positive (triaxial).
+        for &w in &self.lateral {
+            let wall = &self.sim.walls[w];
+            all_forces.push(-wall.force.dot(&wall.normal));
+        }
         let axial = self.axial_strain();
         let lateral = self.lateral_strain();
         let e = self.sim.energy();
@@ -998,7 +1004,7 @@ impl LabTest {
             volumetric_strain: axial + 2.0 * lateral,
             axial_stress: self.stress_of(forces),
             lateral_stress: self.lateral_stresses().0,
-            platen_forces: forces.to_vec(),
+            platen_forces: all_forces,
             cracks_tension: counts.tension,
             cracks_shear: counts.shear,
             kinetic_energy: e.kinetic,
@@ -1556,6 +1562,10 @@ impl Outputs {
                 f(p.lateral_stress),
                 f(p.platen_forces[0]),
                 f(p.platen_forces[1]),
+                f(p.platen_forces.get(2).copied().unwrap_or(0.0)),
+                f(p.platen_forces.get(3).copied().unwrap_or(0.0)),
+                f(p.platen_forces.get(4).copied().unwrap_or(0.0)),
+                f(p.platen_forces.get(5).copied().unwrap_or(0.0)),
                 p.cracks_tension.to_string(),
                 p.cracks_shear.to_string(),
                 f(p.kinetic_energy),
