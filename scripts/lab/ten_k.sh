@@ -52,8 +52,8 @@ test_on() { # TEST SHAPE ARGS...
     "$bin" test "$t" "$root/$shape.json" --out "$root/$t" --quiet "$@" | tee "$root/$t.log"
 }
 genesis cylinder '{ shape = "cylinder", diameter = 0.05, height = 0.1 }'
-test_on ucs cylinder
-test_on tension cylinder
+test_on ucs cylinder --strain-rate 1.0
+test_on tension cylinder --strain-rate 1.0
 genesis disc '{ shape = "disc", diameter = 0.05, thickness = 0.025 }'
 test_on brazilian disc --strain-rate 1.0
 genesis prism '{ shape = "prism", size = [0.04, 0.04, 0.08] }'

@@ -1484,6 +1484,14 @@ pub const CURVE_COLUMNS: &[(&str, &str, &str)] = &[
         "N",
         "force on the top platen or grip along z, compression positive",
     ),
+    (
+        "force_x_minus",
+        "N",
+        "force on the -x lateral wall along its normal, compression positive (triaxial; else 0)",
+    ),
+    ("force_x_plus", "N", "force on the +x lateral wall, likewise"),
+    ("force_y_minus", "N", "force on the -y lateral wall, likewise"),
+    ("force_y_plus", "N", "force on the +y lateral wall, likewise"),
     ("cracks_tension", "-", "tensile bond breaks so far"),
     ("cracks_shear", "-", "other bond breaks so far"),
     (
