@@ -1366,9 +1366,12 @@ impl LabTest {
             TestKind::Brazilian => "2F / (pi D t) (MPa)",
             TestKind::Triaxial => "axial stress (MPa)",
         };
+        // Triaxial moduli are read from the deviatoric stress: the line sits
+        // on top of the confinement.
+        let base = s.confinement.unwrap_or(0.0);
         let modulus_line = s.moduli.map(|m| {
-            let half = 0.5 * s.peak_stress;
-            (m.young_modulus, half / m.secant_modulus_50, half)
+            let half = 0.5 * (s.peak_stress - base);
+            (m.young_modulus, half / m.secant_modulus_50, base + half)
         });
         super::plot::curve_png(
             &out.join("curve.png"),
