@@ -97,7 +97,7 @@ fn brazilian_formula_matches_the_elastic_discs_stress_at_its_centre() {
     );
     // The discretisation error: the region (radius D/8, about 30 grains of
     // a disc 7 grains thick) averages a field that varies by a few per cent
-    // over it, and the grains' arrangement is random. Measured: 0.956 and
+X
     // 3.013 (docs/lab-tests.md); bounds of 10% and 5%.
     assert!(
         (ratio - 1.0).abs() < 0.10,

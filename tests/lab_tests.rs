@@ -147,8 +147,9 @@ fn a_bonded_specimen_starts_in_equilibrium_and_breaks_nothing_before_it_is_loade
         .unwrap();
     // The genesis's locked-in contact forces are carried by pre-loaded bonds.
     assert!(s.preloaded_bonds > 0);
-    // Only the grains that touched the vessel are out of balance once it is gone.
-    assert!(s.initial_unbalanced_ratio < 1e-2, "{}", s.initial_unbalanced_ratio);
+    // Every overlapping pair is bonded and its bond cancels its contact: no
+    // grain is pushed but by round-off (measured 1.2e-13).
+    assert!(s.initial_unbalanced_ratio < 1e-9, "{}", s.initial_unbalanced_ratio);
     assert_eq!(
         s.cracks.total, 0,
         "bonds broke by 4e-4 strain (a tenth of the peak strain)"
