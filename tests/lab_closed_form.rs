@@ -96,9 +96,9 @@ fn brazilian_formula_matches_the_elastic_discs_stress_at_its_centre() {
         c[2] / s.brazilian_strength.unwrap()
     );
     // The discretisation error: the region (radius D/8, about 30 grains of
-    // a disc 7 grains thick) averages a field that varies by a few per cent
-X
-    // 3.013 (docs/lab-tests.md); bounds of 10% and 5%.
+    // a disc 7.6 grains thick) averages a field that varies by a few per
+    // cent over it, and the grains' arrangement is random. Measured: 0.964
+    // and 2.992 (docs/lab-tests.md); bounds of 10% and 5%.
     assert!(
         (ratio - 1.0).abs() < 0.10,
         "sigma_xx at the centre over 2P/(pi D t) = {ratio}"
