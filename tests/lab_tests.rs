@@ -393,3 +393,31 @@ fn genesis_refuses_a_vessel_too_small_and_an_unreachable_porosity_writing_nothin
     );
     assert!(err.contains("target.porosity"), "{err}");
 }
+
+#[test]
+fn the_tests_run_on_the_peer_mirrored_bond_laws_too() {
+    let spec = specimen("cylinder_2k.specimen.json");
+    for name in ["law_yade_jcfpm.toml", "law_lammps_bpm.toml"] {
+        let law = LawFile::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/lab").join(name)).unwrap();
+        let opts = TestOptions {
+            strain_limit: Some(6e-4),
+            plots: false,
+            vtk: false,
+            ..fast()
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let s = LabTest::new(TestKind::Ucs, &spec, &law, &opts)
+            .unwrap()
+            .run(dir.path(), true)
+            .unwrap();
+        assert_eq!(s.status, "completed", "{name}");
+        let m = s.moduli.unwrap();
+        assert!(
+            m.young_modulus > 1e9 && s.peak_stress > 1e6,
+            "{name}: {m:?} {}",
+            s.peak_stress
+        );
+        // These bonds carry no parallel contact while intact: nothing to pre-load.
+        assert_eq!(s.preloaded_bonds, 0, "{name}");
+    }
+}
