@@ -27,12 +27,10 @@ local_damping = 0.7
     .unwrap()
 }
 
-#[test]
-fn simple_cubic_column_modulus_is_the_series_of_its_springs_and_poisson_is_zero() {
-    let (r, eb, ep) = (1e-3, 10e9, 10e9);
-    let [nx, ny, nz] = [4u32, 4, 8];
-    let spec = lattice_specimen(Lattice::SimpleCubic, [nx, ny, nz], r).unwrap();
-    let opts = TestOptions {
+/// A slow ramp and rate to a small strain: the lattice stays elastic and
+/// quasi-static.
+fn elastic_options() -> TestOptions {
+    TestOptions {
         strain_rate: 0.05,
         strain_limit: Some(1e-4),
         ramp_strain: 1e-5,
@@ -40,7 +38,15 @@ fn simple_cubic_column_modulus_is_the_series_of_its_springs_and_poisson_is_zero(
         plots: false,
         vtk: false,
         ..TestOptions::default()
-    };
+    }
+}
+
+#[test]
+fn simple_cubic_column_modulus_is_the_series_of_its_springs_and_poisson_is_zero() {
+    let (r, eb, ep) = (1e-3, 10e9, 10e9);
+    let [nx, ny, nz] = [4u32, 4, 8];
+    let spec = lattice_specimen(Lattice::SimpleCubic, [nx, ny, nz], r).unwrap();
+    let opts = elastic_options();
     let test = LabTest::new(TestKind::Ucs, &spec, &elastic_law(eb, ep), &opts).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let s = test.run(dir.path(), true).unwrap();
@@ -121,15 +127,7 @@ fn fcc_block_moduli_approach_the_bulk_closed_form_as_one_over_n() {
     let mut errors = Vec::new();
     for n in [3u32, 5, 7] {
         let spec = lattice_specimen(Lattice::FaceCentredCubic, [n, n, 2 * n], r).unwrap();
-        let opts = TestOptions {
-            strain_rate: 0.05,
-            strain_limit: Some(1e-4),
-            ramp_strain: 1e-5,
-            record_every: 10,
-            plots: false,
-            vtk: false,
-            ..TestOptions::default()
-        };
+        let opts = elastic_options();
         let test = LabTest::new(TestKind::Ucs, &spec, &elastic_law(eb, ep), &opts).unwrap();
         let dir = tempfile::tempdir().unwrap();
         let s = test.run(dir.path(), true).unwrap();

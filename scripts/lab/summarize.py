@@ -18,7 +18,7 @@ def load(d):
     if spec.exists():
         out["specimen"] = json.loads(spec.read_text())["report"]
     gt = d / "genesis_time.txt"
-    if gt.exists():
+    if gt.exists() and gt.read_text().split():
         out["genesis_s"] = float(gt.read_text().split()[-1])
     return out
 
