@@ -406,7 +406,7 @@ fn write_read_round_trip() {
 /// `cargo test --release --test genesis -- --ignored --nocapture timing`;
 /// `GENESIS_COUNTS=2000,10000,20000` to choose the counts.
 #[test]
-#[ignore]
+#[ignore = "timings of the genesis at 2k to 20k grains, minutes: a measurement, not a check"]
 fn timing() {
     let counts = std::env::var("GENESIS_COUNTS").unwrap_or_else(|_| "2000,10000".into());
     for c in counts.split(',') {

@@ -121,7 +121,7 @@ fn brazilian_formula_matches_the_elastic_discs_stress_at_its_centre() {
 /// cells across. About 80 s: `cargo test --release --test lab_closed_form
 /// -- --ignored --nocapture`.
 #[test]
-#[ignore]
+#[ignore = "about 80 s: the FCC edge effect, a measurement for docs/lab-tests.md"]
 fn fcc_block_moduli_approach_the_bulk_closed_form_as_one_over_n() {
     let (r, eb, ep) = (1e-3, 10e9, 10e9);
     let mut errors = Vec::new();
