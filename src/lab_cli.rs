@@ -63,7 +63,7 @@ fn print_genesis(s: &Specimen, out: &Path) {
 /// `bondlab genesis`.
 pub fn genesis(
     spec: Option<&Path>,
-    out: &Path,
+    out: Option<&Path>,
     import: Option<&Path>,
     count: Option<u64>,
     seed: Option<u64>,
@@ -74,6 +74,9 @@ pub fn genesis(
         say!("{}", t.unwrap_or_default().trim_end());
         return ExitCode::SUCCESS;
     }
+    let Some(out) = out else {
+        return refuse("genesis", &"--out FILE is required");
+    };
     let label = spec
         .map(|p| p.display().to_string())
         .unwrap_or("embedded default".into());

@@ -73,8 +73,8 @@ enum Command {
         /// grains) when left out.
         spec: Option<PathBuf>,
         /// The specimen file to write.
-        #[arg(long)]
-        out: PathBuf,
+        #[arg(long, required_unless_present = "print_default")]
+        out: Option<PathBuf>,
         /// Import an external packing (lines of `x y z r`, as YADE or PFC
         /// export them) through the same equilibration, floater removal
         /// and bonding.
@@ -246,7 +246,14 @@ fn main() -> ExitCode {
             count,
             seed,
             print_default,
-        } => lab_cli::genesis(spec.as_deref(), &out, import.as_deref(), count, seed, print_default),
+        } => lab_cli::genesis(
+            spec.as_deref(),
+            out.as_deref(),
+            import.as_deref(),
+            count,
+            seed,
+            print_default,
+        ),
         Command::Test {
             kind,
             specimen,

@@ -421,3 +421,18 @@ fn the_tests_run_on_the_peer_mirrored_bond_laws_too() {
         assert_eq!(s.preloaded_bonds, 0, "{name}");
     }
 }
+
+#[test]
+fn the_printed_default_specimen_table_reads_back_as_the_default() {
+    let o = Command::new(env!("CARGO_BIN_EXE_bondlab"))
+        .args(["genesis", "--print-default"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    #[derive(serde::Deserialize)]
+    struct File {
+        specimen: bondlab::lab::genesis::GenesisSpec,
+    }
+    let f: File = toml::from_str(&String::from_utf8_lossy(&o.stdout)).unwrap();
+    assert_eq!(f.specimen, bondlab::lab::genesis::GenesisSpec::default());
+}
