@@ -136,7 +136,21 @@ fn every_reference_is_in_bondlabs_schema_with_finite_numbers() {
                     }
                 }
             }
-            assert!(rows > 0, "{} is empty", path.display());
+            // A case that records no pairs (`[output] pairs = "none"`: the
+            // specimen-scale cases) has a header-only contacts file.
+            let name = Path::new(&stem).file_name().unwrap().to_str().unwrap();
+            let case = std::fs::read_to_string(
+                Path::new(env!("CARGO_MANIFEST_DIR"))
+                    .join("fixtures/cases")
+                    .join(format!("{name}.toml")),
+            )
+            .unwrap();
+            let no_pairs = case.lines().any(|l| l.trim().replace(' ', "") == "pairs=\"none\"");
+            if suffix == ".contacts.csv" && no_pairs {
+                assert_eq!(rows, 0, "{}: pairs = \"none\" but rows were recorded", path.display());
+            } else {
+                assert!(rows > 0, "{} is empty", path.display());
+            }
         }
     }
 }
