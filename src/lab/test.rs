@@ -474,7 +474,6 @@ pub struct LabTest {
     lateral0: Vec<f64>,
     /// Summary fields known at set-up.
     summary: Summary,
-    initial_unbalanced: f64,
     /// Brazilian: the centre stress and the formula's stress at each record.
     centre_stresses: Vec<([f64; 3], f64)>,
 }
@@ -823,13 +822,11 @@ impl LabTest {
             axial0: (0.0, 0.0),
             lateral0: Vec::new(),
             summary,
-            initial_unbalanced: 0.0,
             centre_stresses: Vec::new(),
         };
         t.axial0 = t.axial_positions();
         t.lateral0 = t.lateral_positions();
-        t.initial_unbalanced = t.unbalanced_ratio();
-        t.summary.initial_unbalanced_ratio = t.initial_unbalanced;
+        t.summary.initial_unbalanced_ratio = t.unbalanced_ratio();
         Ok(t)
     }
 
@@ -903,22 +900,30 @@ impl LabTest {
         -0.5 * (ex + ey)
     }
 
-    /// Mean stress on the lateral walls, compression positive, Pa, and each wall's.
-    fn lateral_stresses(&self) -> (f64, [f64; 4]) {
-        if self.lateral.is_empty() {
-            return (0.0, [0.0; 4]);
-        }
+    /// Current areas of the triaxial walls, m^2: the platens' (x y), then
+    /// the -x, +x walls' (h y) and the -y, +y walls' (h x).
+    fn triaxial_areas(&self) -> (f64, [f64; 4]) {
         let w = &self.sim.walls;
-        let (bottom, top) = (w[0].point.z, w[1].point.z);
-        let h = top - bottom;
+        let h = w[1].point.z - w[0].point.z;
         let x = w[3].point.x - w[2].point.x;
         let y = w[5].point.y - w[4].point.y;
-        let mut s = [0.0; 4];
-        for (k, &i) in self.lateral.iter().enumerate() {
-            let area = if k < 2 { h * y } else { h * x };
-            s[k] = -w[i].force.dot(&w[i].normal) / area;
+        (x * y, [h * y, h * y, h * x, h * x])
+    }
+
+    /// Mean stress on the lateral walls, compression positive, Pa.
+    fn lateral_stress(&self) -> f64 {
+        if self.lateral.is_empty() {
+            return 0.0;
         }
-        (0.25 * s.iter().sum::<f64>(), s)
+        let areas = self.triaxial_areas().1;
+        let w = &self.sim.walls;
+        let sum: f64 = (0..4)
+            .map(|k| {
+                let wall = &w[self.lateral[k]];
+                -wall.force.dot(&wall.normal) / areas[k]
+            })
+            .sum();
+        0.25 * sum
     }
 
     /// Sets the platens' or grips' axial velocity (each moves at `v` toward the other).
@@ -973,13 +978,9 @@ impl LabTest {
     }
 
     fn servo_lateral(&mut self, target: f64) -> f64 {
-        let w = &self.sim.walls;
-        let h = w[1].point.z - w[0].point.z;
-        let x = w[3].point.x - w[2].point.x;
-        let y = w[5].point.y - w[4].point.y;
+        let areas = self.triaxial_areas().1;
         let mut err: f64 = 0.0;
-        for k in 0..4 {
-            let area = if k < 2 { h * y } else { h * x };
+        for (k, area) in areas.into_iter().enumerate() {
             err = err.max(self.servo(self.lateral[k], target, area));
         }
         err
@@ -1003,7 +1004,7 @@ impl LabTest {
             lateral_strain: lateral,
             volumetric_strain: axial + 2.0 * lateral,
             axial_stress: self.stress_of(forces),
-            lateral_stress: self.lateral_stresses().0,
+            lateral_stress: self.lateral_stress(),
             platen_forces: all_forces,
             cracks_tension: counts.tension,
             cracks_shear: counts.shear,
@@ -1040,7 +1041,7 @@ impl LabTest {
     pub fn run(mut self, out: &Path, quiet: bool) -> Result<Summary, RunError> {
         let started = Instant::now();
         std::fs::create_dir_all(out).map_err(RunError::Io)?;
-        let mut files = Outputs::create(out, self.kind).map_err(RunError::Io)?;
+        let mut files = Outputs::create(out).map_err(RunError::Io)?;
         let job = serde_json::json!({"job_hash": self.summary.job_hash, "status": "running", "test": self.kind.name()});
         super::write_atomic(&out.join("summary.json"), job.to_string().as_bytes()).map_err(RunError::Io)?;
         let result = self.run_inner(&mut files, out, quiet);
@@ -1056,9 +1057,8 @@ impl LabTest {
         let text = serde_json::to_string_pretty(&self.summary).unwrap_or_default();
         super::write_atomic(&out.join("summary.json"), text.as_bytes()).map_err(RunError::Io)?;
         if self.opts.plots {
-            let curve = files.curve_points.clone();
-            let _ = files;
-            self.write_plots(out, &curve).map_err(RunError::Io)?;
+            self.write_plots(out, &files.curve_points, &files.cracks)
+                .map_err(RunError::Io)?;
         }
         result.map(|_| self.summary)
     }
@@ -1078,8 +1078,7 @@ impl LabTest {
             let mut settled = 0;
             while self.sim.step < opts.max_steps {
                 let err_lat = self.servo_lateral(target);
-                let w = &self.sim.walls;
-                let area = (w[3].point.x - w[2].point.x) * (w[5].point.y - w[4].point.y);
+                let area = self.triaxial_areas().0;
                 let e0 = self.servo(0, target, area);
                 let e1 = self.servo(1, target, area);
                 self.sim.advance()?;
@@ -1279,20 +1278,16 @@ impl LabTest {
             self.centre_stresses
                 .push(([s[(0, 0)], s[(1, 1)], s[(2, 2)]], row.axial_stress));
         }
-        for (k, v) in [
+        for (quantity, v) in [
             ("kinetic energy", row.kinetic_energy),
             ("axial stress", row.axial_stress),
-            ("unbalanced ratio", row.unbalanced_ratio),
+            ("unbalanced-force ratio", row.unbalanced_ratio),
         ] {
             if !v.is_finite() {
                 return Err(RunError::NonFinite {
                     step: self.sim.step,
                     particle: 0,
-                    quantity: match k {
-                        "kinetic energy" => "kinetic energy",
-                        "axial stress" => "axial stress",
-                        _ => "unbalanced-force ratio",
-                    },
+                    quantity,
                 });
             }
         }
@@ -1336,7 +1331,7 @@ impl LabTest {
         Ok(())
     }
 
-    fn write_plots(&self, out: &Path, curve: &[CurvePoint]) -> std::io::Result<()> {
+    fn write_plots(&self, out: &Path, curve: &[CurvePoint], cracks: &[Crack]) -> std::io::Result<()> {
         let s = &self.summary;
         let title = format!(
             "{} test, {}, {} particles",
@@ -1385,13 +1380,12 @@ impl LabTest {
             },
         )?;
         let positions: Vec<[f64; 3]> = self.initial_positions.iter().map(|p| [p.x, p.y, p.z]).collect();
-        let cracks = read_cracks(&out.join("cracks.csv")).unwrap_or_default();
         super::plot::cracks_png(
             &out.join("cracks.png"),
             &format!("{title}: cracks"),
             &positions,
             &self.sim.particles.radius,
-            &cracks,
+            cracks,
         )
     }
 }
@@ -1535,7 +1529,7 @@ pub const CRACK_COLUMNS: &[(&str, &str, &str)] = &[
 ];
 
 impl Outputs {
-    fn create(out: &Path, _kind: TestKind) -> std::io::Result<Outputs> {
+    fn create(out: &Path) -> std::io::Result<Outputs> {
         let io = |e: csv::Error| std::io::Error::other(e);
         let mut curve = csv::Writer::from_path(out.join("curve.csv")).map_err(io)?;
         curve.write_record(CURVE_COLUMNS.iter().map(|c| c.0)).map_err(io)?;
