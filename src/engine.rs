@@ -753,6 +753,17 @@ impl Simulation {
         k
     }
 
+    /// Calls `f` with the kinematics of particles `a`, `b` now, as
+    /// [`Simulation::pair_kinematics`] gives them, together with their raw
+    /// states, which the laws that mirror a peer read.
+    pub fn with_pair_kinematics<R>(&self, a: usize, b: usize, f: impl FnOnce(&PairKinematics) -> R) -> R {
+        let raw = self.pair_bodies(a, b);
+        f(&PairKinematics {
+            bodies: Some(&raw),
+            ..self.pair_kinematics(a, b)
+        })
+    }
+
     /// The raw states of particles `a` and `b`, which the laws that mirror a
     /// peer read ([`PairKinematics::bodies`]).
     pub fn pair_bodies(&self, a: usize, b: usize) -> PairBodies {
@@ -898,12 +909,9 @@ impl Simulation {
         }
         for c in &self.neighbors.pairs {
             // The laws that mirror a peer from the raw states read them here too.
-            let raw = self.pair_bodies(c.a as usize, c.b as usize);
-            let k = PairKinematics {
-                bodies: Some(&raw),
-                ..self.pair_kinematics(c.a as usize, c.b as usize)
-            };
-            e.contact_strain += self.contact_laws[c.law as usize].strain_energy(&k, &c.state);
+            e.contact_strain += self.with_pair_kinematics(c.a as usize, c.b as usize, |k| {
+                self.contact_laws[c.law as usize].strain_energy(k, &c.state)
+            });
         }
         for w in &self.neighbors.wall_pairs {
             let wall = &self.walls[w.wall as usize];

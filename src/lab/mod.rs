@@ -126,36 +126,25 @@ pub fn unbalanced_ratio(sim: &crate::engine::Simulation, free: &[usize]) -> f64 
         }
     };
     for bond in &sim.bonds {
-        let (a, b) = (bond.a as usize, bond.b as usize);
-        let raw = sim.pair_bodies(a, b);
-        let k = crate::geometry::PairKinematics {
-            bodies: Some(&raw),
-            ..sim.pair_kinematics(a, b)
-        };
-        let law = &sim.bond_laws[bond.law as usize];
-        if bond.intact || law.acts_when_broken() {
-            add(law.report(&k, &bond.bond).force_on_b.norm());
-        }
-        if let Some(cl) = bond.contact_law
-            && !bond.contact_excluded
-        {
-            add(sim.contact_laws[cl as usize]
-                .report(&k, &bond.contact)
-                .force_on_b
-                .norm());
-        }
+        sim.with_pair_kinematics(bond.a as usize, bond.b as usize, |k| {
+            let law = &sim.bond_laws[bond.law as usize];
+            if bond.intact || law.acts_when_broken() {
+                add(law.report(k, &bond.bond).force_on_b.norm());
+            }
+            if let Some(cl) = bond.contact_law
+                && !bond.contact_excluded
+            {
+                add(sim.contact_laws[cl as usize].report(k, &bond.contact).force_on_b.norm());
+            }
+        });
     }
     for c in &sim.neighbors.pairs {
-        let (a, b) = (c.a as usize, c.b as usize);
-        let raw = sim.pair_bodies(a, b);
-        let k = crate::geometry::PairKinematics {
-            bodies: Some(&raw),
-            ..sim.pair_kinematics(a, b)
-        };
-        let law = &sim.contact_laws[c.law as usize];
-        if law.is_active(&k, &c.state) {
-            add(law.report(&k, &c.state).force_on_b.norm());
-        }
+        sim.with_pair_kinematics(c.a as usize, c.b as usize, |k| {
+            let law = &sim.contact_laws[c.law as usize];
+            if law.is_active(k, &c.state) {
+                add(law.report(k, &c.state).force_on_b.norm());
+            }
+        });
     }
     if count == 0 {
         // No pair carries a force (a fresh specimen of laws with no initial
