@@ -14,7 +14,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cargo build --release --quiet
-bin=target/release/bondlab
+bin=${BONDLAB_BIN:-target/release/bondlab}  # a copy keeps a long study on one build
 root=out/study
 run_one() { # DIR COUNT SEED
     local dir=$1 count=$2 seed=$3
