@@ -4,62 +4,29 @@
 //! history across rebuilds.
 
 use crate::Vec3;
-use crate::laws::{BondState, ContactHistory};
 use crate::model::{Particles, Wall};
 
 /// A candidate frictional contact between two unbonded spheres (a < b).
-#[derive(Clone, Copy, Debug)]
-pub struct ContactPair {
+/// Its history lives in its law's group ([`crate::groups`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Candidate {
     /// First particle.
     pub a: u32,
     /// Second particle.
     pub b: u32,
     /// Index of the contact law.
     pub law: u16,
-    /// Normal at the previous step, for transporting the history.
-    pub normal: Vec3,
-    /// History of the contact law.
-    pub state: ContactHistory,
 }
 
 /// A candidate contact between a wall and a sphere.
-#[derive(Clone, Copy, Debug)]
-pub struct WallPair {
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct WallCandidate {
     /// Wall index.
     pub wall: u32,
     /// Particle index.
     pub particle: u32,
     /// Index of the contact law.
     pub law: u16,
-    /// History of the contact law.
-    pub state: ContactHistory,
-}
-
-/// A bond between two spheres (a < b), intact or broken. Broken bonds stay in
-/// the list as frictional contacts, so their pair is reported as `broken`.
-#[derive(Clone, Copy, Debug)]
-pub struct Bond {
-    /// First particle.
-    pub a: u32,
-    /// Second particle.
-    pub b: u32,
-    /// Index of the bond law.
-    pub law: u16,
-    /// Index of the frictional contact law acting in parallel, if any.
-    pub contact_law: Option<u16>,
-    /// Whether the bond still holds.
-    pub intact: bool,
-    /// Whether the parallel contact law was left out at the last force
-    /// computation: set only for bond laws that do not overlay it
-    /// ([`crate::laws::BondModel::overlays_contact`]), while the bond held
-    /// at the computation's start.
-    pub contact_excluded: bool,
-    /// Normal at the previous step.
-    pub normal: Vec3,
-    /// Bond history and strengths.
-    pub bond: BondState,
-    /// History of the parallel frictional contact.
-    pub contact: ContactHistory,
 }
 
 /// Candidate pairs within reach (radii plus skin), kept between rebuilds.
@@ -68,15 +35,13 @@ pub struct NeighborList {
     /// Extra reach beyond touching, m.
     pub skin: f64,
     /// Sphere-sphere candidates, sorted by (a, b).
-    pub pairs: Vec<ContactPair>,
+    pub pairs: Vec<Candidate>,
     /// Sphere-wall candidates, sorted by (wall, particle).
-    pub wall_pairs: Vec<WallPair>,
+    pub wall_pairs: Vec<WallCandidate>,
     /// Number of rebuilds so far.
     pub rebuilds: u64,
     reference: Vec<Vec3>,
     wall_reference: Vec<Vec3>,
-    spare_pairs: Vec<ContactPair>,
-    spare_wall_pairs: Vec<WallPair>,
     cell_start: Vec<u32>,
     cell_items: Vec<u32>,
     cell_of: Vec<u32>,
@@ -94,23 +59,24 @@ pub trait LawTable {
 }
 
 impl NeighborList {
-    /// An empty list with the given skin; `bonds` are never listed as contacts.
-    pub fn new(skin: f64, particle_count: usize, bonds: &[Bond]) -> Self {
+    /// An empty list with the given skin; the bonded pairs `bonds` (a, b)
+    /// are never listed as contacts.
+    pub fn new(skin: f64, particle_count: usize, bonds: &[(u32, u32)]) -> Self {
         let mut counts = vec![0u32; particle_count + 1];
-        for b in bonds {
-            counts[b.a as usize + 1] += 1;
-            counts[b.b as usize + 1] += 1;
+        for &(a, b) in bonds {
+            counts[a as usize + 1] += 1;
+            counts[b as usize + 1] += 1;
         }
         for i in 0..particle_count {
             counts[i + 1] += counts[i];
         }
         let mut fill = counts.clone();
         let mut partners = vec![0u32; counts[particle_count] as usize];
-        for b in bonds {
-            partners[fill[b.a as usize] as usize] = b.b;
-            fill[b.a as usize] += 1;
-            partners[fill[b.b as usize] as usize] = b.a;
-            fill[b.b as usize] += 1;
+        for &(a, b) in bonds {
+            partners[fill[a as usize] as usize] = b;
+            fill[a as usize] += 1;
+            partners[fill[b as usize] as usize] = a;
+            fill[b as usize] += 1;
         }
         Self {
             skin,
@@ -145,8 +111,8 @@ impl NeighborList {
         2.0 * max_particle > self.skin || max_particle + max_wall > self.skin
     }
 
-    /// Rebuilds the candidate lists, carrying history over for pairs that
-    /// were already listed.
+    /// Rebuilds the candidate lists (the law groups then carry the history
+    /// of the pairs that were already listed).
     pub fn rebuild(&mut self, particles: &Particles, walls: &[Wall], laws: &impl LawTable) {
         self.rebuilds += 1;
         self.reference.clear();
@@ -154,28 +120,10 @@ impl NeighborList {
         self.wall_reference.clear();
         self.wall_reference.extend(walls.iter().map(|w| w.point));
 
-        std::mem::swap(&mut self.pairs, &mut self.spare_pairs);
         self.pairs.clear();
         self.build_sphere_pairs(particles, laws);
         self.pairs.sort_unstable_by_key(|p| ((p.a as u64) << 32) | p.b as u64);
-        carry_history(
-            &self.spare_pairs,
-            &mut self.pairs,
-            |p| ((p.a as u64) << 32) | p.b as u64,
-            |old, new| {
-                // Only pairs touching at the rebuild keep their history (as
-                // LIGGGHTS's contact history does); the native laws clear
-                // theirs on separation anyway.
-                let (a, b) = (new.a as usize, new.b as usize);
-                let reach = particles.radius[a] + particles.radius[b];
-                if (particles.position[b] - particles.position[a]).norm_squared() < reach * reach {
-                    new.state = old.state;
-                }
-                new.normal = old.normal;
-            },
-        );
 
-        std::mem::swap(&mut self.wall_pairs, &mut self.spare_wall_pairs);
         self.wall_pairs.clear();
         for (w, wall) in walls.iter().enumerate() {
             for i in 0..particles.len() {
@@ -185,27 +133,14 @@ impl NeighborList {
                     continue;
                 }
                 if let Some(law) = laws.wall_law(wall.material, particles.material[i]) {
-                    self.wall_pairs.push(WallPair {
+                    self.wall_pairs.push(WallCandidate {
                         wall: w as u32,
                         particle: i as u32,
                         law,
-                        state: ContactHistory::default(),
                     });
                 }
             }
         }
-        carry_history(
-            &self.spare_wall_pairs,
-            &mut self.wall_pairs,
-            |p| ((p.wall as u64) << 32) | p.particle as u64,
-            |old, new| {
-                let wall = &walls[new.wall as usize];
-                let i = new.particle as usize;
-                if (particles.position[i] - wall.point).dot(&wall.normal) < particles.radius[i] {
-                    new.state = old.state;
-                }
-            },
-        );
     }
 
     fn build_sphere_pairs(&mut self, particles: &Particles, laws: &impl LawTable) {
@@ -302,12 +237,10 @@ impl NeighborList {
                             let Some(law) = laws.sphere_law(particles.material[i], particles.material[j]) else {
                                 continue;
                             };
-                            self.pairs.push(ContactPair {
+                            self.pairs.push(Candidate {
                                 a: i as u32,
                                 b: j as u32,
                                 law,
-                                normal: (particles.position[j] - xi).normalize(),
-                                state: ContactHistory::default(),
                             });
                         }
                     }
@@ -318,7 +251,7 @@ impl NeighborList {
 }
 
 /// Copies history from `old` into `new` for the keys both hold; both sorted.
-fn carry_history<T>(old: &[T], new: &mut [T], key: impl Fn(&T) -> u64, copy: impl Fn(&T, &mut T)) {
+pub(crate) fn carry_history<T>(old: &[T], new: &mut [T], key: impl Fn(&T) -> u64, copy: impl Fn(&T, &mut T)) {
     let mut k = 0;
     for item in new.iter_mut() {
         let target = key(item);

@@ -3,13 +3,15 @@
 //! simulation, passed explicitly, with no global state.
 
 use crate::Vec3;
-use crate::detect::{Bond, ContactPair, LawTable, NeighborList};
+use crate::detect::{Candidate, LawTable, NeighborList};
 use crate::error::RunError;
 use crate::geometry::{self, BodyState, IncrementGeometry, PairBodies, PairKinematics};
+use crate::groups::{
+    self, BondGroupDyn, BondInfo, ContactGroupDyn, MakeBondGroup, StepContext, bodies, body, pair_key,
+};
 use crate::integrate::{self, Integrator, LocalDamping, OrientationUpdate};
-use crate::laws::{BondModel, ContactModel, Failure, FailureMode, Response};
+use crate::laws::{BondModel, ContactModel, Failure, FailureMode, Response, StoredForces};
 use crate::model::{DofMask, Material, Particles, Schedule, Wall};
-use rayon::prelude::*;
 
 /// Settings of the time integration.
 #[derive(Clone, Debug)]
@@ -114,6 +116,28 @@ impl Energy {
     }
 }
 
+/// A bond as the scene builder makes it (at step 0); the law's group turns
+/// it into its typed record ([`crate::laws::BondLaw::new_state`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NewBond {
+    /// First particle (a < b).
+    pub a: u32,
+    /// Second particle.
+    pub b: u32,
+    /// Index of the bond law.
+    pub law: u16,
+    /// Index of the contact law acting in parallel, if any.
+    pub contact_law: Option<u16>,
+    /// Unit normal from a to b.
+    pub normal: Vec3,
+    /// Centre distance, m.
+    pub distance: f64,
+    /// Drawn tensile strength, Pa.
+    pub tensile_strength: f64,
+    /// Drawn shear strength (or cohesion), Pa.
+    pub shear_strength: f64,
+}
+
 /// A complete simulation.
 #[derive(Debug)]
 pub struct Simulation {
@@ -123,16 +147,25 @@ pub struct Simulation {
     pub walls: Vec<Wall>,
     /// Materials, by index.
     pub materials: Vec<Material>,
-    /// Contact laws, by index.
+    /// Contact laws, by index (the scene's table; the pairs live in
+    /// [`Simulation::contact_groups`]).
     pub contact_laws: Vec<ContactModel>,
     /// Bond laws, by index.
     pub bond_laws: Vec<BondModel>,
     /// Which law acts between which materials.
     pub pairs: MaterialPairs,
-    /// Bonds, intact and broken.
-    pub bonds: Vec<Bond>,
-    /// Neighbour candidates with their history.
+    /// Neighbour candidates (their histories are in the contact groups).
     pub neighbors: NeighborList,
+    /// One group per contact law (same index), holding its candidates with
+    /// their typed histories.
+    pub contact_groups: Vec<Box<dyn ContactGroupDyn>>,
+    /// One group per (bond law, parallel contact law) of the scene's bonds.
+    pub bond_groups: Vec<Box<dyn BondGroupDyn>>,
+    /// Where each bond of the whole list (sorted by pair) lives: (group,
+    /// index in the group).
+    bond_slots: Vec<(u32, u32)>,
+    /// The pair key of each bond of the whole list, sorted.
+    bond_keys: Vec<u64>,
     /// Prescribed motions of particles.
     pub schedules: Vec<Schedule>,
     /// Integration settings.
@@ -146,322 +179,29 @@ pub struct Simulation {
     /// Total number of breaks.
     pub broken_bonds: usize,
     ready: bool,
-    /// What the contact pairs that carry a force add at the current step,
-    /// in list order, one list per chunk of pairs.
-    contact_loads: Vec<Vec<PairLoad>>,
-    /// What each bond adds at the current step, likewise.
-    bond_loads: Vec<BondChunk>,
+    /// Scratch for the ordered merge of the groups' loads.
+    cursors: Vec<(usize, usize)>,
+    /// Scratch for the failures of one computation: (bond index, group, failure).
+    failures: Vec<(u32, u32, Failure)>,
 }
 
-#[inline]
-fn body(p: &Particles, i: usize) -> BodyState {
-    BodyState {
-        position: p.position[i],
-        velocity: p.velocity[i],
-        angular_velocity: p.angular_velocity[i],
-        radius: p.radius[i],
-        mass: p.mass[i],
-    }
+/// The contact candidates in list order, each with its group and index there.
+struct ContactsInOrder<'a> {
+    sim: &'a Simulation,
+    next: usize,
+    cursors: Vec<usize>,
 }
 
-/// The raw states of particles `a` and `b`, for the laws that read them.
-#[inline]
-fn bodies(p: &Particles, a: usize, b: usize, body_a: &BodyState, body_b: &BodyState) -> PairBodies {
-    PairBodies::of(body_a, body_b, p.orientation[a], p.orientation[b])
-}
-
-/// Lever arms at the middle of the centre line (for the laws whose force
-/// acts there): the midpoint minus each centre.
-#[inline]
-fn midpoint_arms(k: &mut PairKinematics, p: &Particles, a: usize, b: usize) {
-    let half = (p.position[a] - p.position[b]) * 0.5;
-    k.branch_a = -half;
-    k.branch_b = half;
-}
-
-/// What one pair adds to its two particles `a` and `b`: the force on B
-/// (A gets minus it) and the torque about each centre.
-#[derive(Clone, Copy, Debug)]
-struct PairLoad {
-    a: u32,
-    b: u32,
-    force_on_b: Vec3,
-    torque_a: Vec3,
-    torque_b: Vec3,
-}
-
-impl PairLoad {
-    #[inline]
-    fn new(a: u32, b: u32, k: &PairKinematics, r: &Response) -> Self {
-        let f = r.force_on_b;
-        Self {
-            a,
-            b,
-            force_on_b: f,
-            torque_a: -r.moment_on_b - k.branch_a.cross(&f),
-            torque_b: r.moment_on_b + k.branch_b.cross(&f),
-        }
+impl<'a> Iterator for ContactsInOrder<'a> {
+    type Item = (Candidate, &'a dyn ContactGroupDyn, usize);
+    fn next(&mut self) -> Option<Self::Item> {
+        let c = *self.sim.neighbors.pairs.get(self.next)?;
+        self.next += 1;
+        let g = c.law as usize;
+        let i = self.cursors[g];
+        self.cursors[g] += 1;
+        Some((c, &*self.sim.contact_groups[g], i))
     }
-
-    #[inline]
-    fn scatter(&self, p: &mut Particles) {
-        let (a, b) = (self.a as usize, self.b as usize);
-        p.force[b] += self.force_on_b;
-        p.force[a] -= self.force_on_b;
-        p.torque[b] += self.torque_b;
-        p.torque[a] += self.torque_a;
-    }
-}
-
-/// Pairs handed to one task of the parallel force loops.
-const CHUNK: usize = 1024;
-
-/// What one chunk of bonds produced at a step: its loads in list order and
-/// the failures (index in the bond list, failure).
-#[derive(Debug, Default)]
-struct BondChunk {
-    loads: Vec<PairLoad>,
-    failures: Vec<(usize, Failure)>,
-}
-
-/// Per-chunk scratch space, emptied at the start of each step and reused,
-/// so the force loops do not allocate once warmed up.
-trait ChunkScratch: Default + Send {
-    fn clear(&mut self);
-}
-
-impl ChunkScratch for Vec<PairLoad> {
-    fn clear(&mut self) {
-        Vec::clear(self);
-    }
-}
-
-impl ChunkScratch for BondChunk {
-    fn clear(&mut self) {
-        self.loads.clear();
-        self.failures.clear();
-    }
-}
-
-/// Runs `f(start, items, scratch)` on the chunks of `items`, in parallel when
-/// there is more than one, with one emptied `scratch` per chunk for what `f`
-/// produces. Each item is computed on its own, so the results are the same
-/// whatever the number of threads.
-fn for_each_chunk<T: Send, S: ChunkScratch>(
-    items: &mut [T],
-    scratch: &mut Vec<S>,
-    f: impl Fn(usize, &mut [T], &mut S) + Sync,
-) {
-    let chunks = items.len().div_ceil(CHUNK);
-    if scratch.len() < chunks {
-        scratch.resize_with(chunks, S::default);
-    }
-    scratch.truncate(chunks);
-    for s in scratch.iter_mut() {
-        s.clear();
-    }
-    if chunks <= 1 {
-        if let Some(s) = scratch.first_mut() {
-            f(0, items, s);
-        }
-        return;
-    }
-    items
-        .par_chunks_mut(CHUNK)
-        .zip(scratch.par_iter_mut())
-        .enumerate()
-        .for_each(|(i, (items, s))| f(i * CHUNK, items, s));
-}
-
-/// Kinematics, law and load of one candidate contact; no load when the law
-/// returns no force.
-#[inline]
-fn contact_load<const YADE: bool>(
-    c: &mut ContactPair,
-    p: &Particles,
-    laws: &[ContactModel],
-    scheme: IncrementGeometry,
-    dt: f64,
-    advance: bool,
-) -> Option<PairLoad> {
-    let law = &laws[c.law as usize];
-    let (body_a, body_b) = (body(p, c.a as usize), body(p, c.b as usize));
-    // The same kinematics as `sphere_sphere_with`, but the increments and
-    // frame (a sine and cosine per pair) only where the law reads them.
-    let mut k = geometry::sphere_sphere_at_rest(&body_a, &body_b, dt);
-    if advance && (k.touching() || law.reads_increments_apart()) {
-        if YADE {
-            geometry::sphere_sphere_increments_with(scheme, &mut k, &body_a, &body_b, Some(c.normal));
-        } else {
-            geometry::sphere_sphere_increments_native(scheme, &mut k, &body_a, &body_b, Some(c.normal));
-        }
-    } else if !advance && k.touching() && law.reads_velocity() {
-        geometry::with_relative_velocity(&mut k, &body_a, &body_b);
-    }
-    let raw;
-    if law.reads_bodies() {
-        raw = bodies(p, c.a as usize, c.b as usize, &body_a, &body_b);
-        k.advance = advance;
-        k.bodies = Some(&raw);
-    }
-    let r = if YADE {
-        let y = yade_view(&k, p, c.a as usize, c.b as usize, c.normal);
-        law.apply_yade(&k, &y, &mut c.state)
-    } else {
-        law.apply_native(&k, &mut c.state)
-    };
-    c.normal = k.normal;
-    (r.force_on_b != Vec3::zeros()).then(|| PairLoad::new(c.a, c.b, &k, &r))
-}
-
-/// Kinematics, laws and load of one bond (and its parallel contact), with
-/// the failure if the bond breaks at this step.
-#[inline]
-fn bond_load<const YADE: bool>(
-    bond: &mut Bond,
-    p: &Particles,
-    bond_laws: &[BondModel],
-    contact_laws: &[ContactModel],
-    scheme: IncrementGeometry,
-    dt: f64,
-    advance: bool,
-) -> (PairLoad, Option<Failure>) {
-    let (a, b) = (bond.a as usize, bond.b as usize);
-    let mut k = if YADE {
-        geometry::sphere_sphere_with(scheme, &body(p, a), &body(p, b), Some(bond.normal), dt, advance)
-    } else {
-        geometry::sphere_sphere_native(scheme, &body(p, a), &body(p, b), Some(bond.normal), dt, advance)
-    };
-    if !advance
-        && bond
-            .contact_law
-            .is_some_and(|cl| contact_laws[cl as usize].reads_velocity())
-    {
-        geometry::with_relative_velocity(&mut k, &body(p, a), &body(p, b));
-    }
-    let mut r = Response::default();
-    let mut failure = None;
-    if YADE {
-        // A YADE bond law acts on its broken bond too (the scene refuses
-        // YADE laws outside the YADE schemes, so only this instance needs
-        // the test).
-        let law = &bond_laws[bond.law as usize];
-        if bond.intact || law.acts_when_broken() {
-            let y = yade_view(&k, p, a, b, bond.normal);
-            r = law.apply_yade(&k, &y, &mut bond.bond);
-            if bond.intact && r.failure.is_some() {
-                bond.intact = false;
-                failure = r.failure;
-            }
-        }
-        bond.normal = k.normal;
-    } else {
-        bond.normal = k.normal;
-        if bond.intact {
-            r = bond_laws[bond.law as usize].apply_native(&k, &mut bond.bond);
-            if r.failure.is_some() {
-                bond.intact = false;
-                failure = r.failure;
-            }
-        }
-    }
-    if let Some(cl) = bond.contact_law {
-        let rc = if YADE {
-            contact_laws[cl as usize].apply(&k, &mut bond.contact)
-        } else {
-            contact_laws[cl as usize].apply_native(&k, &mut bond.contact)
-        };
-        // Only the summed force and moment are scattered: the same sums as
-        // `Response::parallel`, without its diagnostics.
-        r.force_on_b += rc.force_on_b;
-        r.moment_on_b += rc.moment_on_b;
-    }
-    (PairLoad::new(bond.a, bond.b, &k, &r), failure)
-}
-
-/// YADE's ScGeom view of the pair (`a`, `b`) at this step: its first-order
-/// rotations from the old normal and the orientations (the YADE increment
-/// geometries only).
-#[inline(never)]
-fn yade_view(k: &PairKinematics, p: &Particles, a: usize, b: usize, old_normal: Vec3) -> geometry::YadeGeometry {
-    let mut y = geometry::yade_rotations(k, p.angular_velocity[a], p.angular_velocity[b], Some(old_normal));
-    let q = |i: usize| {
-        let c = p.orientation[i].into_inner().coords;
-        [c.w, c.x, c.y, c.z]
-    };
-    y.orientation_a = q(a);
-    y.orientation_b = q(b);
-    y
-}
-
-/// [`bond_load`] for the bond laws that mirror a peer from the raw body
-/// states (LAMMPS's bpm/rotational): the bond's force acts at the middle of
-/// the centre line, the contact's at the contact point, and a contact that
-/// the law does not overlay is left out while the bond holds at the start
-/// of the computation (LAMMPS's special bonds: the pair is computed before
-/// the bond, so it also misses the step of the break).
-#[cold]
-#[inline(never)]
-#[allow(clippy::too_many_arguments)]
-fn peer_bond_load(
-    bond: &mut Bond,
-    p: &Particles,
-    law: &BondModel,
-    contact_laws: &[ContactModel],
-    scheme: IncrementGeometry,
-    dt: f64,
-    advance: bool,
-) -> (PairLoad, Option<Failure>) {
-    let (a, b) = (bond.a as usize, bond.b as usize);
-    let (body_a, body_b) = (body(p, a), body(p, b));
-    let mut k = geometry::sphere_sphere_with(scheme, &body_a, &body_b, Some(bond.normal), dt, advance);
-    if !advance
-        && bond
-            .contact_law
-            .is_some_and(|cl| contact_laws[cl as usize].reads_velocity())
-    {
-        geometry::with_relative_velocity(&mut k, &body_a, &body_b);
-    }
-    bond.normal = k.normal;
-    let raw = bodies(p, a, b, &body_a, &body_b);
-    let k = PairKinematics {
-        advance,
-        bodies: Some(&raw),
-        ..k
-    };
-    let was_intact = bond.intact;
-    let mut failure = None;
-    let mut load = PairLoad::new(bond.a, bond.b, &k, &Response::default());
-    if bond.intact {
-        let (r, torques) = match law {
-            BondModel::LammpsBpmRotational(l) => l.force_and_torques(&k, &mut bond.bond),
-            _ => (law.apply(&k, &mut bond.bond), None),
-        };
-        if r.failure.is_some() {
-            bond.intact = false;
-            failure = r.failure;
-        }
-        let mut km = k;
-        midpoint_arms(&mut km, p, a, b);
-        load = PairLoad::new(bond.a, bond.b, &km, &r);
-        // The peer's own torques, where the law gives them (bpm/rotational:
-        // its shear torque is not bit for bit the lever arm's).
-        if let Some([ta, tb]) = torques {
-            load.torque_a = ta;
-            load.torque_b = tb;
-        }
-    }
-    bond.contact_excluded = was_intact && !law.overlays_contact();
-    if let Some(cl) = bond.contact_law
-        && !bond.contact_excluded
-    {
-        let rc = contact_laws[cl as usize].apply(&k, &mut bond.contact);
-        let lc = PairLoad::new(bond.a, bond.b, &k, &rc);
-        load.force_on_b += lc.force_on_b;
-        load.torque_a += lc.torque_a;
-        load.torque_b += lc.torque_b;
-    }
-    (load, failure)
 }
 
 impl Simulation {
@@ -475,15 +215,44 @@ impl Simulation {
         contact_laws: Vec<ContactModel>,
         bond_laws: Vec<BondModel>,
         pairs: MaterialPairs,
-        bonds: Vec<Bond>,
+        bonds: Vec<NewBond>,
         schedules: Vec<Schedule>,
         settings: Settings,
         skin: f64,
     ) -> Self {
         let mut bonds = bonds;
         // Sorted by pair, so a pair's bond is found by binary search.
-        bonds.sort_unstable_by_key(|x| ((x.a as u64) << 32) | x.b as u64);
-        let neighbors = NeighborList::new(skin, particles.len(), &bonds);
+        bonds.sort_unstable_by_key(|x| pair_key(x.a, x.b));
+        let bonded: Vec<(u32, u32)> = bonds.iter().map(|b| (b.a, b.b)).collect();
+        let neighbors = NeighborList::new(skin, particles.len(), &bonded);
+        let contact_groups = groups::contact_groups(&contact_laws);
+        // One group per (bond law, contact law) in order of first use.
+        let mut keys: Vec<(u16, Option<u16>)> = Vec::new();
+        let mut bond_groups: Vec<Box<dyn BondGroupDyn>> = Vec::new();
+        let mut bond_slots = Vec::with_capacity(bonds.len());
+        for (id, nb) in bonds.iter().enumerate() {
+            let key = (nb.law, nb.contact_law);
+            let g = match keys.iter().position(|k| *k == key) {
+                Some(g) => g,
+                None => {
+                    keys.push(key);
+                    let contact = nb.contact_law.map(|c| &contact_laws[c as usize]);
+                    bond_groups.push(bond_laws[nb.law as usize].visit(MakeBondGroup { contact }));
+                    keys.len() - 1
+                }
+            };
+            let group = &mut bond_groups[g];
+            bond_slots.push((g as u32, group.len() as u32));
+            group.push(
+                nb.a,
+                nb.b,
+                id as u32,
+                nb.normal,
+                nb.distance,
+                nb.tensile_strength,
+                nb.shear_strength,
+            );
+        }
         Self {
             particles,
             walls,
@@ -491,8 +260,11 @@ impl Simulation {
             contact_laws,
             bond_laws,
             pairs,
-            bonds,
             neighbors,
+            contact_groups,
+            bond_groups,
+            bond_slots,
+            bond_keys: bonds.iter().map(|b| pair_key(b.a, b.b)).collect(),
             schedules,
             settings,
             step: 0,
@@ -500,8 +272,8 @@ impl Simulation {
             breaks: Vec::new(),
             broken_bonds: 0,
             ready: false,
-            contact_loads: Vec::new(),
-            bond_loads: Vec::new(),
+            cursors: Vec::new(),
+            failures: Vec::new(),
         }
     }
 
@@ -526,7 +298,20 @@ impl Simulation {
     /// Builds the neighbour list if it does not match the particles yet.
     fn ensure_neighbors(&mut self) {
         if self.neighbors.needs_rebuild(&self.particles, &self.walls) {
-            self.neighbors.rebuild(&self.particles, &self.walls, &self.pairs);
+            self.rebuild_neighbors();
+        }
+    }
+
+    /// Rebuilds the candidate lists and hands each law's group its pairs.
+    fn rebuild_neighbors(&mut self) {
+        self.neighbors.rebuild(&self.particles, &self.walls, &self.pairs);
+        for g in &mut self.contact_groups {
+            g.rebuild(
+                &self.neighbors.pairs,
+                &self.neighbors.wall_pairs,
+                &self.particles,
+                &self.walls,
+            );
         }
     }
 
@@ -560,7 +345,7 @@ impl Simulation {
         self.initialize();
         // 0. a rebuild asked for at this step's positions
         if self.settings.rebuild_at_steps.binary_search(&self.step).is_ok() {
-            self.neighbors.rebuild(&self.particles, &self.walls, &self.pairs);
+            self.rebuild_neighbors();
         }
         // 0'. velocities set on particles driven by mass, where a segment starts
         let t_mid = self.time + 0.5 * self.settings.dt;
@@ -605,7 +390,7 @@ impl Simulation {
         }
         // 4. broad phase
         if self.neighbors.needs_rebuild(&self.particles, &self.walls) {
-            self.neighbors.rebuild(&self.particles, &self.walls, &self.pairs);
+            self.rebuild_neighbors();
         }
         // 5. forces
         self.compute_forces(true);
@@ -621,8 +406,6 @@ impl Simulation {
     /// Resets and accumulates all forces and torques at the current positions.
     /// With `advance` false, histories are not advanced.
     fn compute_forces(&mut self, advance: bool) {
-        let dt = self.settings.dt;
-        let scheme = self.settings.increments;
         let g = self.settings.gravity;
         let p = &mut self.particles;
         for i in 0..p.len() {
@@ -642,105 +425,69 @@ impl Simulation {
             w.force = Vec3::zeros();
         }
 
-        // Every pair's load is computed on its own (in parallel), then the
-        // loads are added to the particles in list order, contacts first and
-        // bonds next, so the sums are the same whatever the thread count.
-        let shared = &*p;
-        let laws = &self.contact_laws;
-        // The YADE increment geometries hand the laws ScGeom's view of the
-        // step too: a separate instance of the loop, so the native one
-        // carries nothing for them.
-        let yade = scheme.is_yade();
-        for_each_chunk(&mut self.neighbors.pairs, &mut self.contact_loads, |_, pairs, loads| {
-            if yade {
-                loads.extend(
-                    pairs
-                        .iter_mut()
-                        .filter_map(|c| contact_load::<true>(c, shared, laws, scheme, dt, advance)),
-                );
-            } else {
-                loads.extend(
-                    pairs
-                        .iter_mut()
-                        .filter_map(|c| contact_load::<false>(c, shared, laws, scheme, dt, advance)),
-                );
+        // Every pair's load is computed on its own (in parallel, one loop
+        // per law group), then the loads are added to the particles in list
+        // order, contacts first, bonds next and walls last, so the sums are
+        // the same whatever the thread count and the grouping.
+        let ctx = StepContext {
+            particles: &self.particles,
+            scheme: self.settings.increments,
+            dt: self.settings.dt,
+            advance,
+        };
+        for group in &mut self.contact_groups {
+            group.compute(&ctx);
+        }
+        for group in &mut self.bond_groups {
+            group.compute(&ctx);
+        }
+        for group in &mut self.contact_groups {
+            group.compute_walls(&ctx, &self.walls);
+        }
+        let p = &mut self.particles;
+        groups::scatter_contact_loads(&self.contact_groups, &mut self.cursors, p);
+        if self.bond_groups.len() == 1 {
+            for load in self.bond_groups[0].loads().iter().flat_map(|c| c.loads()) {
+                load.scatter(p);
             }
-        });
-        let bond_laws = &self.bond_laws;
-        if bond_laws.iter().any(BondModel::reads_bodies) {
-            // A law that mirrors a peer from the raw states: its own loop, so
-            // that the native laws' loop below is not changed by it.
-            for_each_chunk(&mut self.bonds, &mut self.bond_loads, |start, bonds, chunk| {
-                for (j, bond) in bonds.iter_mut().enumerate() {
-                    let law = &bond_laws[bond.law as usize];
-                    let (load, failure) = if law.reads_bodies() {
-                        peer_bond_load(bond, shared, law, laws, scheme, dt, advance)
-                    } else if yade {
-                        bond_load::<true>(bond, shared, bond_laws, laws, scheme, dt, advance)
-                    } else {
-                        bond_load::<false>(bond, shared, bond_laws, laws, scheme, dt, advance)
-                    };
-                    chunk.loads.push(load);
-                    if let Some(f) = failure {
-                        chunk.failures.push((start + j, f));
-                    }
-                }
-            });
         } else {
-            for_each_chunk(&mut self.bonds, &mut self.bond_loads, |start, bonds, chunk| {
-                for (j, bond) in bonds.iter_mut().enumerate() {
-                    let (load, failure) = if yade {
-                        bond_load::<true>(bond, shared, bond_laws, laws, scheme, dt, advance)
-                    } else {
-                        bond_load::<false>(bond, shared, bond_laws, laws, scheme, dt, advance)
-                    };
-                    chunk.loads.push(load);
-                    if let Some(f) = failure {
-                        chunk.failures.push((start + j, f));
-                    }
+            for &(g, i) in &self.bond_slots {
+                self.bond_groups[g as usize].load(i as usize).scatter(p);
+            }
+        }
+        self.failures.clear();
+        for (g, group) in self.bond_groups.iter().enumerate() {
+            for chunk in group.loads() {
+                for &(i, f) in chunk.failures() {
+                    self.failures.push((group.id(i), g as u32, f));
                 }
-            });
+            }
         }
-        for load in self.contact_loads.iter().flatten() {
-            load.scatter(p);
-        }
-        for load in self.bond_loads.iter().flat_map(|c| &c.loads) {
-            load.scatter(p);
-        }
-        for &(i, f) in self.bond_loads.iter().flat_map(|c| &c.failures) {
-            let bond = &self.bonds[i];
+        // Breaks in bond-list order.
+        self.failures.sort_unstable_by_key(|f| f.0);
+        for &(id, g, f) in &self.failures {
+            let (_, i) = self.bond_slots[id as usize];
+            let info = self.bond_groups[g as usize].info(i as usize);
             self.broken_bonds += 1;
             self.breaks.push(BreakEvent {
                 step: self.step,
                 time: self.time,
-                a: bond.a,
-                b: bond.b,
-                law: self.bond_laws[bond.law as usize].name(),
+                a: info.a,
+                b: info.b,
+                law: info.law,
                 mode: f.mode,
                 sigma: f.sigma,
                 tau: f.tau,
                 strength: f.strength,
             });
         }
-
-        for c in &mut self.neighbors.wall_pairs {
-            let wall = &mut self.walls[c.wall as usize];
-            let i = c.particle as usize;
-            let k = geometry::wall_sphere_with(
-                scheme,
-                wall.point,
-                wall.normal,
-                wall.velocity,
-                &body(p, i),
-                Some(wall.normal),
-                dt,
-                advance,
-            );
-            let r = self.contact_laws[c.law as usize].apply(&k, &mut c.state);
-            p.force[i] += r.force_on_b;
-            p.torque[i] += r.moment_on_b + k.branch_b.cross(&r.force_on_b);
-            wall.force -= r.force_on_b;
-        }
+        groups::scatter_wall_loads(
+            &self.contact_groups,
+            &self.neighbors.wall_pairs,
+            &mut self.cursors,
+            p,
+            &mut self.walls,
+        );
     }
 
     /// Kinematics of particles `a`, `b` now, with their relative velocity at
@@ -771,64 +518,128 @@ impl Simulation {
         bodies(&self.particles, a, b, &body_a, &body_b)
     }
 
-    /// The force and moment the last force computation applied to the
-    /// unbonded pair `key` (zero if it carried none), from the loads.
-    fn applied_load(&self, key: u64, k: &PairKinematics) -> Response {
-        let load_key = |l: &PairLoad| ((l.a as u64) << 32) | l.b as u64;
-        for chunk in &self.contact_loads {
-            if let Ok(i) = chunk.binary_search_by_key(&key, load_key) {
-                let l = &chunk[i];
-                let moment = l.torque_b - k.branch_b.cross(&l.force_on_b);
-                let n = k.normal;
-                let (fn_, mt) = (l.force_on_b.dot(&n), moment.dot(&n));
-                return Response {
-                    force_on_b: l.force_on_b,
-                    moment_on_b: moment,
-                    normal_force: fn_,
-                    shear_force: (l.force_on_b - n * fn_).norm(),
-                    twist_moment: mt,
-                    bending_moment: (moment - n * mt).norm(),
-                    failure: None,
-                };
-            }
+    /// The contact candidates in list order, each with its law's group and
+    /// its index there.
+    fn contacts_in_order(&self) -> ContactsInOrder<'_> {
+        ContactsInOrder {
+            sim: self,
+            next: 0,
+            cursors: vec![0; self.contact_groups.len()],
         }
-        Response::default()
+    }
+
+    /// Number of bonds, intact and broken.
+    pub fn bond_count(&self) -> usize {
+        self.bond_slots.len()
+    }
+
+    /// Bond `i` of the whole list (sorted by pair).
+    pub fn bond(&self, i: usize) -> BondInfo {
+        let (g, j) = self.bond_slots[i];
+        self.bond_groups[g as usize].info(j as usize)
+    }
+
+    /// Every bond, in list order.
+    pub fn bonds(&self) -> impl Iterator<Item = BondInfo> + '_ {
+        (0..self.bond_count()).map(|i| self.bond(i))
+    }
+
+    /// The typed state of bond `i`, if its law's state is an `S`
+    /// (e.g. [`crate::laws::BondState`] for the parallel-bond laws).
+    pub fn bond_state<S: 'static>(&self, i: usize) -> Option<&S> {
+        let (g, j) = self.bond_slots[i];
+        self.bond_groups[g as usize].state_any(j as usize).downcast_ref()
+    }
+
+    /// The typed state of bond `i`, to change it.
+    pub fn bond_state_mut<S: 'static>(&mut self, i: usize) -> Option<&mut S> {
+        let (g, j) = self.bond_slots[i];
+        self.bond_groups[g as usize].state_any_mut(j as usize).downcast_mut()
+    }
+
+    /// Marks bond `i` intact or broken, recording no break.
+    pub fn set_bond_intact(&mut self, i: usize, intact: bool) {
+        let (g, j) = self.bond_slots[i];
+        self.bond_groups[g as usize].set_intact(j as usize, intact);
+    }
+
+    /// The forces bond `i` stores.
+    pub fn bond_stored(&self, i: usize) -> StoredForces {
+        let (g, j) = self.bond_slots[i];
+        self.bond_groups[g as usize].stored(j as usize)
+    }
+
+    /// What bond `i`'s law and its parallel contact carry now, each if it
+    /// acts (the law: while intact, or always for a YADE law; the contact:
+    /// unless excluded).
+    pub fn bond_reports(&self, i: usize) -> (Option<Response>, Option<Response>) {
+        let (g, j) = self.bond_slots[i];
+        let info = self.bond_groups[g as usize].info(j as usize);
+        self.with_pair_kinematics(info.a as usize, info.b as usize, |k| {
+            self.bond_groups[g as usize].reports(j as usize, k)
+        })
+    }
+
+    /// Gives intact bond `i`, whose parallel contact pushes, the contact's
+    /// normal force as tension (so the pair starts in equilibrium); false if
+    /// its law has no such state or the contact does not push.
+    pub fn preload_bond(&mut self, i: usize) -> bool {
+        let (g, j) = self.bond_slots[i];
+        let info = self.bond_groups[g as usize].info(j as usize);
+        let k = self.pair_kinematics(info.a as usize, info.b as usize);
+        self.bond_groups[g as usize].preload(j as usize, &k)
+    }
+
+    /// How many unbonded candidates are in contact now, as their laws say.
+    pub fn active_contact_count(&self) -> usize {
+        self.contacts_in_order()
+            .filter(|(c, g, i)| g.is_active(*i, &self.pair_kinematics(c.a as usize, c.b as usize)))
+            .count()
     }
 
     /// The pairs that carry something now, as `contacts.csv` lists them for
     /// `pairs = "all"`: every bond (intact or broken), in bond-list order,
     /// then every unbonded pair of the neighbour list in contact
-    /// ([`ContactModel::is_active`]: touching, for all but YADE's JCFpm),
-    /// each as `(id_a, id_b)` with `id_a < id_b`.
+    /// ([`crate::laws::ContactLaw::is_active`]: touching, for all but YADE's
+    /// JCFpm), each as `(id_a, id_b)` with `id_a < id_b`.
     pub fn active_pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
-        let bonds = self.bonds.iter().map(|b| (b.a as usize, b.b as usize));
+        let bonds = self.bonds().map(|b| (b.a as usize, b.b as usize));
         let contacts = self
-            .neighbors
-            .pairs
-            .iter()
-            .filter(|c| {
-                let k = self.pair_kinematics(c.a as usize, c.b as usize);
-                self.contact_laws[c.law as usize].is_active(&k, &c.state)
-            })
-            .map(|c| (c.a as usize, c.b as usize));
+            .contacts_in_order()
+            .filter(|(c, g, i)| g.is_active(*i, &self.pair_kinematics(c.a as usize, c.b as usize)))
+            .map(|(c, _, _)| (c.a as usize, c.b as usize));
         bonds.chain(contacts)
     }
 
-    /// Whether the unbonded pair (a, b), a < b, of the neighbour list is in
-    /// contact now, as its law says ([`ContactModel::is_active`]: the spheres
-    /// overlap, for every law but YADE's JCFpm).
-    pub fn contact_active(&self, a: usize, b: usize) -> bool {
-        let key = ((a as u64) << 32) | b as u64;
-        match self
+    /// What every unbonded candidate in contact carries now, by the law's own
+    /// report (also for the laws that read velocities), in list order.
+    pub fn contact_law_reports(&self) -> impl Iterator<Item = Response> + '_ {
+        self.contacts_in_order().filter_map(|(c, g, i)| {
+            self.with_pair_kinematics(c.a as usize, c.b as usize, |k| {
+                g.is_active(i, k).then(|| g.law_report(i, k))
+            })
+        })
+    }
+
+    /// The group and index of the unbonded candidate (a, b), a < b.
+    fn find_contact(&self, a: usize, b: usize) -> Option<(&dyn ContactGroupDyn, usize)> {
+        let key = pair_key(a as u32, b as u32);
+        let i = self
             .neighbors
             .pairs
-            .binary_search_by_key(&key, |c| ((c.a as u64) << 32) | c.b as u64)
-        {
-            Ok(i) => {
-                let c = &self.neighbors.pairs[i];
-                self.contact_laws[c.law as usize].is_active(&self.pair_kinematics(a, b), &c.state)
-            }
-            Err(_) => false,
+            .binary_search_by_key(&key, |c| pair_key(c.a, c.b))
+            .ok()?;
+        let g = &*self.contact_groups[self.neighbors.pairs[i].law as usize];
+        g.find(a as u32, b as u32).map(|j| (g, j))
+    }
+
+    /// Whether the unbonded pair (a, b), a < b, of the neighbour list is in
+    /// contact now, as its law says ([`crate::laws::ContactLaw::is_active`]:
+    /// the spheres overlap, for every law but YADE's JCFpm).
+    pub fn contact_active(&self, a: usize, b: usize) -> bool {
+        match self.find_contact(a, b) {
+            Some((g, i)) => g.is_active(i, &self.pair_kinematics(a, b)),
+            None => false,
         }
     }
 
@@ -841,48 +652,25 @@ impl Simulation {
             bodies: Some(&raw),
             ..self.pair_kinematics(lo, hi)
         };
-        let key = ((lo as u64) << 32) | hi as u64;
-        let bond = self
-            .bonds
-            .binary_search_by_key(&key, |x| ((x.a as u64) << 32) | x.b as u64)
-            .ok()
-            .map(|i| &self.bonds[i]);
-        let mut out = if let Some(bond) = bond {
-            let mut r = Response::default();
-            let law = &self.bond_laws[bond.law as usize];
-            if bond.intact || law.acts_when_broken() {
-                r = law.report(&k, &bond.bond);
+        let key = pair_key(lo as u32, hi as u32);
+        let bond = self.bond_keys.binary_search(&key).ok();
+        let mut out = if let Some(i) = bond {
+            let (g, j) = self.bond_slots[i];
+            let group = &self.bond_groups[g as usize];
+            let (rb, rc) = group.reports(j as usize, &k);
+            let mut r = rb.unwrap_or_default();
+            if let Some(rc) = rc {
+                r = r.parallel(rc, k.normal);
             }
-            if let Some(cl) = bond.contact_law
-                && !bond.contact_excluded
-            {
-                r = r.parallel(self.contact_laws[cl as usize].report(&k, &bond.contact), k.normal);
-            }
-            let status = if bond.intact {
+            let status = if group.info(j as usize).intact {
                 PairStatus::Bonded
             } else {
                 PairStatus::Broken
             };
             (status, r)
         } else {
-            let found = self
-                .neighbors
-                .pairs
-                .binary_search_by_key(&key, |c| ((c.a as u64) << 32) | c.b as u64)
-                .ok()
-                .map(|i| &self.neighbors.pairs[i]);
-            match found {
-                Some(c) if self.contact_laws[c.law as usize].is_active(&k, &c.state) => {
-                    let law = &self.contact_laws[c.law as usize];
-                    let r = if law.reads_velocity() {
-                        // Damped: what the last step applied, from its loads
-                        // (the velocities have moved on since).
-                        self.applied_load(key, &k)
-                    } else {
-                        law.report(&k, &c.state)
-                    };
-                    (PairStatus::Contact, r)
-                }
+            match self.find_contact(lo, hi) {
+                Some((g, i)) if g.is_active(i, &k) => (PairStatus::Contact, g.report(i, &k)),
                 _ => (PairStatus::None, Response::default()),
             }
         };
@@ -907,12 +695,11 @@ impl Simulation {
                 + 0.5 * p.inertia[i] * p.angular_velocity[i].norm_squared();
             e.gravitational -= p.mass[i] * self.settings.gravity.dot(&p.position[i]);
         }
-        for c in &self.neighbors.pairs {
+        for (c, g, i) in self.contacts_in_order() {
             // The laws that mirror a peer from the raw states read them here too.
-            e.contact_strain += self.with_pair_kinematics(c.a as usize, c.b as usize, |k| {
-                self.contact_laws[c.law as usize].strain_energy(k, &c.state)
-            });
+            e.contact_strain += self.with_pair_kinematics(c.a as usize, c.b as usize, |k| g.strain_energy(i, k));
         }
+        let mut wall_cursors = vec![0usize; self.contact_groups.len()];
         for w in &self.neighbors.wall_pairs {
             let wall = &self.walls[w.wall as usize];
             let k = geometry::wall_sphere(
@@ -924,35 +711,17 @@ impl Simulation {
                 0.0,
                 false,
             );
-            e.contact_strain += self.contact_laws[w.law as usize].strain_energy(&k, &w.state);
+            let g = w.law as usize;
+            e.contact_strain += self.contact_groups[g].wall_strain_energy(wall_cursors[g], &k);
+            wall_cursors[g] += 1;
         }
-        for bond in &self.bonds {
-            let raw = self.pair_bodies(bond.a as usize, bond.b as usize);
-            let k = PairKinematics {
-                bodies: Some(&raw),
-                ..self.pair_kinematics(bond.a as usize, bond.b as usize)
-            };
-            if let Some(cl) = bond.contact_law {
-                e.contact_strain += self.contact_laws[cl as usize].strain_energy(&k, &bond.contact);
-            }
-            let law = &self.bond_laws[bond.law as usize];
-            if let Some(strain) = law.yade_strain_energy(&k, &bond.bond) {
-                e.bond_strain += strain;
-            } else if bond.intact {
-                let st = &bond.bond;
-                match &self.bond_laws[bond.law as usize] {
-                    BondModel::LammpsBpmRotational(l) => e.bond_strain += l.strain_energy(&k, st),
-                    law => {
-                        let el = law.elastic().expect("the parallel-bond laws have one");
-                        let s = el.section(k.radius_a, k.radius_b);
-                        let (kn, ks) = el.stiffness_per_area(k.radius_a, k.radius_b);
-                        e.bond_strain += 0.5 * st.normal_force.powi(2) / (kn * s.area)
-                            + 0.5 * st.shear_force.norm_squared() / (ks * s.area)
-                            + 0.5 * st.twist_moment.powi(2) / (ks * s.polar)
-                            + 0.5 * st.bending_moment.norm_squared() / (kn * s.inertia);
-                    }
-                }
-            }
+        for &(g, j) in &self.bond_slots {
+            let group = &self.bond_groups[g as usize];
+            let info = group.info(j as usize);
+            let (contact, bond) =
+                self.with_pair_kinematics(info.a as usize, info.b as usize, |k| group.strain_energy(j as usize, k));
+            e.contact_strain += contact;
+            e.bond_strain += bond;
         }
         e
     }
@@ -974,48 +743,22 @@ impl Simulation {
             kt[i] += trans;
             kr[i] += rot;
         };
-        for bond in &self.bonds {
-            let (a, b) = (bond.a as usize, bond.b as usize);
+        for &(g, j) in &self.bond_slots {
+            let group = &self.bond_groups[g as usize];
+            let info = group.info(j as usize);
+            let (a, b) = (info.a as usize, info.b as usize);
             let k = self.pair_kinematics(a, b);
-            let (mut trans, mut shear, mut rot) = (0.0, 0.0, 0.0);
-            let law = &self.bond_laws[bond.law as usize];
-            if let Some((t, s, r)) = law.yade_stiffness(&k) {
-                (trans, shear, rot) = (t, s, r);
-            } else if bond.intact {
-                match law {
-                    BondModel::LammpsBpmRotational(l) => {
-                        let (t, s, r) = l.stiffness();
-                        trans += t;
-                        shear += s;
-                        rot += r;
-                    }
-                    law => {
-                        let el = law.elastic().expect("the parallel-bond laws have one");
-                        let s = el.section(k.radius_a, k.radius_b);
-                        let (kn, ks) = el.stiffness_per_area(k.radius_a, k.radius_b);
-                        trans += (kn * s.area).max(ks * s.area);
-                        shear += ks * s.area;
-                        rot += (kn * s.inertia).max(ks * s.polar);
-                    }
-                }
-            }
-            if let Some(cl) = bond.contact_law {
-                let law = &self.contact_laws[cl as usize];
-                let (kn, ks) = law.stiffness(&k);
-                trans += kn.max(ks);
-                shear += ks;
-            }
+            let (trans, shear, rot) = group.stiffness(j as usize, &k);
             add(&mut kt, &mut kr, a, trans, rot + shear * k.branch_a.norm_squared());
             add(&mut kt, &mut kr, b, trans, rot + shear * k.branch_b.norm_squared());
         }
-        for c in &self.neighbors.pairs {
+        for (c, g, _) in self.contacts_in_order() {
             let (a, b) = (c.a as usize, c.b as usize);
             let k = self.pair_kinematics(a, b);
             if !k.touching() {
                 continue;
             }
-            let law = &self.contact_laws[c.law as usize];
-            let (kn, ks) = law.stiffness(&k);
+            let (kn, ks) = g.stiffness(&k);
             add(&mut kt, &mut kr, a, kn.max(ks), ks * k.branch_a.norm_squared());
             add(&mut kt, &mut kr, b, kn.max(ks), ks * k.branch_b.norm_squared());
         }
@@ -1035,17 +778,17 @@ impl Simulation {
                     ..me
                 };
                 if let Some(l) = self.pairs.sphere_law(m, m) {
-                    let law = &self.contact_laws[l as usize];
-                    let (kn, ks) = law.stiffness(&geometry::sphere_sphere_at_rest(&me, &twin_at, 0.0));
+                    let group = &self.contact_groups[l as usize];
+                    let (kn, ks) = group.stiffness(&geometry::sphere_sphere_at_rest(&me, &twin_at, 0.0));
                     t = t.max(kn.max(ks));
                     r = r.max(ks * r_i * r_i);
                 }
                 for w in &self.walls {
                     if let Some(l) = self.pairs.wall_law(w.material, m) {
-                        let law = &self.contact_laws[l as usize];
+                        let group = &self.contact_groups[l as usize];
                         let on_wall =
                             geometry::wall_sphere(Vec3::zeros(), Vec3::z(), Vec3::zeros(), &me, None, 0.0, false);
-                        let (kn, ks) = law.stiffness(&on_wall);
+                        let (kn, ks) = group.stiffness(&on_wall);
                         t = t.max(kn.max(ks));
                         r = r.max(ks * r_i * r_i);
                     }

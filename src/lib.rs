@@ -17,6 +17,7 @@ pub mod detect;
 pub mod engine;
 pub mod error;
 pub mod geometry;
+pub mod groups;
 pub mod integrate;
 pub mod lab;
 pub mod laws;

@@ -202,7 +202,7 @@ fn main() -> ExitCode {
                         "{label}: valid; {} particles, {} walls, {} bonds, dt = {:e} s (critical estimate {:e} s), {} steps",
                         b.sim.particles.len(),
                         b.sim.walls.len(),
-                        b.sim.bonds.len(),
+                        b.sim.bond_count(),
                         b.sim.settings.dt,
                         b.critical_dt,
                         b.steps

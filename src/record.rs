@@ -304,7 +304,7 @@ impl Recorder {
                     }
                 }
                 PairSelection::Bonds => {
-                    for bond in &sim.bonds {
+                    for bond in sim.bonds() {
                         row(bond.a as usize, bond.b as usize)?;
                     }
                 }

@@ -68,14 +68,7 @@ pub struct RunReport {
 
 fn report(built: &Built, label: &str, steps: u64, wall: Duration, error: Option<&RunError>) -> RunReport {
     let sim = &built.sim;
-    let contacts = sim
-        .neighbors
-        .pairs
-        .iter()
-        .filter(|c| {
-            sim.contact_laws[c.law as usize].is_active(&sim.pair_kinematics(c.a as usize, c.b as usize), &c.state)
-        })
-        .count();
+    let contacts = sim.active_contact_count();
     let mut laws: Vec<String> = sim.contact_laws.iter().map(|l| l.name().to_string()).collect();
     laws.extend(sim.bond_laws.iter().map(|l| l.name().to_string()));
     let secs = wall.as_secs_f64();
@@ -92,7 +85,7 @@ fn report(built: &Built, label: &str, steps: u64, wall: Duration, error: Option<
         time: sim.time,
         particles: sim.particles.len(),
         walls: sim.walls.len(),
-        bonds: sim.bonds.len(),
+        bonds: sim.bond_count(),
         bonds_broken: sim.broken_bonds,
         neighbor_pairs_at_end: sim.neighbors.pairs.len(),
         contacts_at_end: contacts,

@@ -128,9 +128,9 @@ fn stepping_allocates_nothing_once_warmed_up() {
 fn stepping_in_the_pool() {
     let mut b = bondlab::scene::Scene::parse(SCENE).unwrap().build(false).unwrap();
     assert!(
-        b.sim.bonds.len() > 2048,
+        b.sim.bond_count() > 2048,
         "want several chunks of bonds, got {}",
-        b.sim.bonds.len()
+        b.sim.bond_count()
     );
     // Warm up: buffers reach their working sizes.
     for _ in 0..300 {

@@ -148,10 +148,14 @@ gap_tolerance = 1e-9
     b.sim.advance().unwrap();
     // An fcc block of 2 x 2 x 2 cells: 32 spheres, each touching up to 12.
     assert_eq!(b.sim.particles.len(), 32);
-    assert!(b.sim.bonds.len() > 32, "expected many bonds, got {}", b.sim.bonds.len());
+    assert!(
+        b.sim.bond_count() > 32,
+        "expected many bonds, got {}",
+        b.sim.bond_count()
+    );
     for c in &b.sim.neighbors.pairs {
         assert!(
-            !b.sim.bonds.iter().any(|x| x.a == c.a && x.b == c.b),
+            !b.sim.bonds().any(|x| x.a == c.a && x.b == c.b),
             "bonded pair ({}, {}) is also a contact candidate",
             c.a,
             c.b

@@ -27,9 +27,9 @@ mod common;
 
 use bondlab::Vec3;
 use bondlab::engine::{BreakEvent, PairStatus, Simulation};
-use bondlab::geometry::{BodyState, sphere_sphere};
+use bondlab::geometry::{BodyState, YadeGeometry, sphere_sphere};
 use bondlab::laws::parallel_bond::BondElastic;
-use bondlab::laws::{BondState, DingZhang, FailureMode, Law, NormalStressForShear, NormalUpdate};
+use bondlab::laws::{BondLaw, BondState, DingZhang, FailureMode, NormalStressForShear, NormalUpdate};
 use common::{
     CAP_TOL, DT, E_B, EPS, KAPPA_B, LAMBDA, MARGIN, MU, NEVER, OMEGA, PRODUCT_TOL, R0, RADII, S_BEND, STEP, Seg,
     Stresses, T_A, T_B, V, ZERO, assert_break_record, assert_broken, bend_spins, close, contact_law_toml,
@@ -266,10 +266,10 @@ fn with_zero_betas_moments_are_carried_but_never_enter_failure() {
             for _ in 0..n_bend + n_twist {
                 sim.advance().unwrap();
             }
-            assert!(sim.breaks.is_empty() && sim.bonds[0].intact);
+            assert!(sim.breaks.is_empty() && sim.bond(0).intact);
             // The moments are carried in full (the twist turns M_b about the
             // normal but keeps its length: ~5 eps per transport, 300 of them).
-            let bond = &sim.bonds[0].bond;
+            let bond = sim.bond_state::<BondState>(0).unwrap();
             close(
                 bond.bending_moment.norm(),
                 mb,
@@ -451,8 +451,12 @@ fn with_unit_betas_zero_friction_and_cohesion_equal_shear_strength_it_is_the_par
                         s_pb.advance().unwrap();
                         // Identical to the last bit: same state, same response,
                         // same forces and torques on the particles.
-                        assert_eq!(s_dz.bonds[0].bond, s_pb.bonds[0].bond, "step {k}");
-                        assert_eq!(s_dz.bonds[0].intact, s_pb.bonds[0].intact, "step {k}");
+                        assert_eq!(
+                            s_dz.bond_state::<BondState>(0),
+                            s_pb.bond_state::<BondState>(0),
+                            "step {k}"
+                        );
+                        assert_eq!(s_dz.bond(0).intact, s_pb.bond(0).intact, "step {k}");
                         assert_eq!(s_dz.pair_report(0, 1), s_pb.pair_report(0, 1), "step {k}");
                         assert_eq!(s_dz.particles.force, s_pb.particles.force, "step {k}");
                         assert_eq!(s_dz.particles.torque, s_pb.particles.torque, "step {k}");
@@ -651,7 +655,7 @@ fn without_tension_cap_the_mohr_coulomb_line_continues_into_tension() {
     assert!(capped.shear_strength(-1.5e7, c, sigma_t) > dz.shear_strength(-1.5e7, c, sigma_t));
 }
 
-/// Through `Law::apply` the cap never matters: tension is checked first with
+/// Through `BondLaw::apply` the cap never matters: tension is checked first with
 /// sigma >= F_n / A (beta_n >= 0), so a bond that reaches the shear check has
 /// s_n > -sigma_t under either reading, where the cap is inactive. This sweep
 /// over hand-made states shows it, including states loaded far beyond the
@@ -682,8 +686,8 @@ fn tension_cap_cannot_change_a_break_decision_because_tension_is_checked_first()
                         state.shear_force = Vec3::new(0.0, 0.0, tau * c * p.area);
                         let tan = 30f64.to_radians().tan();
                         let (mut s1, mut s2) = (state, state);
-                        let r1 = law(tan, stress, true, beta_n).apply(&kin, &mut s1);
-                        let r2 = law(tan, stress, false, beta_n).apply(&kin, &mut s2);
+                        let r1 = law(tan, stress, true, beta_n).apply(&kin, &YadeGeometry::IDENTITY, &mut s1);
+                        let r2 = law(tan, stress, false, beta_n).apply(&kin, &YadeGeometry::IDENTITY, &mut s2);
                         assert_eq!(r1, r2, "{stress:?} beta_n {beta_n} mean {mean} bend {bend} tau {tau}");
                         assert_eq!(s1, s2);
                         match r1.failure.map(|f| f.mode) {

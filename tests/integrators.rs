@@ -618,7 +618,7 @@ fn free_pair_energy(time_step: &str, steps: u64, amplitude: f64) -> (EnergyRun, 
         run.max_error = run.max_error.max(rel.abs());
         run.tenths[((n - 1) / tenth) as usize] += rel / tenth as f64;
     }
-    assert!(sim.bonds[0].intact, "the bond must hold (strengths are 1e15 Pa)");
+    assert!(sim.bond(0).intact, "the bond must hold (strengths are 1e15 Pa)");
     (run, dt)
 }
 

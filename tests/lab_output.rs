@@ -3,6 +3,7 @@
 
 use bondlab::lab::plot::{CurvePlot, cracks_png, curve_png};
 use bondlab::lab::{Crack, CurvePoint};
+use bondlab::laws::BondState;
 use std::path::{Path, PathBuf};
 
 /// Where the samples go: a temporary folder, or `BONDLAB_SAMPLES` when set
@@ -452,10 +453,10 @@ fn vtk_particles() {
 fn vtk_bonds() {
     let (_keep, dir) = out_dir();
     let (mut sim, _) = loaded_column();
-    let nb = sim.bonds.len();
+    let nb = sim.bond_count();
     assert!(nb > 10);
-    sim.bonds[2].intact = false;
-    let fn1 = sim.bonds[1].bond.normal_force;
+    sim.set_bond_intact(2, false);
+    let fn1 = sim.bond_state::<BondState>(1).unwrap().normal_force;
     assert!(fn1 != 0.0, "the loaded column's bond 1 carries a force");
 
     let path = dir.join("bonds_all.vtp");
@@ -465,7 +466,7 @@ fn vtk_bonds() {
     assert_eq!(piece.cell("normal_force").values[1].parse::<f64>().unwrap(), fn1);
     assert_eq!(
         piece.cell("shear_force").values[1].parse::<f64>().unwrap(),
-        sim.bonds[1].bond.shear_force.norm()
+        sim.bond_state::<BondState>(1).unwrap().shear_force.norm()
     );
     assert_eq!(piece.cell("intact").values[2], "0");
     assert_eq!(piece.cell("intact").values[1], "1");

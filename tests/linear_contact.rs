@@ -23,8 +23,8 @@ mod common;
 
 use bondlab::Vec3;
 use bondlab::engine::{PairStatus, Simulation};
-use bondlab::geometry::{BodyState, sphere_sphere};
-use bondlab::laws::{ContactHistory, Law, Linear};
+use bondlab::geometry::{BodyState, YadeGeometry, sphere_sphere};
+use bondlab::laws::{ContactLaw, Linear, LinearState};
 use common::{
     CAP_TOL, DT, E_C, EPS, KAPPA_C, MARGIN, MU, PRODUCT_TOL, RADII, STEP, Seg, V, ZERO, close, contact_law_toml,
     contact_stiffness, driven_pair, out_and_back, seg, still, sum_tol,
@@ -317,31 +317,30 @@ fn stored_shear_force_is_rotated_into_the_new_contact_plane_without_change_of_le
         let b = body(Vec3::new(psi.cos(), psi.sin(), 0.0) * d, rb);
         let kin = sphere_sphere(&a, &b, Some(Vec3::x()), DT, true);
         let f0 = 3.0;
-        let mut state = ContactHistory {
-            tangential: Vec3::new(0.0, f0, 0.0),
-            ..ContactHistory::default()
+        let mut state = LinearState {
+            shear_force: Vec3::new(0.0, f0, 0.0),
         };
-        let r = law.apply(&kin, &mut state);
+        let r = law.apply(&kin, &YadeGeometry::IDENTITY, &mut state);
         // Nothing moves, so the increment is zero and the shear is y rotated
         // by psi about z. 8 eps: Rodrigues' formula on a unit-length input
         // plus the projection on the plane, a handful of roundings.
         let expected = Vec3::new(-psi.sin(), psi.cos(), 0.0) * f0;
         for i in 0..3 {
             close(
-                state.tangential[i],
+                state.shear_force[i],
                 expected[i],
                 8.0 * EPS * f0,
                 "rotated shear component",
             );
         }
         close(
-            state.tangential.norm(),
+            state.shear_force.norm(),
             f0,
             8.0 * EPS * f0,
             "length of the rotated shear",
         );
         close(
-            state.tangential.dot(&kin.normal),
+            state.shear_force.dot(&kin.normal),
             0.0,
             8.0 * EPS * f0,
             "shear lies in the new plane",

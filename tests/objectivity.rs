@@ -303,7 +303,7 @@ fn rotating_a_loaded_bonded_pair_rotates_its_forces_moments_and_motion() {
             worst_angle = worst_angle.max(p2.orientation[i].angle_to(&(q * p.orientation[i])));
         }
     }
-    assert!(one.bonds[0].intact && two.bonds[0].intact);
+    assert!(one.bond(0).intact && two.bond(0).intact);
     let (rel_f, rel_m) = (worst[0] / f_scale, worst[1] / m_scale);
     println!(
         "rotated copy over {total} steps: |F2 - Q F1| / |F| = {rel_f:.2e}, |M2 - Q M1| / |M| = {rel_m:.2e}, \

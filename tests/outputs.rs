@@ -249,7 +249,7 @@ fn gap_bonding_with_zero_tolerance_bonds_exactly_touching_spheres() {
         .replace("steps = 400", "steps = 1");
     let b = bondlab::scene::Scene::parse(&text).unwrap().build(false).unwrap();
     // Radii 1.0 mm and 0.8 mm at centres 1.8 mm apart touch exactly.
-    assert_eq!(b.sim.bonds.len(), 1);
+    assert_eq!(b.sim.bond_count(), 1);
 }
 
 #[test]

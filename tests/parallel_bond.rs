@@ -31,6 +31,7 @@ mod common;
 
 use bondlab::Vec3;
 use bondlab::engine::{BreakEvent, PairStatus, Simulation};
+use bondlab::laws::BondState;
 use bondlab::laws::FailureMode;
 use common::{
     CAP_TOL, DT, EPS, MARGIN, MU, NEVER, OMEGA, PRODUCT_TOL, R0, RADII, S_BEND, STEP, Seg, Stresses, T_A, T_B, V, ZERO,
@@ -110,7 +111,7 @@ fn bond_normal_force_is_kn_ab_times_opening_on_load_and_unload_in_parallel_with_
             let fn_bond = p.kn * p.area * delta;
             let tol = sum_tol(k) * f_max;
             close(
-                sim.bonds[0].bond.normal_force,
+                sim.bond_state::<BondState>(0).unwrap().normal_force,
                 fn_bond,
                 tol,
                 "bond F_n (tension positive)",
@@ -156,7 +157,7 @@ fn absolute_normal_update_gives_kn_ab_times_the_change_of_centre_distance() {
             // d - d_0 is exact here, so F_n is one product of constants and
             // the exact distance change: 16 eps covers the constants' order.
             close(
-                sim.bonds[0].bond.normal_force,
+                sim.bond_state::<BondState>(0).unwrap().normal_force,
                 expected,
                 16.0 * EPS * expected.abs(),
                 "absolute F_n",
@@ -181,7 +182,7 @@ fn bond_shear_force_is_ks_ab_times_shear_displacement_and_is_not_capped() {
             sim.advance().unwrap();
             let fs = per_step * out_and_back(k, n1) as f64;
             let tol = sum_tol(k) * f_max;
-            let bond = &sim.bonds[0].bond;
+            let bond = sim.bond_state::<BondState>(0).unwrap();
             close_vec(bond.shear_force, Vec3::new(0.0, fs, 0.0), tol, "bond F_s");
             assert_eq!(bond.normal_force, 0.0, "no normal motion, no normal force");
             assert_eq!(bond.bending_moment, Vec3::zeros(), "equal spins, no bending");
@@ -223,7 +224,7 @@ fn bond_bending_moment_is_kn_ib_times_relative_rotation_with_no_contact_slip() {
             let theta = dtheta * out_and_back(k, n1) as f64;
             let mb = p.kn * p.inertia * theta;
             let tol = sum_tol(k) * m_max;
-            let bond = &sim.bonds[0].bond;
+            let bond = sim.bond_state::<BondState>(0).unwrap();
             // The moment on B opposes B's rotation relative to A.
             close_vec(bond.bending_moment, Vec3::new(0.0, 0.0, -mb), tol, "bond M_b");
             // The construction makes the slip exactly zero in binary
@@ -261,7 +262,7 @@ fn bond_twisting_moment_is_ks_jb_times_relative_twist() {
             let theta = dtheta * out_and_back(k, n1) as f64;
             let mt = p.ks * p.polar * theta;
             let tol = sum_tol(k) * m_max;
-            let bond = &sim.bonds[0].bond;
+            let bond = sim.bond_state::<BondState>(0).unwrap();
             // Signed about n (A to B): on B it opposes B's twist relative to A.
             close(bond.twist_moment, -mt, tol, "bond M_t");
             // Spins about the normal do not move the contact point.
@@ -318,7 +319,7 @@ fn stretch_then_shear_then_bend_then_twist_match_the_hand_computed_bond_state() 
             let fs = rot_x(Vec3::new(0.0, fs_step * j2 as f64, 0.0), phi);
             let mb = rot_x(Vec3::new(0.0, 0.0, -mb_step * j3 as f64), phi);
             let mt = -p.ks * p.polar * t_twist * DT * j4 as f64;
-            let bond = &sim.bonds[0].bond;
+            let bond = sim.bond_state::<BondState>(0).unwrap();
             close(bond.normal_force, fn_b, sum_tol(n1) * fn_b, "F_n");
             close_vec(bond.shear_force, fs, rot_tol(n2, j4) * fs.norm(), "F_s");
             close_vec(bond.bending_moment, mb, rot_tol(n3, j4) * mb.norm(), "M_b");
@@ -339,7 +340,10 @@ fn stretch_then_shear_then_bend_then_twist_match_the_hand_computed_bond_state() 
             close_vec(r.moment_on_b, Vec3::new(mt, mb.y, mb.z), tol_m, "moment on B");
         }
         // The twist really turned the shear out of the x-y plane.
-        assert!(sim.bonds[0].bond.shear_force.z > 0.02 * sim.bonds[0].bond.shear_force.norm());
+        assert!(
+            sim.bond_state::<BondState>(0).unwrap().shear_force.z
+                > 0.02 * sim.bond_state::<BondState>(0).unwrap().shear_force.norm()
+        );
     }
 }
 
@@ -383,7 +387,7 @@ fn simultaneous_stretch_shear_bend_and_twist_match_the_closed_form_sums() {
             // ours: ~2 eps per term for the rotation and the sum; both
             // relative to the sum of the magnitudes of the increments.
             let tol = (7.0 * big_k as f64 + 16.0) * EPS;
-            let bond = &sim.bonds[0].bond;
+            let bond = sim.bond_state::<BondState>(0).unwrap();
             close(bond.normal_force, fn_b, sum_tol(big_k) * fn_b, "F_n");
             close(bond.twist_moment, mt, sum_tol(big_k) * mt.abs(), "M_t");
             close_vec(bond.shear_force, fs, tol * scale_f, "F_s");
@@ -401,7 +405,7 @@ fn simultaneous_stretch_shear_bend_and_twist_match_the_closed_form_sums() {
         }
         // The frame turned by 300 alpha = 0.073 rad: the z parts are far above
         // the tolerances, so the rotation is really tested.
-        let bond = &sim.bonds[0].bond;
+        let bond = sim.bond_state::<BondState>(0).unwrap();
         assert!(bond.shear_force.z.abs() > 0.01 * bond.shear_force.norm());
         assert!(bond.bending_moment.y.abs() > 0.01 * bond.bending_moment.norm());
     }

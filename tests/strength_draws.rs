@@ -1,6 +1,7 @@
 //! Per-bond strengths drawn from normal distributions: reproducible from the
 //! seed, distributed as asked, and truncated to positive values.
 
+use bondlab::laws::BondState;
 use bondlab::scene::Scene;
 
 fn lattice(tensile: &str, cohesion: &str, seed: u64) -> String {
@@ -49,8 +50,12 @@ seed = {seed}
 
 fn strengths(text: &str) -> (Vec<f64>, Vec<f64>) {
     let b = Scene::parse(text).unwrap().build(false).unwrap();
-    let t = b.sim.bonds.iter().map(|x| x.bond.tensile_strength).collect();
-    let c = b.sim.bonds.iter().map(|x| x.bond.shear_strength).collect();
+    let t = (0..b.sim.bond_count())
+        .map(|i| b.sim.bond_state::<BondState>(i).unwrap().tensile_strength)
+        .collect();
+    let c = (0..b.sim.bond_count())
+        .map(|i| b.sim.bond_state::<BondState>(i).unwrap().shear_strength)
+        .collect();
     (t, c)
 }
 

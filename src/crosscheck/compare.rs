@@ -368,7 +368,7 @@ pub fn replay_scene(case: &Case, peer: &str, reference_dir: &Path, replay: Repla
                 time: sim.time,
                 ours,
                 theirs,
-                bonds_ours: sim.bonds.iter().filter(|b| b.intact).count(),
+                bonds_ours: sim.bonds().filter(|b| b.intact).count(),
                 bonds_theirs,
             });
         }

@@ -125,26 +125,14 @@ pub fn unbalanced_ratio(sim: &crate::engine::Simulation, free: &[usize]) -> f64 
             count += 1;
         }
     };
-    for bond in &sim.bonds {
-        sim.with_pair_kinematics(bond.a as usize, bond.b as usize, |k| {
-            let law = &sim.bond_laws[bond.law as usize];
-            if bond.intact || law.acts_when_broken() {
-                add(law.report(k, &bond.bond).force_on_b.norm());
-            }
-            if let Some(cl) = bond.contact_law
-                && !bond.contact_excluded
-            {
-                add(sim.contact_laws[cl as usize].report(k, &bond.contact).force_on_b.norm());
-            }
-        });
+    for i in 0..sim.bond_count() {
+        let (bond, contact) = sim.bond_reports(i);
+        for r in [bond, contact].into_iter().flatten() {
+            add(r.force_on_b.norm());
+        }
     }
-    for c in &sim.neighbors.pairs {
-        sim.with_pair_kinematics(c.a as usize, c.b as usize, |k| {
-            let law = &sim.contact_laws[c.law as usize];
-            if law.is_active(k, &c.state) {
-                add(law.report(k, &c.state).force_on_b.norm());
-            }
-        });
+    for r in sim.contact_law_reports() {
+        add(r.force_on_b.norm());
     }
     if count == 0 {
         // No pair carries a force (a fresh specimen of laws with no initial
@@ -163,7 +151,7 @@ pub const EQUILIBRIUM_WARNING_RATIO: f64 = 1e-3;
 /// [`EQUILIBRIUM_WARNING_RATIO`], with how many intact bonds join
 /// overlapping spheres whose contacts push while the bonds start unloaded.
 pub fn equilibrium_warning(sim: &crate::engine::Simulation) -> Option<String> {
-    if sim.bonds.is_empty() {
+    if sim.bond_count() == 0 {
         return None;
     }
     let p = &sim.particles;
@@ -173,7 +161,7 @@ pub fn equilibrium_warning(sim: &crate::engine::Simulation) -> Option<String> {
         return None;
     }
     let (mut pushing, mut worst) = (0usize, 0.0f64);
-    for b in sim.bonds.iter().filter(|b| b.intact && b.contact_law.is_some()) {
+    for b in sim.bonds().filter(|b| b.intact && b.has_contact) {
         let (i, j) = (b.a as usize, b.b as usize);
         let overlap = p.radius[i] + p.radius[j] - (p.position[j] - p.position[i]).norm();
         if overlap > 0.0 {
@@ -186,7 +174,7 @@ pub fn equilibrium_warning(sim: &crate::engine::Simulation) -> Option<String> {
          {pushing} of {} bonds join overlapping spheres (up to {:.2e} of the smaller radius) whose contacts push from step 0 \
          while the bonds start unloaded, so bonds may break with no load applied. Make the specimen with `bondlab genesis` \
          and load it with `bondlab test`, which installs each such bond carrying its contact's force",
-        sim.bonds.len(),
+        sim.bond_count(),
         worst
     ))
 }

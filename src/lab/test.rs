@@ -1408,34 +1408,7 @@ fn set_wall_velocity(sim: &mut Simulation, w: usize, v: Vec3) {
 /// contact's normal force as tension, so the pair starts in equilibrium.
 /// Returns how many were pre-loaded.
 fn preload_bonds(sim: &mut Simulation) -> usize {
-    let mut count = 0;
-    for i in 0..sim.bonds.len() {
-        let bond = &sim.bonds[i];
-        let Some(cl) = bond.contact_law else { continue };
-        let law = &sim.bond_laws[bond.law as usize];
-        if !law.overlays_contact() {
-            continue;
-        }
-        let Some(elastic) = law.elastic() else { continue };
-        let (a, b) = (bond.a as usize, bond.b as usize);
-        let k = sim.pair_kinematics(a, b);
-        let fc = sim.contact_laws[cl as usize].report(&k, &bond.contact).normal_force;
-        if fc <= 0.0 {
-            continue;
-        }
-        let (kn, _) = elastic.stiffness_per_area(k.radius_a, k.radius_b);
-        let area = elastic.section(k.radius_a, k.radius_b).area;
-        let update = elastic.normal_update;
-        let bond = &mut sim.bonds[i];
-        match update {
-            crate::laws::parallel_bond::NormalUpdate::Incremental => bond.bond.normal_force = fc,
-            crate::laws::parallel_bond::NormalUpdate::Absolute => {
-                bond.bond.reference_distance = k.distance - fc / (kn * area)
-            }
-        }
-        count += 1;
-    }
-    count
+    (0..sim.bond_count()).filter(|&i| sim.preload_bond(i)).count()
 }
 
 /// The writers of a test's outputs.

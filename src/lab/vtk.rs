@@ -205,16 +205,16 @@ pub fn write_particles(path: &Path, sim: &Simulation, reference: &[Vec3]) -> io:
 /// broken), `normal_force` (N, tension positive), `shear_force` (its
 /// magnitude, N), `bending_moment` (its magnitude, N m), `twist_moment`
 /// (N m, signed about the bond normal) and `bond_id` (the bond's index in
-/// [`Simulation::bonds`]). With `intact_only`, broken bonds are left out.
+/// [`Simulation::bonds`] (the stored forces of [`crate::laws::BondLaw::stored`])). With `intact_only`, broken bonds are left out.
 pub fn write_bonds(path: &Path, sim: &Simulation, intact_only: bool) -> io::Result<()> {
-    let bonds: Vec<(usize, &crate::detect::Bond)> = sim
-        .bonds
-        .iter()
+    let bonds: Vec<(usize, crate::groups::BondInfo, crate::laws::StoredForces)> = sim
+        .bonds()
         .enumerate()
         .filter(|(_, b)| b.intact || !intact_only)
+        .map(|(i, b)| (i, b, sim.bond_stored(i)))
         .collect();
     let n = sim.particles.len();
-    if let Some((i, b)) = bonds.iter().find(|(_, b)| b.a as usize >= n || b.b as usize >= n) {
+    if let Some((i, b, _)) = bonds.iter().find(|(_, b, _)| b.a as usize >= n || b.b as usize >= n) {
         return Err(io::Error::new(
             io::ErrorKind::InvalidData,
             format!("write_bonds: bond {i} joins particles {} and {} of {n}", b.a, b.b),
@@ -226,19 +226,15 @@ pub fn write_bonds(path: &Path, sim: &Simulation, intact_only: bool) -> io::Resu
     );
     let mut vtp = Vtp::new(n, 0, bonds.len(), &comment);
     vtp.open("CellData", "normal_force", "");
-    vtp.ints("UInt8", "intact", 32, bonds.iter().map(|(_, b)| b.intact as i64));
-    vtp.floats("normal_force", 1, bonds.iter().map(|(_, b)| b.bond.normal_force));
-    vtp.floats("shear_force", 1, bonds.iter().map(|(_, b)| b.bond.shear_force.norm()));
-    vtp.floats(
-        "bending_moment",
-        1,
-        bonds.iter().map(|(_, b)| b.bond.bending_moment.norm()),
-    );
-    vtp.floats("twist_moment", 1, bonds.iter().map(|(_, b)| b.bond.twist_moment));
-    vtp.ints("Int64", "bond_id", 16, bonds.iter().map(|(i, _)| *i as i64));
+    vtp.ints("UInt8", "intact", 32, bonds.iter().map(|(_, b, _)| b.intact as i64));
+    vtp.floats("normal_force", 1, bonds.iter().map(|(_, _, f)| f.normal_force));
+    vtp.floats("shear_force", 1, bonds.iter().map(|(_, _, f)| f.shear_force));
+    vtp.floats("bending_moment", 1, bonds.iter().map(|(_, _, f)| f.bending_moment));
+    vtp.floats("twist_moment", 1, bonds.iter().map(|(_, _, f)| f.twist_moment));
+    vtp.ints("Int64", "bond_id", 16, bonds.iter().map(|(i, _, _)| *i as i64));
     vtp.close("CellData");
     vtp.points(&sim.particles.position);
-    let pairs: Vec<(u32, u32)> = bonds.iter().map(|(_, b)| (b.a, b.b)).collect();
+    let pairs: Vec<(u32, u32)> = bonds.iter().map(|(_, b, _)| (b.a, b.b)).collect();
     vtp.lines(&pairs);
     vtp.finish(path)
 }

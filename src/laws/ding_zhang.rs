@@ -10,9 +10,9 @@
 //! With beta_n = beta_s = 1, phi = 0 and c = tau_c the law is the
 //! Potyondy & Cundall bond, step for step.
 
-use super::parallel_bond::{BondElastic, broken};
-use super::{BondState, Failure, FailureMode, Law, Response};
-use crate::geometry::PairKinematics;
+use super::parallel_bond::{BondElastic, broken, elastic_bond_methods};
+use super::{BondLaw, BondState, Failure, FailureMode, Response};
+use crate::geometry::{PairKinematics, YadeGeometry};
 
 /// Which normal stress enters the Mohr-Coulomb shear strength.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -55,13 +55,15 @@ impl DingZhang {
     }
 }
 
-impl Law for DingZhang {
+impl BondLaw for DingZhang {
     type State = BondState;
     const NAME: &'static str = "ding_zhang";
     const HISTORY: &'static [&'static str] = &["normal_force", "shear_force", "twist_moment", "bending_moment"];
 
+    elastic_bond_methods!();
+
     #[inline(always)]
-    fn apply(&self, kin: &PairKinematics, state: &mut BondState) -> Response {
+    fn apply(&self, kin: &PairKinematics, _yade: &YadeGeometry, state: &mut BondState) -> Response {
         let section = self.elastic.update(kin, state);
         let s = BondElastic::stresses(state, &section, self.beta_n, self.beta_s);
         if s.sigma >= state.tensile_strength {
@@ -87,10 +89,6 @@ impl Law for DingZhang {
             };
             return broken(state, f);
         }
-        BondElastic::response(state, kin.normal)
-    }
-
-    fn report(&self, kin: &PairKinematics, state: &BondState) -> Response {
         BondElastic::response(state, kin.normal)
     }
 }

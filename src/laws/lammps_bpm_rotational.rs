@@ -23,11 +23,12 @@
 //! The law returns the force on B and the pure moment on B, R(q_B)(Tt + Tb)
 //! plus the rolling and twisting damping torques; the shear torques of
 //! LAMMPS are those of the force acting at the middle of the centre line,
-//! which is where the engine applies it ([`crate::laws::BondModel::acts_at_midpoint`]).
+//! which is where the engine applies it (the raw-body bond loop of [`crate::groups`]).
 
-use super::{BondState, Failure, FailureMode, Law, Response};
+use super::{BondLaw, Failure, FailureMode, Kinematics, Response, StoredForces};
 use crate::Vec3;
-use crate::geometry::{PairBodies, PairKinematics};
+use crate::geometry::{PairBodies, PairKinematics, YadeGeometry};
+use serde::{Deserialize, Serialize};
 
 /// The double nearest sqrt(2), as LAMMPS's `MY_SQRT2`.
 const SQRT2: f64 = std::f64::consts::SQRT_2;
@@ -63,6 +64,17 @@ pub struct LammpsBpmRotational {
     /// with `no` (LAMMPS's default) it is excluded while the bond holds and
     /// at the step it breaks, and acts from the next one.
     pub overlay_pair: bool,
+}
+
+/// What bpm/rotational stores per bond (`store_data`, at the first
+/// computation): no force history.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct BpmState {
+    /// |r0|, m.
+    pub reference_distance: f64,
+    /// r0_hat, the unit lab-frame reference direction from B to A (zero
+    /// until stored).
+    pub r0_hat: Vec3,
 }
 
 type Q = [f64; 4];
@@ -155,10 +167,10 @@ struct Geometry {
 }
 
 impl Geometry {
-    fn new(b: &PairBodies, state: &BondState) -> Self {
+    fn new(b: &PairBodies, state: &BpmState) -> Self {
         let (x1, x2) = (b.position[0], b.position[1]);
         let r0_mag = state.reference_distance;
-        let h = state.shear_force;
+        let h = state.r0_hat;
         let r = x1 - x2;
         let r_mag = dot(r, r).sqrt();
         let r_mag_inv = 1.0 / r_mag;
@@ -185,7 +197,7 @@ impl LammpsBpmRotational {
     /// Strain energy of the bond in its current geometry, J:
     /// Fr^2/2Kr + |Fs|^2/2Ks + Tt^2/2Kt + |Tb|^2/2Kb (Fs with the
     /// bending-induced shear). Needs `kin.bodies`.
-    pub fn strain_energy(&self, kin: &PairKinematics, state: &BondState) -> f64 {
+    pub fn strain_energy(&self, kin: &PairKinematics, state: &BpmState) -> f64 {
         let Some(e) = self.current(kin, state) else { return 0.0 };
         let half = |f: f64, k: f64| if k > 0.0 { 0.5 * f * f / k } else { 0.0 };
         half(e.fr, self.kr) + half(e.fs_mag, self.ks) + half(e.tt_mag, self.kt) + half(e.tb_mag, self.kb)
@@ -193,9 +205,9 @@ impl LammpsBpmRotational {
 
     /// The elastic terms in the current geometry (None before the
     /// reference is stored or without the bodies).
-    fn current(&self, kin: &PairKinematics, state: &BondState) -> Option<Elastic> {
+    fn current(&self, kin: &PairKinematics, state: &BpmState) -> Option<Elastic> {
         let b = kin.bodies?;
-        if state.shear_force == Vec3::zeros() {
+        if state.r0_hat == Vec3::zeros() {
             return None;
         }
         let g = Geometry::new(b, state);
@@ -346,30 +358,30 @@ impl LammpsBpmRotational {
         torques[0] -= td;
     }
 
-    fn force(&self, kin: &PairKinematics, state: &mut BondState) -> Response {
+    fn force(&self, kin: &PairKinematics, state: &mut BpmState) -> Response {
         self.force_and_torques(kin, state).0
     }
 
     /// The force and pure moment on B, and LAMMPS's own torques on A and B
     /// (`[t21, t12]`, what `compute` adds to atoms 1 and 2; none in the step
     /// of a break). The engine applies these torques
-    /// ([`crate::engine`]'s `peer_bond_load`) rather than the lever arm of
+    /// (the bond group's raw-body loop) rather than the lever arm of
     /// the force at the midpoint plus the pure moment: equal in exact
     /// arithmetic, but LAMMPS's shear torque comes from its own direction
     /// r0 x rb, which where the shear angle is round-off (every bond at the
     /// first step: acos(1 - ulp)) is noise with a component along the bond
     /// that no lever arm has.
-    pub fn force_and_torques(&self, kin: &PairKinematics, state: &mut BondState) -> (Response, Option<[Vec3; 2]>) {
+    pub fn force_and_torques(&self, kin: &PairKinematics, state: &mut BpmState) -> (Response, Option<[Vec3; 2]>) {
         let Some(b) = kin.bodies else {
-            panic!("lammps_bpm_rotational needs the bodies' states: BondModel::reads_bodies must be honoured");
+            panic!("lammps_bpm_rotational needs the bodies' states (Kinematics::RawBodies)");
         };
-        if state.shear_force == Vec3::zeros() {
+        if state.r0_hat == Vec3::zeros() {
             // store_data, at the first computation
             let d = b.position[0] - b.position[1];
             let rr = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
             let rinv = 1.0 / rr;
             state.reference_distance = rr;
-            state.shear_force = Vec3::new(d[0] * rinv, d[1] * rinv, d[2] * rinv);
+            state.r0_hat = Vec3::new(d[0] * rinv, d[1] * rinv, d[2] * rinv);
         }
         let g = Geometry::new(b, state);
         let (r, rhat) = (g.r, g.rhat);
@@ -411,24 +423,65 @@ impl LammpsBpmRotational {
     }
 }
 
-impl Law for LammpsBpmRotational {
-    type State = BondState;
+impl BondLaw for LammpsBpmRotational {
+    type State = BpmState;
     const NAME: &'static str = "lammps_bpm_rotational";
     const HISTORY: &'static [&'static str] = &[
         "reference_distance: |r0|, m, stored at the first computation",
-        "shear_force: r0_hat, the unit lab-frame reference direction from B to A, stored with it (zero until then)",
+        "r0_hat: the unit lab-frame reference direction from B to A, stored with it (zero until then)",
     ];
+    const KINEMATICS: Kinematics = Kinematics::RawBodies;
 
-    /// Never inlined: the dispatch of the native laws (`BondModel::apply`,
-    /// `ContactModel::apply`) must stay small enough to inline in the force loops.
+    fn new_state(&self, distance: f64, _tensile: f64, _shear: f64) -> BpmState {
+        BpmState {
+            reference_distance: distance,
+            r0_hat: Vec3::zeros(),
+        }
+    }
+
     #[inline(never)]
-    fn apply(&self, kin: &PairKinematics, state: &mut BondState) -> Response {
+    fn apply(&self, kin: &PairKinematics, _yade: &YadeGeometry, state: &mut BpmState) -> Response {
         self.force(kin, state)
     }
 
-    fn report(&self, kin: &PairKinematics, state: &BondState) -> Response {
+    #[inline(never)]
+    fn apply_with_torques(
+        &self,
+        kin: &PairKinematics,
+        _yade: &YadeGeometry,
+        state: &mut BpmState,
+    ) -> (Response, Option<[Vec3; 2]>) {
+        self.force_and_torques(kin, state)
+    }
+
+    fn report(&self, kin: &PairKinematics, state: &BpmState) -> Response {
         let mut copy = *state;
         let r = self.force(kin, &mut copy);
         Response { failure: None, ..r }
+    }
+
+    fn stiffness(&self, _kin: &PairKinematics, _state: &BpmState, intact: bool) -> (f64, f64, f64) {
+        if intact {
+            LammpsBpmRotational::stiffness(self)
+        } else {
+            (0.0, 0.0, 0.0)
+        }
+    }
+
+    fn strain_energy(&self, kin: &PairKinematics, state: &BpmState, intact: bool) -> f64 {
+        if intact {
+            LammpsBpmRotational::strain_energy(self, kin, state)
+        } else {
+            0.0
+        }
+    }
+
+    /// No force history: the forces are recomputed from the geometry.
+    fn stored(&self, _state: &BpmState) -> StoredForces {
+        StoredForces::default()
+    }
+
+    fn overlays_contact(&self) -> bool {
+        self.overlay_pair
     }
 }

@@ -9,7 +9,7 @@
 //! (velocity, mass_velocity, viscoelastic, tsuji, coeff_restitution),
 //! [`Tangential`] (linear_nohistory, linear_history, mindlin), [`Rolling`]
 //! (sds) and [`Twisting`] (marshall, sds). The history each keeps is one
-//! field of [`ContactHistory`]: `tangential` (3 values, linear_history and
+//! field of [`LammpsGranularState`]: `tangential` (3 values, linear_history and
 //! mindlin), `rolling` (3, sds) and `twisting` (1, marshall and sds).
 //!
 //! LAMMPS's atom i is body A (the smaller id), j is B; LAMMPS's normal
@@ -24,9 +24,11 @@
 //! increments are not added and the history is not rotated, but the
 //! Coulomb resets of the tangential and twisting models still write it.
 
-use super::{ContactHistory, Law, Response};
+use super::{ContactLaw, Kinematics, Response};
 use crate::Vec3;
+use crate::geometry::YadeGeometry;
 use crate::geometry::{PairBodies, PairKinematics};
+use serde::{Deserialize, Serialize};
 
 const EPS: f64 = 1e-10;
 const TWOTHIRDS: f64 = 2.0 / 3.0;
@@ -147,6 +149,17 @@ impl Damping {
             _ => given,
         }
     }
+}
+
+/// The history of `pair_style granular`, one field per sub-model that keeps one.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LammpsGranularState {
+    /// linear_history/mindlin's history xi of A relative to B, m.
+    pub tangential: Vec3,
+    /// sds's rolling history, m.
+    pub rolling: Vec3,
+    /// marshall/sds's twisting angle, rad.
+    pub twisting: f64,
 }
 
 /// The tangential sub-model. The friction limit is mu |F_n + F_damp|.
@@ -270,7 +283,7 @@ impl LammpsGranular {
     }
 
     /// Strain energy of the normal and tangential springs, J.
-    pub fn strain_energy(&self, kin: &PairKinematics, state: &ContactHistory) -> f64 {
+    pub fn strain_energy(&self, kin: &PairKinematics, state: &LammpsGranularState) -> f64 {
         if !kin.touching() {
             return 0.0;
         }
@@ -285,7 +298,7 @@ impl LammpsGranular {
 
     /// GranularModel::calculate_forces for the pair, with i = A, j = B.
     /// None when the pair does not touch (the history is then zeroed).
-    fn compute(&self, kin: &PairKinematics, b: &PairBodies, h: &mut ContactHistory) -> Option<Forces> {
+    fn compute(&self, kin: &PairKinematics, b: &PairBodies, h: &mut LammpsGranularState) -> Option<Forces> {
         let history_update = kin.advance;
         let dt = kin.dt;
         let (xi, xj) = (b.position[0], b.position[1]);
@@ -306,7 +319,7 @@ impl LammpsGranular {
         #[allow(clippy::neg_cmp_op_on_partial_ord)]
         let apart = !(rsq < radsum * radsum);
         if apart {
-            *h = ContactHistory::default();
+            *h = LammpsGranularState::default();
             return None;
         }
         // calculate_forces
@@ -471,9 +484,9 @@ impl LammpsGranular {
         })
     }
 
-    fn force(&self, kin: &PairKinematics, state: &mut ContactHistory) -> Response {
+    fn force(&self, kin: &PairKinematics, state: &mut LammpsGranularState) -> Response {
         let Some(bodies) = kin.bodies else {
-            panic!("lammps_granular needs the bodies' states: ContactModel::reads_bodies must be honoured");
+            panic!("lammps_granular needs the bodies' states (Kinematics::RawBodies)");
         };
         match self.compute(kin, bodies, state) {
             None => Response::default(),
@@ -482,8 +495,10 @@ impl LammpsGranular {
     }
 }
 
-impl Law for LammpsGranular {
-    type State = ContactHistory;
+impl ContactLaw for LammpsGranular {
+    type State = LammpsGranularState;
+    const KINEMATICS: Kinematics = Kinematics::RawBodies;
+    const READS_VELOCITY: bool = true;
     const NAME: &'static str = "lammps_granular";
     const HISTORY: &'static [&'static str] = &[
         "tangential: linear_history/mindlin's history xi of A relative to B, m (LAMMPS's, i = A)",
@@ -491,19 +506,25 @@ impl Law for LammpsGranular {
         "twisting: marshall/sds's twisting angle, rad",
     ];
 
-    /// Never inlined: the dispatch of the native laws (`BondModel::apply`,
-    /// `ContactModel::apply`) must stay small enough to inline in the force loops.
     #[inline(never)]
-    fn apply(&self, kin: &PairKinematics, state: &mut ContactHistory) -> Response {
+    fn apply(&self, kin: &PairKinematics, _yade: &YadeGeometry, state: &mut LammpsGranularState) -> Response {
         self.force(kin, state)
     }
 
     /// The force at the velocities in `kin`, the history untouched. The
     /// engine records damped laws from the loads of the last step instead.
-    fn report(&self, kin: &PairKinematics, state: &ContactHistory) -> Response {
+    fn report(&self, kin: &PairKinematics, state: &LammpsGranularState) -> Response {
         let mut copy = *state;
         let mut k = *kin;
         k.advance = false;
         self.force(&k, &mut copy)
+    }
+
+    fn stiffness(&self, kin: &PairKinematics) -> (f64, f64) {
+        LammpsGranular::stiffness(self, kin)
+    }
+
+    fn strain_energy(&self, kin: &PairKinematics, state: &LammpsGranularState) -> f64 {
+        LammpsGranular::strain_energy(self, kin, state)
     }
 }

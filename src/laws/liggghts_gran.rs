@@ -17,12 +17,22 @@
 //!
 //! Forces act at the contact point with lever arms R - delta/2 (bondlab's
 //! contact point). Damping needs the relative velocity, also at set-up
-//! ([`crate::laws::ContactModel::reads_velocity`]).
+//! ([`crate::laws::ContactLaw::READS_VELOCITY`]).
 
-use super::{ContactHistory, Response};
+use super::Response;
 use crate::Vec3;
 use crate::geometry::PairKinematics;
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+
+/// The history of the LIGGGHTS contact laws.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LiggghtsState {
+    /// The shear displacement of B relative to A, m.
+    pub tangential: Vec3,
+    /// epsd2's rolling torque on B, N m, global components (never rotated).
+    pub rolling: Vec3,
+}
 
 /// How a force is wanted.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -138,7 +148,7 @@ fn cohesion(kin: &PairKinematics, energy_density: f64) -> f64 {
 /// The force of a touching pair in `mode`, from its coefficients.
 pub(crate) fn force(
     kin: &PairKinematics,
-    state: &mut ContactHistory,
+    state: &mut LiggghtsState,
     mode: Mode,
     c: &Coefficients,
     models: &Models,
@@ -197,7 +207,7 @@ pub(crate) fn response(kin: &PairKinematics, f: Vec3, m: Vec3) -> Response {
 /// The rolling torque on B, N m. `normal` is F_n without cohesion.
 fn rolling_moment(
     kin: &PairKinematics,
-    state: &mut ContactHistory,
+    state: &mut LiggghtsState,
     mode: Mode,
     c: &Coefficients,
     normal: f64,
@@ -238,6 +248,6 @@ fn rolling_moment(
 
 /// k_n delta^2 / 2 + k_t |h|^2 / 2, J (a hertzian normal spring stores
 /// 2/5 k_n delta^2, handled by the caller; the cohesion's energy is not counted).
-pub(crate) fn tangential_energy(c: &Coefficients, state: &ContactHistory) -> f64 {
+pub(crate) fn tangential_energy(c: &Coefficients, state: &LiggghtsState) -> f64 {
     0.5 * c.kt * state.tangential.norm_squared()
 }

@@ -6,9 +6,11 @@
 //! The normal force, cohesion and tangential history are those of
 //! [`super::liggghts_gran`].
 
+use super::liggghts_gran::LiggghtsState;
 use super::liggghts_gran::{self, Coefficients, Mode, Models};
-use super::{ContactHistory, Law, Response};
+use super::{ContactLaw, Response};
 use crate::geometry::PairKinematics;
+use crate::geometry::YadeGeometry;
 use std::f64::consts::PI;
 
 /// Parameters of the LIGGGHTS hertz contact between two materials.
@@ -57,7 +59,7 @@ impl LiggghtsHertz {
 
     /// Strain energy, J: 2/5 k_n delta^2 for the hertzian normal spring plus
     /// k_t |h|^2 / 2.
-    pub fn strain_energy(&self, kin: &PairKinematics, state: &ContactHistory) -> f64 {
+    pub fn strain_energy(&self, kin: &PairKinematics, state: &LiggghtsState) -> f64 {
         if !kin.touching() {
             return 0.0;
         }
@@ -65,7 +67,7 @@ impl LiggghtsHertz {
         0.4 * c.kn * kin.overlap * kin.overlap + liggghts_gran::tangential_energy(&c, state)
     }
 
-    fn force(&self, kin: &PairKinematics, state: &mut ContactHistory, mode: Mode) -> Response {
+    fn force(&self, kin: &PairKinematics, state: &mut LiggghtsState, mode: Mode) -> Response {
         if !kin.touching() {
             return Response::default();
         }
@@ -74,8 +76,9 @@ impl LiggghtsHertz {
     }
 }
 
-impl Law for LiggghtsHertz {
-    type State = ContactHistory;
+impl ContactLaw for LiggghtsHertz {
+    type State = LiggghtsState;
+    const READS_VELOCITY: bool = true;
     const NAME: &'static str = "liggghts_hertz";
     const HISTORY: &'static [&'static str] = &[
         "tangential: the shear displacement of B relative to A, m",
@@ -83,7 +86,7 @@ impl Law for LiggghtsHertz {
     ];
 
     #[inline]
-    fn apply(&self, kin: &PairKinematics, state: &mut ContactHistory) -> Response {
+    fn apply(&self, kin: &PairKinematics, _yade: &YadeGeometry, state: &mut LiggghtsState) -> Response {
         self.force(kin, state, Mode::of(kin))
     }
 
@@ -91,8 +94,16 @@ impl Law for LiggghtsHertz {
     /// The engine records damped laws from the loads of the last step
     /// instead ([`crate::engine::Simulation::pair_report`]): by then the
     /// integrator has moved the velocities on.
-    fn report(&self, kin: &PairKinematics, state: &ContactHistory) -> Response {
+    fn report(&self, kin: &PairKinematics, state: &LiggghtsState) -> Response {
         let mut copy = *state;
         self.force(kin, &mut copy, Mode::Setup)
+    }
+
+    fn stiffness(&self, kin: &PairKinematics) -> (f64, f64) {
+        LiggghtsHertz::stiffness(self, kin)
+    }
+
+    fn strain_energy(&self, kin: &PairKinematics, state: &LiggghtsState) -> f64 {
+        LiggghtsHertz::strain_energy(self, kin, state)
     }
 }

@@ -5,9 +5,11 @@
 //! force, cohesion and tangential history are those of
 //! [`super::liggghts_gran`].
 
+use super::liggghts_gran::LiggghtsState;
 use super::liggghts_gran::{self, Coefficients, Mode, Models};
-use super::{ContactHistory, Law, Response};
+use super::{ContactLaw, Response};
 use crate::geometry::PairKinematics;
+use crate::geometry::YadeGeometry;
 use std::f64::consts::PI;
 
 /// Parameters of the LIGGGHTS hooke contact between two materials.
@@ -55,7 +57,7 @@ impl LiggghtsHooke {
     }
 
     /// Strain energy of the springs, J (k_n delta^2 / 2 + k_t |h|^2 / 2).
-    pub fn strain_energy(&self, kin: &PairKinematics, state: &ContactHistory) -> f64 {
+    pub fn strain_energy(&self, kin: &PairKinematics, state: &LiggghtsState) -> f64 {
         if !kin.touching() {
             return 0.0;
         }
@@ -63,7 +65,7 @@ impl LiggghtsHooke {
         0.5 * c.kn * kin.overlap * kin.overlap + liggghts_gran::tangential_energy(&c, state)
     }
 
-    fn force(&self, kin: &PairKinematics, state: &mut ContactHistory, mode: Mode) -> Response {
+    fn force(&self, kin: &PairKinematics, state: &mut LiggghtsState, mode: Mode) -> Response {
         if !kin.touching() {
             return Response::default();
         }
@@ -72,8 +74,9 @@ impl LiggghtsHooke {
     }
 }
 
-impl Law for LiggghtsHooke {
-    type State = ContactHistory;
+impl ContactLaw for LiggghtsHooke {
+    type State = LiggghtsState;
+    const READS_VELOCITY: bool = true;
     const NAME: &'static str = "liggghts_hooke";
     const HISTORY: &'static [&'static str] = &[
         "tangential: the shear displacement of B relative to A, m",
@@ -81,7 +84,7 @@ impl Law for LiggghtsHooke {
     ];
 
     #[inline]
-    fn apply(&self, kin: &PairKinematics, state: &mut ContactHistory) -> Response {
+    fn apply(&self, kin: &PairKinematics, _yade: &YadeGeometry, state: &mut LiggghtsState) -> Response {
         self.force(kin, state, Mode::of(kin))
     }
 
@@ -89,8 +92,16 @@ impl Law for LiggghtsHooke {
     /// The engine records damped laws from the loads of the last step
     /// instead ([`crate::engine::Simulation::pair_report`]): by then the
     /// integrator has moved the velocities on.
-    fn report(&self, kin: &PairKinematics, state: &ContactHistory) -> Response {
+    fn report(&self, kin: &PairKinematics, state: &LiggghtsState) -> Response {
         let mut copy = *state;
         self.force(kin, &mut copy, Mode::Setup)
+    }
+
+    fn stiffness(&self, kin: &PairKinematics) -> (f64, f64) {
+        LiggghtsHooke::stiffness(self, kin)
+    }
+
+    fn strain_energy(&self, kin: &PairKinematics, state: &LiggghtsState) -> f64 {
+        LiggghtsHooke::strain_energy(self, kin, state)
     }
 }

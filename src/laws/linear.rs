@@ -6,9 +6,10 @@
 //! A = pi min(R_A, R_B)^2 and L = R_A + R_B (L = R for a sphere on a wall),
 //! k_s = k_n / kappa*.
 
-use super::{ContactHistory, Law, Response};
+use super::{ContactLaw, Response};
 use crate::Vec3;
-use crate::geometry::PairKinematics;
+use crate::geometry::{PairKinematics, YadeGeometry};
+use serde::{Deserialize, Serialize};
 
 /// Parameters of the linear contact.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,26 +37,33 @@ impl Linear {
     }
 }
 
-impl Law for Linear {
-    type State = ContactHistory;
+/// The linear contact's history.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LinearState {
+    /// The shear force on B, in the contact plane, global components, N.
+    pub shear_force: Vec3,
+}
+
+impl ContactLaw for Linear {
+    type State = LinearState;
     const NAME: &'static str = "linear";
-    const HISTORY: &'static [&'static str] = &["tangential: the shear force on B, N"];
+    const HISTORY: &'static [&'static str] = &["shear_force: the shear force on B, N"];
 
     #[inline]
-    fn apply(&self, kin: &PairKinematics, state: &mut ContactHistory) -> Response {
+    fn apply(&self, kin: &PairKinematics, _yade: &YadeGeometry, state: &mut LinearState) -> Response {
         if !kin.touching() {
-            state.tangential = Vec3::zeros();
+            state.shear_force = Vec3::zeros();
             return Response::default();
         }
         let (kn, ks) = self.stiffness(kin.radius_a, kin.radius_b);
         let normal_force = kn * kin.overlap;
-        let mut shear = kin.frame.apply_tangential(state.tangential) - kin.shear_increment * ks;
+        let mut shear = kin.frame.apply_tangential(state.shear_force) - kin.shear_increment * ks;
         let limit = self.friction * normal_force;
         let magnitude = shear.norm();
         if magnitude > limit {
             shear *= limit / magnitude;
         }
-        state.tangential = shear;
+        state.shear_force = shear;
         Response {
             force_on_b: kin.normal * normal_force + shear,
             moment_on_b: Vec3::zeros(),
@@ -67,16 +75,29 @@ impl Law for Linear {
         }
     }
 
-    fn report(&self, kin: &PairKinematics, state: &ContactHistory) -> Response {
+    fn report(&self, kin: &PairKinematics, state: &LinearState) -> Response {
         if !kin.touching() {
             return Response::default();
         }
         let normal_force = self.stiffness(kin.radius_a, kin.radius_b).0 * kin.overlap;
         Response {
-            force_on_b: kin.normal * normal_force + state.tangential,
+            force_on_b: kin.normal * normal_force + state.shear_force,
             normal_force,
-            shear_force: state.tangential.norm(),
+            shear_force: state.shear_force.norm(),
             ..Response::default()
         }
+    }
+
+    #[inline]
+    fn stiffness(&self, kin: &PairKinematics) -> (f64, f64) {
+        Linear::stiffness(self, kin.radius_a, kin.radius_b)
+    }
+
+    fn strain_energy(&self, kin: &PairKinematics, state: &LinearState) -> f64 {
+        if !kin.touching() {
+            return 0.0;
+        }
+        let (kn, ks) = Linear::stiffness(self, kin.radius_a, kin.radius_b);
+        0.5 * kn * kin.overlap * kin.overlap + 0.5 * state.shear_force.norm_squared() / ks
     }
 }

@@ -9,9 +9,10 @@
 //! It breaks in tension when F_n/A + |M_b| R_b / I >= sigma_c, otherwise in
 //! shear when |F_s|/A + |M_t| R_b / J >= tau_c.
 
-use super::{Failure, FailureMode, Law, Response};
+use super::{BondLaw, Failure, FailureMode, Response, StoredForces};
 use crate::Vec3;
-use crate::geometry::PairKinematics;
+use crate::geometry::{PairKinematics, YadeGeometry};
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// How the bond's normal force follows the normal displacement.
@@ -62,17 +63,12 @@ pub struct BondElastic {
     pub normal_update: NormalUpdate,
 }
 
-/// History and strengths of one bond.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// History and strengths of one parallel bond (or Ding & Zhang bond).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct BondState {
     /// Normal force, tension positive, N.
     pub normal_force: f64,
     /// Shear force on B, in the contact plane, global components, N.
-    /// (`lammps_bpm_rotational`, which keeps no force history: its reference
-    /// direction r0_hat, the unit vector from B to A stored at the first
-    /// computation, zero until then. One flat record serves every bond law,
-    /// as [`crate::laws::ContactHistory`] does for contacts, so the bond
-    /// list stays as small for the native laws.)
     pub shear_force: Vec3,
     /// Twisting moment on B about the normal, N m.
     pub twist_moment: f64,
@@ -84,8 +80,6 @@ pub struct BondState {
     pub tensile_strength: f64,
     /// Shear strength (parallel bond) or cohesion (Ding & Zhang), Pa.
     pub shear_strength: f64,
-    /// What YADE's bond laws keep besides (unused by the others).
-    pub yade: super::YadeHistory,
 }
 
 impl BondState {
@@ -99,7 +93,6 @@ impl BondState {
             reference_distance: distance,
             tensile_strength,
             shear_strength,
-            yade: super::YadeHistory::default(),
         }
     }
 }
@@ -175,6 +168,82 @@ impl BondElastic {
     }
 }
 
+impl BondElastic {
+    /// (translational, shear, rotational) stiffness of an intact bond.
+    pub fn time_step_stiffness(&self, kin: &PairKinematics, intact: bool) -> (f64, f64, f64) {
+        if !intact {
+            return (0.0, 0.0, 0.0);
+        }
+        let s = self.section(kin.radius_a, kin.radius_b);
+        let (kn, ks) = self.stiffness_per_area(kin.radius_a, kin.radius_b);
+        (
+            (kn * s.area).max(ks * s.area),
+            ks * s.area,
+            (kn * s.inertia).max(ks * s.polar),
+        )
+    }
+
+    /// Strain energy of an intact bond, J.
+    pub fn strain_energy(&self, kin: &PairKinematics, st: &BondState, intact: bool) -> f64 {
+        if !intact {
+            return 0.0;
+        }
+        let s = self.section(kin.radius_a, kin.radius_b);
+        let (kn, ks) = self.stiffness_per_area(kin.radius_a, kin.radius_b);
+        0.5 * st.normal_force.powi(2) / (kn * s.area)
+            + 0.5 * st.shear_force.norm_squared() / (ks * s.area)
+            + 0.5 * st.twist_moment.powi(2) / (ks * s.polar)
+            + 0.5 * st.bending_moment.norm_squared() / (kn * s.inertia)
+    }
+
+    /// The stored forces, for `bonds.vtp`.
+    pub fn stored(st: &BondState) -> StoredForces {
+        StoredForces {
+            normal_force: st.normal_force,
+            shear_force: st.shear_force.norm(),
+            twist_moment: st.twist_moment,
+            bending_moment: st.bending_moment.norm(),
+        }
+    }
+
+    /// Installs a contact's normal force as the bond's tension.
+    pub fn preload(&self, kin: &PairKinematics, st: &mut BondState, fc: f64) -> bool {
+        let (kn, _) = self.stiffness_per_area(kin.radius_a, kin.radius_b);
+        let area = self.section(kin.radius_a, kin.radius_b).area;
+        match self.normal_update {
+            NormalUpdate::Incremental => st.normal_force = fc,
+            NormalUpdate::Absolute => st.reference_distance = kin.distance - fc / (kn * area),
+        }
+        true
+    }
+}
+
+/// The [`BondLaw`] methods every parallel-bond law shares, delegated to its
+/// `elastic` part.
+macro_rules! elastic_bond_methods {
+    () => {
+        fn new_state(&self, distance: f64, tensile: f64, shear: f64) -> BondState {
+            BondState::new(distance, tensile, shear)
+        }
+        fn report(&self, kin: &PairKinematics, state: &BondState) -> Response {
+            BondElastic::response(state, kin.normal)
+        }
+        fn stiffness(&self, kin: &PairKinematics, _state: &BondState, intact: bool) -> (f64, f64, f64) {
+            self.elastic.time_step_stiffness(kin, intact)
+        }
+        fn strain_energy(&self, kin: &PairKinematics, state: &BondState, intact: bool) -> f64 {
+            self.elastic.strain_energy(kin, state, intact)
+        }
+        fn stored(&self, state: &BondState) -> crate::laws::StoredForces {
+            BondElastic::stored(state)
+        }
+        fn preload(&self, kin: &PairKinematics, state: &mut BondState, fc: f64) -> bool {
+            self.elastic.preload(kin, state, fc)
+        }
+    };
+}
+pub(crate) use elastic_bond_methods;
+
 /// Clears a broken bond's force and moments and returns the failure response:
 /// a bond that breaks carries nothing from that step on (as in PFC).
 pub(crate) fn broken(state: &mut BondState, failure: Failure) -> Response {
@@ -195,13 +264,15 @@ pub struct ParallelBond {
     pub elastic: BondElastic,
 }
 
-impl Law for ParallelBond {
+impl BondLaw for ParallelBond {
     type State = BondState;
     const NAME: &'static str = "parallel_bond";
     const HISTORY: &'static [&'static str] = &["normal_force", "shear_force", "twist_moment", "bending_moment"];
 
+    elastic_bond_methods!();
+
     #[inline(always)]
-    fn apply(&self, kin: &PairKinematics, state: &mut BondState) -> Response {
+    fn apply(&self, kin: &PairKinematics, _yade: &YadeGeometry, state: &mut BondState) -> Response {
         let section = self.elastic.update(kin, state);
         let s = BondElastic::stresses(state, &section, 1.0, 1.0);
         if s.sigma >= state.tensile_strength {
@@ -222,10 +293,6 @@ impl Law for ParallelBond {
             };
             return broken(state, f);
         }
-        BondElastic::response(state, kin.normal)
-    }
-
-    fn report(&self, kin: &PairKinematics, state: &BondState) -> Response {
         BondElastic::response(state, kin.normal)
     }
 }

@@ -25,9 +25,10 @@
 //! bondlab particle has the identity orientation (scenes set none), so
 //! YADE's (q_A q_A0^*)(q_B0 q_B^*) is q_A q_B^* exactly.
 
-use super::{BondState, Failure, FailureMode, Law, Response, YadeFlags, YadeHistory};
+use super::{BondLaw, Failure, FailureMode, Kinematics, Response, StoredForces, YadeFlags, YadeHistory};
 use crate::Vec3;
 use crate::geometry::{PairKinematics, YadeGeometry};
+use serde::{Deserialize, Serialize};
 
 /// One side's CohFrictMat values.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -54,6 +55,23 @@ pub struct CohFrictMat {
     pub fragile: bool,
     /// `momentRotationLaw`.
     pub moment_rotation_law: bool,
+}
+
+/// The history of a CohFrict bond: YADE's phys of the interaction.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CohFrictState {
+    /// Minus the applied F_n (tension positive), N.
+    pub normal_force: f64,
+    /// YADE's shearForce on B, N.
+    pub shear_force: Vec3,
+    /// moment_bending on B, N m.
+    pub bending_moment: Vec3,
+    /// normalCohesion of the bond, Pa (0 once broken).
+    pub tensile_strength: f64,
+    /// shearCohesion of the bond, Pa (the adhesion once broken).
+    pub shear_strength: f64,
+    /// moment_twist, unp, unpMax and the switches.
+    pub yade: YadeHistory,
 }
 
 /// The CohFrict bond between the material of A (`sides[0]`) and of B.
@@ -171,7 +189,7 @@ impl YadeCohFrict {
     }
 
     /// Strain energy of a real interaction, J.
-    pub fn strain_energy(&self, kin: &PairKinematics, state: &BondState) -> f64 {
+    pub fn strain_energy(&self, kin: &PairKinematics, state: &CohFrictState) -> f64 {
         if !state.yade.flags.real {
             return 0.0;
         }
@@ -183,7 +201,7 @@ impl YadeCohFrict {
             + share(state.bending_moment.norm(), p.kr)
     }
 
-    fn erase(state: &mut BondState, failure: Option<Failure>) -> Response {
+    fn erase(state: &mut CohFrictState, failure: Option<Failure>) -> Response {
         state.yade.flags.real = false;
         state.yade.flags.cohesive = false;
         state.normal_force = 0.0;
@@ -196,30 +214,13 @@ impl YadeCohFrict {
         }
     }
 
-    fn moments_on(&self, state: &BondState) -> bool {
+    fn moments_on(&self, state: &CohFrictState) -> bool {
         self.moments() && state.yade.flags.cohesive
-    }
-
-    /// The state of the bond made at step 0 (`createInteraction` with
-    /// `setCohesionNow`): real, fresh, cohesive, fragile if either side is,
-    /// with the law's unp_max.
-    pub fn init(&self, state: &mut BondState) {
-        state.yade = YadeHistory {
-            flags: YadeFlags {
-                real: true,
-                fresh: true,
-                cohesive: true,
-                made_cohesive: true,
-                fragile: self.fragile(),
-            },
-            unp_max: self.unp_max,
-            ..YadeHistory::default()
-        };
     }
 }
 
-impl Law for YadeCohFrict {
-    type State = BondState;
+impl BondLaw for YadeCohFrict {
+    type State = CohFrictState;
     const NAME: &'static str = "yade_cohfrict";
     const HISTORY: &'static [&'static str] = &[
         "normal_force: minus the applied F_n (tension positive), N",
@@ -230,24 +231,63 @@ impl Law for YadeCohFrict {
         "yade.flags: the interaction exists / is fresh / cohesion intact (not cohesionBroken) / the phys is fragile",
         "tensile_strength, shear_strength: normalCohesion, shearCohesion of the bond, Pa (0 once broken)",
     ];
+    const KINEMATICS: Kinematics = Kinematics::YadeScGeom;
+    const ACTS_WHEN_BROKEN: bool = true;
 
-    /// Through the trait, without ScGeom's view: stored vectors are not
-    /// rotated and the orientations are the identity. The engine calls
-    /// [`YadeCohFrict::apply_with`] instead. Out of line, so that the
-    /// native laws' dispatch stays small.
-    #[inline(never)]
-    fn apply(&self, kin: &PairKinematics, state: &mut BondState) -> Response {
-        self.apply_with(kin, &YadeGeometry::IDENTITY, state)
+    /// The state of the bond made at step 0 (`createInteraction` with
+    /// `setCohesionNow`): real, fresh, cohesive, fragile if either side is,
+    /// with the law's unp_max.
+    fn new_state(&self, _distance: f64, tensile_strength: f64, shear_strength: f64) -> CohFrictState {
+        CohFrictState {
+            tensile_strength,
+            shear_strength,
+            yade: YadeHistory {
+                flags: YadeFlags {
+                    real: true,
+                    fresh: true,
+                    cohesive: true,
+                    made_cohesive: true,
+                    fragile: self.fragile(),
+                },
+                unp_max: self.unp_max,
+                ..YadeHistory::default()
+            },
+            ..CohFrictState::default()
+        }
     }
 
-    fn report(&self, kin: &PairKinematics, state: &BondState) -> Response {
+    /// With ScGeom6D's view `yade` of the step (the identity where the
+    /// engine builds none).
+    #[inline(never)]
+    fn apply(&self, kin: &PairKinematics, yade: &YadeGeometry, state: &mut CohFrictState) -> Response {
+        self.apply_with(kin, yade, state)
+    }
+
+    fn report(&self, kin: &PairKinematics, state: &CohFrictState) -> Response {
         self.reported(kin, state)
+    }
+
+    fn stiffness(&self, kin: &PairKinematics, _state: &CohFrictState, _intact: bool) -> (f64, f64, f64) {
+        YadeCohFrict::stiffness(self, kin)
+    }
+
+    fn strain_energy(&self, kin: &PairKinematics, state: &CohFrictState, _intact: bool) -> f64 {
+        YadeCohFrict::strain_energy(self, kin, state)
+    }
+
+    fn stored(&self, state: &CohFrictState) -> StoredForces {
+        StoredForces {
+            normal_force: state.normal_force,
+            shear_force: state.shear_force.norm(),
+            twist_moment: 0.0,
+            bending_moment: state.bending_moment.norm(),
+        }
     }
 }
 
 impl YadeCohFrict {
     /// One step with ScGeom6D's view `yg` of it.
-    pub fn apply_with(&self, kin: &PairKinematics, yg: &YadeGeometry, state: &mut BondState) -> Response {
+    pub fn apply_with(&self, kin: &PairKinematics, yg: &YadeGeometry, state: &mut CohFrictState) -> Response {
         let un = kin.overlap;
         if !state.yade.flags.real {
             if un < 0.0 {
@@ -374,7 +414,7 @@ impl YadeCohFrict {
         }
     }
 
-    fn reported(&self, kin: &PairKinematics, state: &BondState) -> Response {
+    fn reported(&self, kin: &PairKinematics, state: &CohFrictState) -> Response {
         if !state.yade.flags.real {
             return Response::default();
         }

@@ -16,9 +16,47 @@
 //! `increment_geometry = "yade_scgeom"` (or `"yade_scgeom_contact_point"`),
 //! which [`crate::scene`] checks.
 
-use super::{ContactHistory, Law, Response};
+use super::{ContactLaw, Kinematics, Response};
 use crate::Vec3;
 use crate::geometry::{PairKinematics, YadeGeometry};
+use serde::{Deserialize, Serialize};
+
+/// The switches of a YADE interaction (docs/peers/yade.md, section 2): what
+/// its `Interaction` and `phys` say beyond the numbers.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct YadeFlags {
+    /// The interaction is real (has geom and phys); false once erased.
+    pub real: bool,
+    /// Made real and not yet seen by the law (`isFresh`).
+    pub fresh: bool,
+    /// Cohesion intact (CohFrict: not `cohesionBroken`; JCFpm: `isCohesive`).
+    pub cohesive: bool,
+    /// The phys was made cohesive (JCFpm: keeps the intact friction angle).
+    pub made_cohesive: bool,
+    /// The phys is `fragile` (CohFrict).
+    pub fragile: bool,
+}
+
+/// What a YADE bond law keeps besides its forces.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct YadeHistory {
+    /// CohFrict's `moment_twist` on B, N m (a vector: the incremental form
+    /// rotates it with the contact).
+    pub moment_twist: Vec3,
+    /// CohFrict: `unp`, m; JCFpm: `initD`, m.
+    pub offset: f64,
+    /// CohFrict: the phys's `unpMax`, m.
+    pub unp_max: f64,
+    /// The interaction's switches.
+    pub flags: YadeFlags,
+}
+
+/// The FrictMat contact's history.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct YadeFrictState {
+    /// YADE's shearForce, the shear force on B, N.
+    pub shear_force: Vec3,
+}
 
 /// One side's FrictMat values.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -67,12 +105,12 @@ impl YadeFrict {
     }
 
     /// Strain energy, J: k_n un^2 / 2 + |F_s|^2 / (2 k_s).
-    pub fn strain_energy(&self, kin: &PairKinematics, state: &ContactHistory) -> f64 {
+    pub fn strain_energy(&self, kin: &PairKinematics, state: &YadeFrictState) -> f64 {
         if kin.overlap < 0.0 {
             return 0.0;
         }
         let (kn, ks) = self.stiffness(kin);
-        0.5 * kn * kin.overlap * kin.overlap + 0.5 * state.tangential.norm_squared() / ks
+        0.5 * kn * kin.overlap * kin.overlap + 0.5 * state.shear_force.norm_squared() / ks
     }
 
     fn response(kin: &PairKinematics, kn: f64, shear: Vec3) -> Response {
@@ -86,44 +124,52 @@ impl YadeFrict {
     }
 }
 
-impl Law for YadeFrict {
-    type State = ContactHistory;
+impl ContactLaw for YadeFrict {
+    type State = YadeFrictState;
+    const KINEMATICS: Kinematics = Kinematics::YadeScGeom;
     const NAME: &'static str = "yade_frict";
-    const HISTORY: &'static [&'static str] = &["tangential: YADE's shearForce, the shear force on B, N"];
+    const HISTORY: &'static [&'static str] = &["shear_force: YADE's shearForce, the shear force on B, N"];
 
-    /// Through the trait, without ScGeom's view: stored vectors are not
-    /// rotated. The engine calls [`YadeFrict::apply_with`] instead.
-    /// Out of line, so that the native laws' dispatch stays small.
+    /// With ScGeom's view `yade` of the step (the identity where the engine
+    /// builds none: on walls, and in parallel with a bond).
     #[inline(never)]
-    fn apply(&self, kin: &PairKinematics, state: &mut ContactHistory) -> Response {
-        self.apply_with(kin, &YadeGeometry::IDENTITY, state)
+    fn apply(&self, kin: &PairKinematics, yade: &YadeGeometry, state: &mut YadeFrictState) -> Response {
+        self.apply_with(kin, yade, state)
     }
 
-    fn report(&self, kin: &PairKinematics, state: &ContactHistory) -> Response {
+    fn report(&self, kin: &PairKinematics, state: &YadeFrictState) -> Response {
         if kin.overlap < 0.0 {
             return Response::default();
         }
         let (kn, _) = self.stiffness(kin);
-        Self::response(kin, kn, state.tangential)
+        Self::response(kin, kn, state.shear_force)
+    }
+
+    fn stiffness(&self, kin: &PairKinematics) -> (f64, f64) {
+        YadeFrict::stiffness(self, kin)
+    }
+
+    fn strain_energy(&self, kin: &PairKinematics, state: &YadeFrictState) -> f64 {
+        YadeFrict::strain_energy(self, kin, state)
     }
 }
 
 impl YadeFrict {
     /// One step with ScGeom's view `yg` of it.
-    pub fn apply_with(&self, kin: &PairKinematics, yg: &YadeGeometry, state: &mut ContactHistory) -> Response {
+    pub fn apply_with(&self, kin: &PairKinematics, yg: &YadeGeometry, state: &mut YadeFrictState) -> Response {
         if kin.overlap < 0.0 {
             // Erased (or never made): a new interaction starts from zero.
-            state.tangential = Vec3::zeros();
+            state.shear_force = Vec3::zeros();
             return Response::default();
         }
         let (kn, ks) = self.stiffness(kin);
         let normal = kin.normal * (kn * kin.overlap.max(0.0));
-        let mut shear = yg.rotate(state.tangential) - kin.shear_increment * ks;
+        let mut shear = yg.rotate(state.shear_force) - kin.shear_increment * ks;
         let max_fs = normal.norm_squared() * self.tan_phi.powi(2);
         if shear.norm_squared() > max_fs {
             shear *= max_fs.sqrt() / shear.norm();
         }
-        state.tangential = shear;
+        state.shear_force = shear;
         Response {
             force_on_b: normal + shear,
             normal_force: kn * kin.overlap.max(0.0),

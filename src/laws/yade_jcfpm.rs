@@ -22,11 +22,12 @@
 //! As a contact law it is the frictional (never cohesive) interaction; as a
 //! bond law the cohesive one made at step 0, followed by whatever YADE does
 //! with that pair afterwards (the bond law acts on its broken bond too:
-//! [`crate::laws::BondModel::acts_when_broken`]).
+//! [`crate::laws::BondLaw::ACTS_WHEN_BROKEN`]).
 
-use super::{BondState, ContactHistory, Failure, FailureMode, Law, Response, YadeFlags, YadeHistory};
+use super::{BondLaw, ContactLaw, Failure, FailureMode, Kinematics, Response, StoredForces, YadeFlags, YadeHistory};
 use crate::Vec3;
 use crate::geometry::{PairKinematics, YadeGeometry};
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// One side's JCFpmMat values.
@@ -227,70 +228,59 @@ impl YadeJcfpm {
         let d = kin.overlap - init_d;
         0.5 * kn * d * d + if ks > 0.0 { 0.5 * shear.norm_squared() / ks } else { 0.0 }
     }
-
-    /// Strain energy of a contact, J.
-    pub fn contact_energy(&self, kin: &PairKinematics, state: &ContactHistory) -> f64 {
-        let (init_d, real) = contact_slots(state);
-        self.energy(kin, state.tangential, init_d, real)
-    }
-
-    /// Strain energy of a bond's interaction, J.
-    pub fn bond_energy(&self, kin: &PairKinematics, state: &BondState) -> f64 {
-        self.energy(kin, state.shear_force, state.yade.offset, state.yade.flags.real)
-    }
-
-    /// Whether the contact's interaction exists (YADE erases it at D < 0,
-    /// while the spheres may still overlap).
-    pub fn contact_active(state: &ContactHistory) -> bool {
-        contact_slots(state).1
-    }
 }
 
-/// A contact's initD and `real` switch, kept in the rolling slot of the
-/// shared history (see [`YadeJcfpm`]'s `HISTORY`).
-fn contact_slots(state: &ContactHistory) -> (f64, bool) {
-    (state.rolling.x, state.rolling.y != 0.0)
+/// The history of a JCFpm contact (never cohesive).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct JcfpmContactState {
+    /// YADE's shearForce, the shear force on B, N.
+    pub shear_force: Vec3,
+    /// initD, the overlap at which the interaction was made, m.
+    pub init_d: f64,
+    /// Whether the interaction exists (YADE erases it when un < initD).
+    pub real: bool,
 }
 
-/// The contact law: the frictional, never cohesive JCFpm interaction. Its
-/// history: `tangential` the shear force on B (N), `rolling.x` initD (m),
-/// `rolling.y` 1 while the interaction exists.
-impl Law for YadeJcfpm {
-    type State = ContactHistory;
+/// The contact law: the frictional, never cohesive JCFpm interaction.
+impl ContactLaw for YadeJcfpm {
+    type State = JcfpmContactState;
     const NAME: &'static str = "yade_jcfpm";
     const HISTORY: &'static [&'static str] = &[
-        "tangential: YADE's shearForce, the shear force on B, N",
-        "rolling.x: initD, the overlap at which the interaction was made, m",
-        "rolling.y: 1 while the interaction exists (YADE erases it when un < initD), else 0",
+        "shear_force: YADE's shearForce, the shear force on B, N",
+        "init_d: initD, the overlap at which the interaction was made, m",
+        "real: whether the interaction exists (YADE erases it when un < initD)",
     ];
+    const KINEMATICS: Kinematics = Kinematics::YadeScGeom;
 
-    /// Through the trait, without ScGeom's view: stored vectors are not
-    /// rotated. The engine calls [`YadeJcfpm::apply_with`] instead.
-    /// Out of line, so that the native laws' dispatch stays small.
+    /// One step with ScGeom's view `yade` of it (the identity where the
+    /// engine builds none).
     #[inline(never)]
-    fn apply(&self, kin: &PairKinematics, state: &mut ContactHistory) -> Response {
-        self.apply_with(kin, &YadeGeometry::IDENTITY, state)
-    }
-
-    fn report(&self, kin: &PairKinematics, state: &ContactHistory) -> Response {
-        let (init_d, real) = contact_slots(state);
-        self.reported(kin, state.tangential, init_d, real)
-    }
-}
-
-impl YadeJcfpm {
-    /// One step of the contact with ScGeom's view `yg` of it.
-    pub fn apply_with(&self, kin: &PairKinematics, yg: &YadeGeometry, state: &mut ContactHistory) -> Response {
-        let (mut init_d, real) = contact_slots(state);
+    fn apply(&self, kin: &PairKinematics, yade: &YadeGeometry, state: &mut JcfpmContactState) -> Response {
         let mut flags = YadeFlags {
-            real,
+            real: state.real,
             ..YadeFlags::default()
         };
-        let mut shear = state.tangential;
-        let r = self.step(kin, yg, &mut shear, &mut init_d, &mut flags);
-        state.tangential = shear;
-        state.rolling = Vec3::new(init_d, if flags.real { 1.0 } else { 0.0 }, 0.0);
+        let r = self.step(kin, yade, &mut state.shear_force, &mut state.init_d, &mut flags);
+        state.real = flags.real;
         r
+    }
+
+    fn report(&self, kin: &PairKinematics, state: &JcfpmContactState) -> Response {
+        self.reported(kin, state.shear_force, state.init_d, state.real)
+    }
+
+    fn stiffness(&self, kin: &PairKinematics) -> (f64, f64) {
+        YadeJcfpm::stiffness(self, kin)
+    }
+
+    fn strain_energy(&self, kin: &PairKinematics, state: &JcfpmContactState) -> f64 {
+        self.energy(kin, state.shear_force, state.init_d, state.real)
+    }
+
+    /// YADE erases the interaction at D < 0, while the spheres may still
+    /// overlap.
+    fn is_active(&self, _kin: &PairKinematics, state: &JcfpmContactState) -> bool {
+        state.real
     }
 }
 
@@ -298,55 +288,80 @@ impl YadeJcfpm {
 #[derive(Clone, Debug, PartialEq)]
 pub struct YadeJcfpmBond(pub YadeJcfpm);
 
-impl YadeJcfpmBond {
-    /// One step of the bond with ScGeom's view `yg` of it.
-    pub fn apply_with(&self, kin: &PairKinematics, yg: &YadeGeometry, state: &mut BondState) -> Response {
-        let mut shear = state.shear_force;
-        let mut init_d = state.yade.offset;
-        let mut flags = state.yade.flags;
-        let r = self.0.step(kin, yg, &mut shear, &mut init_d, &mut flags);
-        state.shear_force = shear;
-        state.yade.offset = init_d;
-        state.yade.flags = flags;
-        state.normal_force = -r.normal_force;
-        r
-    }
-
-    /// The state of the bond made at step 0: real, fresh, cohesive (the
-    /// scene refuses bonds between different `type`s, and strengths of 0).
-    pub fn init(&self, state: &mut BondState) {
-        state.yade = YadeHistory {
-            flags: YadeFlags {
-                real: true,
-                fresh: true,
-                cohesive: true,
-                made_cohesive: true,
-                fragile: true,
-            },
-            ..YadeHistory::default()
-        };
-    }
+/// The history of a JCFpm bond: YADE's phys of the interaction made
+/// cohesive at step 0.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct JcfpmBondState {
+    /// Minus the normal force YADE applies (tension positive), N.
+    pub normal_force: f64,
+    /// YADE's shearForce, the shear force on B, N.
+    pub shear_force: Vec3,
+    /// initD in `offset`, and the interaction's switches.
+    pub yade: YadeHistory,
 }
 
-impl Law for YadeJcfpmBond {
-    type State = BondState;
+impl BondLaw for YadeJcfpmBond {
+    type State = JcfpmBondState;
     const NAME: &'static str = "yade_jcfpm";
     const HISTORY: &'static [&'static str] = &[
         "shear_force: YADE's shearForce, the shear force on B, N",
         "yade.offset: initD, m",
         "yade.flags: the interaction exists / is fresh / is cohesive / was made cohesive",
     ];
+    const KINEMATICS: Kinematics = Kinematics::YadeScGeom;
+    const ACTS_WHEN_BROKEN: bool = true;
 
-    /// Through the trait, without ScGeom's view: stored vectors are not
-    /// rotated. The engine calls [`YadeJcfpmBond::apply_with`] instead.
-    /// Out of line, so that the native laws' dispatch stays small.
-    #[inline(never)]
-    fn apply(&self, kin: &PairKinematics, state: &mut BondState) -> Response {
-        self.apply_with(kin, &YadeGeometry::IDENTITY, state)
+    /// Real, fresh, cohesive (the scene refuses bonds between different
+    /// `type`s, and strengths of 0); the strengths are the law's.
+    fn new_state(&self, _distance: f64, _tensile: f64, _shear: f64) -> JcfpmBondState {
+        JcfpmBondState {
+            yade: YadeHistory {
+                flags: YadeFlags {
+                    real: true,
+                    fresh: true,
+                    cohesive: true,
+                    made_cohesive: true,
+                    fragile: true,
+                },
+                ..YadeHistory::default()
+            },
+            ..JcfpmBondState::default()
+        }
     }
 
-    fn report(&self, kin: &PairKinematics, state: &BondState) -> Response {
+    #[inline(never)]
+    fn apply(&self, kin: &PairKinematics, yade: &YadeGeometry, state: &mut JcfpmBondState) -> Response {
+        let r = self.0.step(
+            kin,
+            yade,
+            &mut state.shear_force,
+            &mut state.yade.offset,
+            &mut state.yade.flags,
+        );
+        state.normal_force = -r.normal_force;
+        r
+    }
+
+    fn report(&self, kin: &PairKinematics, state: &JcfpmBondState) -> Response {
         self.0
             .reported(kin, state.shear_force, state.yade.offset, state.yade.flags.real)
+    }
+
+    fn stiffness(&self, kin: &PairKinematics, _state: &JcfpmBondState, _intact: bool) -> (f64, f64, f64) {
+        let (kn, ks) = self.0.stiffness(kin);
+        (kn.max(ks), ks, 0.0)
+    }
+
+    fn strain_energy(&self, kin: &PairKinematics, state: &JcfpmBondState, _intact: bool) -> f64 {
+        self.0
+            .energy(kin, state.shear_force, state.yade.offset, state.yade.flags.real)
+    }
+
+    fn stored(&self, state: &JcfpmBondState) -> StoredForces {
+        StoredForces {
+            normal_force: state.normal_force,
+            shear_force: state.shear_force.norm(),
+            ..StoredForces::default()
+        }
     }
 }

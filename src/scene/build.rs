@@ -3,17 +3,16 @@
 
 use super::spec::*;
 use crate::Vec3;
-use crate::detect::{Bond, LawTable, NeighborList};
-use crate::engine::{MaterialPairs, Settings, Simulation};
+use crate::detect::{LawTable, NeighborList};
+use crate::engine::{MaterialPairs, NewBond, Settings, Simulation};
 use crate::error::SceneError;
 use crate::geometry::IncrementGeometry;
 use crate::integrate::{Integrator, LocalDamping};
 use crate::laws::liggghts_gran::Switches;
 use crate::laws::parallel_bond::BondElastic;
 use crate::laws::{
-    BondModel, BondState, ContactHistory, ContactModel, DingZhang, LiggghtsHertz, LiggghtsHooke, Linear,
-    NormalStressForShear, NormalUpdate, ParallelBond, YadeCohFrict, YadeFrict, YadeJcfpm, YadeJcfpmBond, yade_cohfrict,
-    yade_frict, yade_jcfpm,
+    BondModel, ContactModel, DingZhang, LiggghtsHertz, LiggghtsHooke, Linear, NormalStressForShear, NormalUpdate,
+    ParallelBond, YadeCohFrict, YadeFrict, YadeJcfpm, YadeJcfpmBond, yade_cohfrict, yade_frict, yade_jcfpm,
 };
 use crate::model::{DofMask, Material, MotionSegment, Particles, Schedule, Wall};
 use rand::{RngExt, SeedableRng};
@@ -1422,7 +1421,7 @@ impl Scene {
             }
         }
         let mut rng = rand_pcg::Pcg64::seed_from_u64(spec.seed);
-        let bonds: Vec<Bond> = bonded_pairs
+        let bonds: Vec<NewBond> = bonded_pairs
             .iter()
             .map(|&(a, b)| {
                 let (ma, mb) = (particles.material[a as usize], particles.material[b as usize]);
@@ -1432,9 +1431,7 @@ impl Scene {
                 let tensile = draw(ts, &mut rng);
                 let shear = draw(ss, &mut rng);
                 let model = &bond_laws[law as usize];
-                let mut state = BondState::new(delta.norm(), tensile, shear);
-                model.init_state(&mut state);
-                Bond {
+                NewBond {
                     a,
                     b,
                     law,
@@ -1445,11 +1442,10 @@ impl Scene {
                     } else {
                         table.sphere_law(ma, mb)
                     },
-                    intact: true,
-                    contact_excluded: false,
                     normal: delta.normalize(),
-                    bond: state,
-                    contact: ContactHistory::default(),
+                    distance: delta.norm(),
+                    tensile_strength: tensile,
+                    shear_strength: shear,
                 }
             })
             .collect();

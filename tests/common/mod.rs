@@ -14,6 +14,7 @@
 
 use bondlab::Vec3;
 use bondlab::engine::{BreakEvent, PairStatus, Simulation};
+use bondlab::laws::BondState;
 use bondlab::laws::FailureMode;
 use bondlab::scene::Scene;
 use std::f64::consts::PI;
@@ -343,7 +344,7 @@ pub fn run_to_break(sim: &mut Simulation, last: u64) -> u64 {
         if !sim.breaks.is_empty() {
             return sim.step;
         }
-        assert!(sim.bonds[0].intact, "bond broken without a break record");
+        assert!(sim.bond(0).intact, "bond broken without a break record");
     }
     panic!("no break within {last} steps");
 }
@@ -362,12 +363,12 @@ pub fn assert_break_record(e: &BreakEvent, step: u64, law: &str, mode: FailureMo
 /// After a break: the bond record is cleared and the pair reports `broken`.
 #[track_caller]
 pub fn assert_broken(sim: &Simulation) {
-    let bond = &sim.bonds[0];
-    assert!(!bond.intact);
-    assert_eq!(bond.bond.normal_force, 0.0);
-    assert_eq!(bond.bond.shear_force, Vec3::zeros());
-    assert_eq!(bond.bond.twist_moment, 0.0);
-    assert_eq!(bond.bond.bending_moment, Vec3::zeros());
+    assert!(!sim.bond(0).intact);
+    let bond = sim.bond_state::<BondState>(0).unwrap();
+    assert_eq!(bond.normal_force, 0.0);
+    assert_eq!(bond.shear_force, Vec3::zeros());
+    assert_eq!(bond.twist_moment, 0.0);
+    assert_eq!(bond.bending_moment, Vec3::zeros());
     assert_eq!(sim.pair_report(0, 1).0, PairStatus::Broken);
     assert_eq!(sim.broken_bonds, 1);
     assert_eq!(sim.breaks.len(), 1, "a broken bond must not break again");
