@@ -12,6 +12,7 @@ use crate::groups::{
 use crate::integrate::{self, Integrator, LocalDamping, OrientationUpdate};
 use crate::laws::{BondModel, ContactModel, Failure, FailureMode, Response, StoredForces};
 use crate::model::{DofMask, Material, Particles, Schedule, Wall};
+use crate::peers::{self, HookState, Hooks};
 
 /// Settings of the time integration.
 #[derive(Clone, Debug)]
@@ -179,6 +180,9 @@ pub struct Simulation {
     /// Total number of breaks.
     pub broken_bonds: usize,
     ready: bool,
+    /// The peers' hooks the settings ask for (none for a native scene),
+    /// made once when the simulation is assembled.
+    hooks: Hooks,
     /// Scratch for the ordered merge of the groups' loads.
     cursors: Vec<(usize, usize)>,
     /// Scratch for the failures of one computation: (bond index, group, failure).
@@ -253,6 +257,7 @@ impl Simulation {
                 nb.shear_strength,
             );
         }
+        let hooks = peers::hooks(&settings, &schedules);
         Self {
             particles,
             walls,
@@ -272,27 +277,30 @@ impl Simulation {
             breaks: Vec::new(),
             broken_bonds: 0,
             ready: false,
+            hooks,
             cursors: Vec::new(),
             failures: Vec::new(),
         }
     }
 
     /// Computes the forces at step 0 (no history is advanced: nothing has
-    /// moved yet). Called once; later calls do nothing.
+    /// moved yet, unless a peer's hook says otherwise). Called once; later
+    /// calls do nothing.
     pub fn initialize(&mut self) {
         if self.ready {
             return;
         }
         self.ready = true;
         self.ensure_neighbors();
-        if self.step == 0 {
-            let dt = self.settings.dt;
-            integrate::set_at_segment_starts(&mut self.particles, &self.schedules, 0.5 * dt, dt, true);
-            if self.settings.setup_at_steps.first() == Some(&0) {
-                integrate::prescribe(&mut self.particles, &self.schedules, 0.5 * dt);
-            }
-        }
-        self.compute_forces(self.settings.increment_at_setup);
+        let mut state = HookState {
+            step: self.step,
+            t_mid: self.time + 0.5 * self.settings.dt,
+            dt: self.settings.dt,
+            particles: &mut self.particles,
+            schedules: &self.schedules,
+        };
+        let advance = self.hooks.at_setup(&mut state);
+        self.compute_forces(advance);
     }
 
     /// Builds the neighbour list if it does not match the particles yet.
@@ -333,8 +341,8 @@ impl Simulation {
         }
     }
 
-    /// One time step, from step n to n+1. The stages, in order (after any
-    /// rebuild asked for at step n by `rebuild_at_steps`):
+    /// One time step, from step n to n+1. The stages, in order:
+    /// 0. the peers' hooks at the start of a step (a rebuild or a set-up they ask for);
     /// 1. kick (the whole step for leap-frog, half for Verlet) with the forces of step n;
     /// 2. prescribed velocities for the coming interval;
     /// 3. drift of particles and walls;
@@ -343,44 +351,16 @@ impl Simulation {
     /// 6. Verlet's second half kick.
     pub fn advance(&mut self) -> Result<(), RunError> {
         self.initialize();
-        // 0. a rebuild asked for at this step's positions
-        if self.settings.rebuild_at_steps.binary_search(&self.step).is_ok() {
-            self.rebuild_neighbors();
-        }
-        // 0'. velocities set on particles driven by mass, where a segment starts
-        let t_mid = self.time + 0.5 * self.settings.dt;
-        if self.step > 0 && self.schedules.iter().any(|s| s.set_at_segment_start) {
-            integrate::set_at_segment_starts(&mut self.particles, &self.schedules, t_mid, self.settings.dt, false);
-        }
-        // 0''. a peer's run set-up asked for at this step
-        if self.step > 0 && self.settings.setup_at_steps.binary_search(&self.step).is_ok() {
-            integrate::prescribe(&mut self.particles, &self.schedules, t_mid);
-            self.compute_forces(false);
-        }
-        let s = &self.settings;
-        let (dt, gravity, damping) = (s.dt, s.gravity, s.damping);
-        let verlet = s.integrator == Integrator::VelocityVerlet;
-
+        let dt = self.settings.dt;
+        let t_mid = self.time + 0.5 * dt;
+        // 0. hooks at the start of the step
+        self.step_start_hooks(t_mid);
         // 1. kick
-        let kick_arithmetic = s.kick_arithmetic;
-        let lammps_kick = verlet && kick_arithmetic != integrate::KickArithmetic::Bondlab;
-        if lammps_kick {
-            integrate::kick_lammps(&mut self.particles, dt, kick_arithmetic);
-        } else if verlet {
-            integrate::kick(&mut self.particles, gravity, damping, dt, 0.5, 0.0);
-        } else {
-            integrate::kick(&mut self.particles, gravity, damping, dt, 1.0, 0.5);
-        }
+        self.first_kick();
         // 2. prescribed motion, at the middle of the interval
         integrate::prescribe(&mut self.particles, &self.schedules, t_mid);
         // 3. drift
-        let bad = integrate::drift(&mut self.particles, dt, self.settings.orientation_update);
-        for wall in &mut self.walls {
-            wall.velocity = wall.schedule.at(t_mid).0;
-            wall.point += wall.velocity * dt;
-        }
-        self.step += 1;
-        self.time = self.step as f64 * dt;
+        let bad = self.drift(t_mid);
         if let Some(particle) = bad {
             return Err(RunError::NonFinite {
                 step: self.step,
@@ -395,12 +375,65 @@ impl Simulation {
         // 5. forces
         self.compute_forces(true);
         // 6. second half kick
-        if lammps_kick {
-            integrate::kick_lammps(&mut self.particles, dt, kick_arithmetic);
-        } else if verlet {
-            integrate::kick(&mut self.particles, gravity, damping, dt, 0.5, 0.5);
-        }
+        self.second_kick();
         Ok(())
+    }
+
+    /// Stage 0: what the peers' hooks do at the start of a step.
+    fn step_start_hooks(&mut self, t_mid: f64) {
+        let mut state = HookState {
+            step: self.step,
+            t_mid,
+            dt: self.settings.dt,
+            particles: &mut self.particles,
+            schedules: &self.schedules,
+        };
+        let actions = self.hooks.at_step_start(&mut state);
+        if actions.rebuild_neighbors {
+            self.rebuild_neighbors();
+        }
+        if actions.recompute_forces {
+            self.compute_forces(false);
+        }
+    }
+
+    /// Stage 1: the whole kick of leap-frog, or Verlet's first half.
+    fn first_kick(&mut self) {
+        let s = &self.settings;
+        match s.integrator {
+            Integrator::VelocityVerlet => {
+                if !self.hooks.half_kick(&mut self.particles, s.dt) {
+                    integrate::kick(&mut self.particles, s.gravity, s.damping, s.dt, 0.5, 0.0);
+                }
+            }
+            Integrator::LeapFrog => integrate::kick(&mut self.particles, s.gravity, s.damping, s.dt, 1.0, 0.5),
+        }
+    }
+
+    /// Stage 3: particles and walls move through the interval whose middle
+    /// is `t_mid`; the step count advances. Returns the first particle gone
+    /// non-finite, if any.
+    fn drift(&mut self, t_mid: f64) -> Option<usize> {
+        let dt = self.settings.dt;
+        let bad = self
+            .hooks
+            .drift(&mut self.particles, dt)
+            .unwrap_or_else(|| integrate::drift(&mut self.particles, dt));
+        for wall in &mut self.walls {
+            wall.velocity = wall.schedule.at(t_mid).0;
+            wall.point += wall.velocity * dt;
+        }
+        self.step += 1;
+        self.time = self.step as f64 * dt;
+        bad
+    }
+
+    /// Stage 6: Verlet's second half kick (nothing for leap-frog).
+    fn second_kick(&mut self) {
+        let s = &self.settings;
+        if s.integrator == Integrator::VelocityVerlet && !self.hooks.half_kick(&mut self.particles, s.dt) {
+            integrate::kick(&mut self.particles, s.gravity, s.damping, s.dt, 0.5, 0.5);
+        }
     }
 
     /// Resets and accumulates all forces and torques at the current positions.
@@ -412,15 +445,7 @@ impl Simulation {
             p.force[i] = g * p.mass[i];
             p.torque[i] = Vec3::zeros();
         }
-        if !self.settings.gravity_on_fixed_dofs {
-            for i in 0..p.len() {
-                for k in 0..3 {
-                    if p.fixed[i].translation(k) {
-                        p.force[i][k] = 0.0;
-                    }
-                }
-            }
-        }
+        self.hooks.after_force_reset(p);
         for w in &mut self.walls {
             w.force = Vec3::zeros();
         }

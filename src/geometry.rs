@@ -48,7 +48,7 @@ pub struct PairKinematics<'a> {
     pub dt: f64,
     /// The two bodies' own states (centres, velocities, spins and
     /// orientations), for the laws that mirror a peer's arithmetic from the
-    /// raw body data ([`crate::laws::ContactModel::reads_bodies`]): `None`
+    /// raw body data ([`crate::laws::Kinematics::RawBodies`]): `None`
     /// unless such a law asks for them; a reference, so that the other laws
     /// carry one word more.
     pub bodies: Option<&'a PairBodies>,

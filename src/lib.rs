@@ -22,6 +22,7 @@ pub mod integrate;
 pub mod lab;
 pub mod laws;
 pub mod model;
+pub mod peers;
 pub mod record;
 pub mod runner;
 pub mod scene;
