@@ -1,0 +1,143 @@
+//! The bonds: which pairs are bonded (`[bonds]`: none, by gap, or listed)
+//! and each bond's strengths, drawn from the law's distributions in the
+//! order of the pairs.
+
+use super::checks::{Everything, R, non_negative, particle_pair};
+use super::laws::Laws;
+use crate::detect::{Bond, LawTable, NeighborList};
+use crate::error::SceneError;
+use crate::laws::{BondState, ContactHistory};
+use crate::model::{Material, Particles};
+use crate::scene::spec::*;
+use rand::SeedableRng;
+use rand_distr::Distribution;
+
+/// The pairs `[bonds]` bonds, lower id first: by gap in the neighbour
+/// search's order, listed ones sorted.
+pub(super) fn bonded_pairs(
+    spec: &BondsSpec,
+    particles: &Particles,
+    materials: &[Material],
+    laws: &Laws,
+) -> R<Vec<(u32, u32)>> {
+    let n = particles.len();
+    let n_mat = laws.table.count;
+    let table = &laws.table;
+    let bond_laws = &laws.bond;
+    let gap = non_negative("bonds.gap_tolerance", spec.gap_tolerance)?;
+    let mut bonded_pairs: Vec<(u32, u32)> = Vec::new();
+    if spec.create != BondCreation::Listed && !spec.pairs.is_empty() {
+        return Err(SceneError::new(
+            "bonds.pairs",
+            "pairs are listed but bonds.create is not \"listed\"",
+        ));
+    }
+    match spec.create {
+        BondCreation::None => {}
+        BondCreation::Gap => {
+            if bond_laws.is_empty() {
+                return Err(SceneError::new(
+                    "bonds.create",
+                    "\"gap\" needs at least one [[bond_law]]",
+                ));
+            }
+            let mut probe = NeighborList::new(gap, n, &[]);
+            probe.rebuild(particles, &[], &Everything);
+            for c in &probe.pairs {
+                let (a, b) = (c.a as usize, c.b as usize);
+                let g =
+                    (particles.position[b] - particles.position[a]).norm() - particles.radius[a] - particles.radius[b];
+                if g <= gap
+                    && table.bond[particles.material[a] as usize * n_mat + particles.material[b] as usize].is_some()
+                {
+                    bonded_pairs.push((c.a, c.b));
+                }
+            }
+        }
+        BondCreation::Listed => {
+            for (i, p) in spec.pairs.iter().enumerate() {
+                let f = format!("bonds.pairs[{i}]");
+                let (p0, p1) = particle_pair(&f, *p, n, "a particle cannot be bonded to itself")?;
+                let (a, b) = (p0.min(p1), p0.max(p1));
+                let (ma, mb) = (
+                    particles.material[a as usize] as usize,
+                    particles.material[b as usize] as usize,
+                );
+                if table.bond[ma * n_mat + mb].is_none() {
+                    return Err(SceneError::new(
+                        &f,
+                        format!(
+                            "no bond law between materials \"{}\" and \"{}\"",
+                            materials[ma].name, materials[mb].name
+                        ),
+                    ));
+                }
+                if bonded_pairs.contains(&(a, b)) {
+                    return Err(SceneError::new(&f, format!("pair ({a}, {b}) is listed twice")));
+                }
+                bonded_pairs.push((a, b));
+            }
+            bonded_pairs.sort_unstable();
+        }
+    }
+    Ok(bonded_pairs)
+}
+
+/// A bond for each pair, its strengths drawn with `[bonds].seed`, pair
+/// after pair (tensile, then shear).
+pub(super) fn install_bonds(seed: u64, bonded_pairs: &[(u32, u32)], particles: &Particles, laws: &Laws) -> Vec<Bond> {
+    let n_mat = laws.table.count;
+    let table = &laws.table;
+    let bond_laws = &laws.bond;
+    let bond_strengths = &laws.strengths;
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    bonded_pairs
+        .iter()
+        .map(|&(a, b)| {
+            let (ma, mb) = (particles.material[a as usize], particles.material[b as usize]);
+            let law = table.bond[ma as usize * n_mat + mb as usize].expect("checked above");
+            let (ts, ss) = &bond_strengths[law as usize];
+            let delta = particles.position[b as usize] - particles.position[a as usize];
+            let tensile = draw(ts, &mut rng);
+            let shear = draw(ss, &mut rng);
+            let model = &bond_laws[law as usize];
+            let mut state = BondState::new(delta.norm(), tensile, shear);
+            model.init_state(&mut state);
+            Bond {
+                a,
+                b,
+                law,
+                // A YADE bond law is the pair's whole interaction, broken
+                // or not: no contact law acts in parallel.
+                contact_law: if model.acts_when_broken() {
+                    None
+                } else {
+                    table.sphere_law(ma, mb)
+                },
+                intact: true,
+                contact_excluded: false,
+                normal: delta.normalize(),
+                bond: state,
+                contact: ContactHistory::default(),
+            }
+        })
+        .collect()
+}
+
+/// Draws one strength; normal draws are truncated to positive values by
+/// drawing again.
+fn draw(s: &StrengthSpec, rng: &mut rand_pcg::Pcg64) -> f64 {
+    match s {
+        StrengthSpec::Value(v) => *v,
+        StrengthSpec::Normal(n) if n.std == 0.0 => n.mean,
+        StrengthSpec::Normal(n) => {
+            let d = rand_distr::Normal::new(n.mean, n.std).expect("validated: std finite and >= 0");
+            loop {
+                let v: f64 = d.sample(rng);
+                if v > 0.0 {
+                    return v;
+                }
+            }
+        }
+    }
+}
