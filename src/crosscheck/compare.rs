@@ -3,7 +3,6 @@
 //! own schema), recorded step by recorded step.
 
 use super::{Case, Replay, Tolerance, scene_for};
-use crate::scene::Scene;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
@@ -297,8 +296,8 @@ pub fn replay_scene(case: &Case, peer: &str, reference_dir: &Path, replay: Repla
         tolerance,
     } = replay;
     let last = compare_until.min(steps);
-    let built = Scene::parse(&scene)
-        .and_then(|s| s.build(false))
+    let built = scene
+        .build(false)
         .map_err(|e| format!("{}: the generated scene is refused: {e}", case.name))?;
     let mut sim = built.sim;
     let stem = reference_dir.join(peer).join(&case.name);

@@ -18,7 +18,14 @@
 //!   bond holds and at the step it breaks (`overlay_pair = false`).
 
 use super::case::Reader;
-use super::{Case, Replay, Tolerance, material_pairs, materials_by_density, motion_blocks, particle_blocks};
+use super::{
+    Case, Replay, Tolerance, empty_scene, listed_bonds, material_pair, material_pairs, material_specs,
+    materials_by_density, motion_specs, particle_specs,
+};
+use crate::scene::{
+    BondLawSpec, ContactLawSpec, IntegratorSpec, KickArithmeticSpec, NormalUpdateSpec, OrientationUpdateSpec, Scene,
+    SimulationSpec, StrengthSpec, TimeStepSpec,
+};
 
 /// 1e-9 is the issue's tolerance for single-contact histories. Here it is
 /// met with room: both laws are ported from LAMMPS's own arithmetic in
@@ -49,75 +56,73 @@ const SINGLE_CONTACT: Tolerance = Tolerance {
 /// The mass LAMMPS's generator gives a driven atom (scripts/crosscheck/peer_lammps.py).
 const DRIVEN_MASS: f64 = 1e23;
 
-/// The case's `[law]` keys that pass to bondlab's `lammps_granular` as they are.
-const GRANULAR_KEYS: [&str; 19] = [
-    "normal",
-    "normal_stiffness",
-    "young",
-    "poisson",
-    "damping",
-    "normal_damping",
-    "tangential",
-    "tangential_stiffness",
-    "tangential_damping",
-    "friction",
-    "rolling",
-    "rolling_stiffness",
-    "rolling_damping",
-    "rolling_friction",
-    "twisting",
-    "twisting_stiffness",
-    "twisting_damping",
-    "twisting_friction",
-    "limit_damping",
-];
+/// `lammps_granular` between `materials`, its keys the case's `[law]` keys
+/// one to one.
+fn granular_law(r: &Reader, materials: [String; 2]) -> Result<ContactLawSpec, String> {
+    let text = |k: &str| -> Result<String, String> { Ok(r.str_at(&["law", k])?.to_string()) };
+    let num = |k: &str| r.opt_num(&["law", k]);
+    Ok(ContactLawSpec::LammpsGranular {
+        materials,
+        normal: text("normal")?,
+        normal_stiffness: num("normal_stiffness")?,
+        young: num("young")?,
+        poisson: num("poisson")?,
+        damping: text("damping")?,
+        normal_damping: r.num_at(&["law", "normal_damping"])?,
+        tangential: text("tangential")?,
+        tangential_stiffness: num("tangential_stiffness")?,
+        tangential_damping: r.num_at(&["law", "tangential_damping"])?,
+        friction: r.num_at(&["law", "friction"])?,
+        rolling: r.opt_str(&["law", "rolling"])?.unwrap_or("none").to_string(),
+        rolling_stiffness: num("rolling_stiffness")?,
+        rolling_damping: num("rolling_damping")?,
+        rolling_friction: num("rolling_friction")?,
+        twisting: r.opt_str(&["law", "twisting"])?.unwrap_or("none").to_string(),
+        twisting_stiffness: num("twisting_stiffness")?,
+        twisting_damping: num("twisting_damping")?,
+        twisting_friction: num("twisting_friction")?,
+        limit_damping: r.opt_bool(&["law", "limit_damping"])?.unwrap_or(false),
+    })
+}
 
-/// The case's `[law]` keys that pass to bondlab's `lammps_bpm_rotational`.
-const BPM_KEYS: [&str; 13] = [
-    "kr",
-    "ks",
-    "kt",
-    "kb",
-    "fcr",
-    "fcs",
-    "tct",
-    "tcb",
-    "gamma_n",
-    "gamma_s",
-    "gamma_r",
-    "gamma_t",
-    "normalize",
-];
-
-/// `key = value` lines for the keys of `[law]` that are given, in TOML.
-fn pass_through(r: &Reader, keys: &[&str]) -> Result<String, String> {
-    let mut s = String::new();
-    for k in keys {
-        let Some(v) = r.get(&["law", k]) else { continue };
-        let text = match v {
-            toml::Value::String(x) => format!("{x:?}"),
-            toml::Value::Float(x) => format!("{x:e}"),
-            toml::Value::Integer(x) => format!("{:e}", *x as f64),
-            toml::Value::Boolean(b) => b.to_string(),
-            _ => return Err(r.bad(&format!("law.{k}"), "a string, number or boolean")),
-        };
-        s += &format!("{k} = {text}\n");
-    }
-    Ok(s)
+/// `lammps_bpm_rotational` between `materials`, its keys the case's
+/// `[law]` keys one to one.
+fn bpm_law(r: &Reader, materials: [String; 2]) -> Result<BondLawSpec, String> {
+    let num = |k: &str| r.num_at(&["law", k]);
+    let damping = |k: &str| -> Result<f64, String> { Ok(r.opt_num(&["law", k])?.unwrap_or(0.0)) };
+    Ok(BondLawSpec::LammpsBpmRotational {
+        materials,
+        kr: num("kr")?,
+        ks: num("ks")?,
+        kt: num("kt")?,
+        kb: num("kb")?,
+        fcr: num("fcr")?,
+        fcs: num("fcs")?,
+        tct: num("tct")?,
+        tcb: num("tcb")?,
+        gamma_n: damping("gamma_n")?,
+        gamma_s: damping("gamma_s")?,
+        gamma_r: damping("gamma_r")?,
+        gamma_t: damping("gamma_t")?,
+        smooth: r.opt_bool(&["law", "smooth"])?.unwrap_or(false),
+        normalize: r.opt_bool(&["law", "normalize"])?.unwrap_or(false),
+        // The case format has no `break`: LAMMPS's default, yes.
+        breaks: true,
+        overlay_pair: false,
+    })
 }
 
 /// The parts of a LAMMPS case's scene that do not depend on the law: the
 /// `[simulation]` table, materials and particles (the head), the motions,
 /// and the material pairs.
 struct Frame {
-    head: String,
-    motions: String,
+    scene: Scene,
     pairs: Vec<(usize, usize)>,
     steps: u64,
     every: u64,
 }
 
-fn frame(case: &Case, orientation_update: &str) -> Result<Frame, String> {
+fn frame(case: &Case, orientation_update: OrientationUpdateSpec) -> Result<Frame, String> {
     let r = case.reader();
     let dt = r.num_at(&["simulation", "dt"])?;
     let steps = r.total_steps()?;
@@ -141,33 +146,32 @@ fn frame(case: &Case, orientation_update: &str) -> Result<Frame, String> {
                 "absent for LAMMPS (every phase is a run)",
             ));
         }
-        starts.push(start.to_string());
+        starts.push(start);
         start += r.phase_steps(k, ph)?;
     }
-    let mut head = format!(
-        "[simulation]\nsteps = {steps}\ntime_step = {dt:e}\nallow_supercritical = true\n\
-         integrator = \"velocity_verlet\"\nkick_arithmetic = \"{}\"\nsetup_at_steps = [{}]\n\
-         orientation_update = \"{orientation_update}\"\n",
+    let mut scene = empty_scene(SimulationSpec {
+        steps: Some(steps),
+        time_step: TimeStepSpec::Fixed(dt),
+        allow_supercritical: true,
+        integrator: IntegratorSpec::VelocityVerlet,
         // fix nve/bpm/sphere (bpm/rotational, which tracks orientations) or fix nve/sphere
-        if orientation_update == "richardson" {
-            "lammps_bpm_sphere"
-        } else {
-            "lammps_sphere"
+        kick_arithmetic: match orientation_update {
+            OrientationUpdateSpec::Richardson => KickArithmeticSpec::LammpsBpmSphere,
+            OrientationUpdateSpec::Exact => KickArithmeticSpec::LammpsSphere,
         },
-        starts.join(", "),
-    );
+        setup_at_steps: starts,
+        orientation_update,
+        ..SimulationSpec::default()
+    });
     let (material_of, densities) = materials_by_density(&r)?;
-    for (k, rho) in densities.iter().enumerate() {
-        head += &format!("\n[[material]]\nname = \"m{k}\"\ndensity = {rho:e}\n");
-    }
-    head += &particle_blocks(&r, &material_of, |i| {
+    scene.material = material_specs(&densities);
+    scene.particle = particle_specs(&r, &material_of, |i| {
         Ok(([0.0; 3], r.phase_vector(0, &phases[0], "angular_velocity", i)?))
     })?;
     // LAMMPS's driven atoms: mass 1e23, velocities set at each run.
-    let motions = motion_blocks(&r, dt, &format!("mass = {DRIVEN_MASS:e}\n"))?;
+    scene.motion = motion_specs(&r, dt, Some(DRIVEN_MASS))?;
     Ok(Frame {
-        head,
-        motions,
+        scene,
         pairs: material_pairs(densities.len()),
         steps,
         every,
@@ -175,63 +179,82 @@ fn frame(case: &Case, orientation_update: &str) -> Result<Frame, String> {
 }
 
 /// `[bonds]` listing the case's bonded pairs.
-fn bonds_block(r: &Reader) -> Result<String, String> {
+fn bonds_spec(r: &Reader) -> Result<crate::scene::BondsSpec, String> {
     let listed = r.array_at(&["bonds", "pairs"])?;
-    let mut list = Vec::new();
+    let mut pairs = Vec::new();
     for (k, p) in listed.iter().enumerate() {
         let p = p
             .as_array()
             .filter(|p| p.len() == 2)
-            .and_then(|p| Some((p[0].as_integer()?, p[1].as_integer()?)))
+            .and_then(|p| Some([id(&p[0])?, id(&p[1])?]))
             .ok_or_else(|| r.bad(&format!("bonds.pairs[{k}]"), "a pair of particle ids"))?;
-        list.push(format!("[{}, {}]", p.0, p.1));
+        pairs.push(p);
     }
-    Ok(format!(
-        "\n[bonds]\ncreate = \"listed\"\npairs = [{}]\n",
-        list.join(", ")
-    ))
+    Ok(listed_bonds(pairs))
+}
+
+/// A particle id of the case.
+fn id(v: &toml::Value) -> Option<u32> {
+    v.as_integer().and_then(|i| u32::try_from(i).ok())
 }
 
 pub(super) fn scene(case: &Case) -> Result<Replay, String> {
     let r = case.reader();
     let bpm = case.law == "lammps_bpm_rotational";
     let Frame {
-        head,
-        motions,
+        mut scene,
         pairs,
         steps,
         every,
-    } = frame(case, if bpm { "richardson" } else { "exact" })?;
-    let mut s = head;
+    } = frame(
+        case,
+        if bpm {
+            OrientationUpdateSpec::Richardson
+        } else {
+            OrientationUpdateSpec::Exact
+        },
+    )?;
     if bpm {
-        let bond = pass_through(&r, &BPM_KEYS)?;
-        // The case format's default is `smooth no`; bondlab's (LAMMPS's) is yes.
-        let smooth = r.opt_bool(&["law", "smooth"])?.unwrap_or(false);
-        for (a, b) in &pairs {
-            s += &format!(
-                "\n[[bond_law]]\nmaterials = [\"m{a}\", \"m{b}\"]\nlaw = \"lammps_bpm_rotational\"\n{bond}smooth = {smooth}\n"
-            );
-            match r.opt_num(&["law", "contact_hooke_stiffness"])? {
-                None => s += &format!("\n[[contact_law]]\nmaterials = [\"m{a}\", \"m{b}\"]\nlaw = \"none\"\n"),
-                Some(k) => {
-                    s += &format!(
-                        "\n[[contact_law]]\nmaterials = [\"m{a}\", \"m{b}\"]\nlaw = \"lammps_granular\"\n\
-                         normal = \"hooke\"\nnormal_stiffness = {k:e}\ndamping = \"velocity\"\nnormal_damping = 0.0\n\
-                         tangential = \"linear_nohistory\"\ntangential_damping = 0.0\nfriction = 0.0\n"
-                    )
-                }
-            }
+        for &(a, b) in &pairs {
+            scene.bond_law.push(bpm_law(&r, material_pair(a, b))?);
+            scene
+                .contact_law
+                .push(match r.opt_num(&["law", "contact_hooke_stiffness"])? {
+                    None => ContactLawSpec::None {
+                        materials: material_pair(a, b),
+                    },
+                    Some(k) => ContactLawSpec::LammpsGranular {
+                        materials: material_pair(a, b),
+                        normal: "hooke".into(),
+                        normal_stiffness: Some(k),
+                        young: None,
+                        poisson: None,
+                        damping: "velocity".into(),
+                        normal_damping: 0.0,
+                        tangential: "linear_nohistory".into(),
+                        tangential_stiffness: None,
+                        tangential_damping: 0.0,
+                        friction: 0.0,
+                        rolling: "none".into(),
+                        rolling_stiffness: None,
+                        rolling_damping: None,
+                        rolling_friction: None,
+                        twisting: "none".into(),
+                        twisting_stiffness: None,
+                        twisting_damping: None,
+                        twisting_friction: None,
+                        limit_damping: false,
+                    },
+                });
         }
-        s += &bonds_block(&r)?;
+        scene.bonds = bonds_spec(&r)?;
     } else {
-        let law = pass_through(&r, &GRANULAR_KEYS)?;
-        for (a, b) in &pairs {
-            s += &format!("\n[[contact_law]]\nmaterials = [\"m{a}\", \"m{b}\"]\nlaw = \"lammps_granular\"\n{law}");
+        for &(a, b) in &pairs {
+            scene.contact_law.push(granular_law(&r, material_pair(a, b))?);
         }
     }
-    s += &motions;
     Ok(Replay {
-        scene: s,
+        scene,
         steps,
         compare_until: steps,
         every,
@@ -321,25 +344,28 @@ pub(super) fn scene_native(case: &Case, fit: BpmFit) -> Result<Replay, String> {
         why: NATIVE_WHY,
     };
     let Frame {
-        head,
-        motions,
+        mut scene,
         pairs,
         steps,
         every,
-    } = frame(case, "exact")?;
-    let mut s = head;
-    for (a, b) in &pairs {
-        s += &format!(
-            "\n[[bond_law]]\nmaterials = [\"m{a}\", \"m{b}\"]\nlaw = \"parallel_bond\"\nmodulus = {modulus:e}\n\
-             stiffness_ratio = {ratio:e}\nradius_multiplier = {lambda:e}\nnormal_update = \"absolute\"\n\
-             tensile_strength = 1e30\nshear_strength = 1e30\n\
-             \n[[contact_law]]\nmaterials = [\"m{a}\", \"m{b}\"]\nlaw = \"none\"\n"
-        );
+    } = frame(case, OrientationUpdateSpec::Exact)?;
+    for &(a, b) in &pairs {
+        scene.bond_law.push(BondLawSpec::ParallelBond {
+            materials: material_pair(a, b),
+            modulus,
+            stiffness_ratio: ratio,
+            radius_multiplier: lambda,
+            normal_update: NormalUpdateSpec::Absolute,
+            tensile_strength: StrengthSpec::Value(1e30),
+            shear_strength: StrengthSpec::Value(1e30),
+        });
+        scene.contact_law.push(ContactLawSpec::None {
+            materials: material_pair(a, b),
+        });
     }
-    s += &bonds_block(&r)?;
-    s += &motions;
+    scene.bonds = bonds_spec(&r)?;
     Ok(Replay {
-        scene: s,
+        scene,
         steps,
         compare_until: steps,
         every,

@@ -9,8 +9,10 @@
 //! parameters and switches one to one.
 
 use super::{
-    Case, Replay, Tolerance, material_pairs, materials_by_density, motion_blocks, particle_blocks, run_starts, v3,
+    Case, Replay, Tolerance, empty_scene, material_pair, material_pairs, material_specs, materials_by_density,
+    motion_specs, particle_specs, run_starts,
 };
+use crate::scene::{ContactLawSpec, IntegratorSpec, RollingSpec, SimulationSpec, TimeStepSpec};
 
 /// 1e-9 is the issue's tolerance for single-contact histories. LIGGGHTS's
 /// arithmetic is mirrored in formula and order but not operation by
@@ -30,7 +32,7 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
     let dt = r.num_at(&["simulation", "dt"])?;
     let steps = r.total_steps()?;
     let every = r.every()?;
-    let cohesion = match r.opt_str(&["law", "cohesion"])? {
+    let cohesion_energy_density = match r.opt_str(&["law", "cohesion"])? {
         Some("sjkr") => r.num_at(&["law", "cohesion_energy_density"])?,
         None => 0.0,
         Some(other) => {
@@ -40,18 +42,30 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
             ));
         }
     };
-    let mut options = String::new();
-    if let Some(model) = r.opt_str(&["law", "rolling"])? {
-        options += &format!(
-            "rolling = \"{model}\"\nrolling_friction = {:e}\n",
-            r.num_at(&["law", "rolling_friction"])?
-        );
-    }
-    for switch in ["limit_force", "tangential_damping", "kt_to_kn"] {
-        if let Some(on) = r.opt_bool(&["law", switch])? {
-            options += &format!("{switch} = {on}\n");
+    let (rolling, rolling_friction) = match r.opt_str(&["law", "rolling"])? {
+        None => (RollingSpec::None, 0.0),
+        Some(model) => {
+            let model = match model {
+                "none" => RollingSpec::None,
+                "epsd2" => RollingSpec::Epsd2,
+                "cdt" => RollingSpec::Cdt,
+                other => {
+                    return Err(r.bad(
+                        "law.rolling",
+                        &format!("\"epsd2\", \"cdt\" or absent (bondlab does not mirror {other})"),
+                    ));
+                }
+            };
+            (model, r.num_at(&["law", "rolling_friction"])?)
         }
-    }
+    };
+    let switch =
+        |key: &str, default: bool| -> Result<bool, String> { Ok(r.opt_bool(&["law", key])?.unwrap_or(default)) };
+    let (limit_force, tangential_damping, kt_to_kn) = (
+        switch("limit_force", false)?,
+        switch("tangential_damping", true)?,
+        switch("kt_to_kn", false)?,
+    );
     for unmirrored in ["torsion_torque", "tangential_reduce"] {
         if r.get(&["law", unmirrored]).is_some() {
             return Err(r.bad(&format!("law.{unmirrored}"), "absent: bondlab does not mirror it"));
@@ -66,47 +80,73 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
     }
     // The generators apply gravity to the free atoms only (`fix gravity` on
     // the group `free`): a driven atom's recorded force is its contacts'.
-    let rebuilds: Vec<String> = run_starts(&r)?.iter().map(u64::to_string).collect();
-    let mut s = format!(
-        "[simulation]\nsteps = {steps}\ntime_step = {dt:e}\nallow_supercritical = true\n\
-         integrator = \"velocity_verlet\"\nskin = {skin:e}\nrebuild_at_steps = [{}]\ngravity = {}\n\
-         gravity_on_fixed_dofs = false\n",
-        rebuilds.join(", "),
-        v3(gravity),
-        skin = r.num_at(&["law", "neighbor_skin"])?
-    );
+    let mut scene = empty_scene(SimulationSpec {
+        steps: Some(steps),
+        time_step: TimeStepSpec::Fixed(dt),
+        allow_supercritical: true,
+        integrator: IntegratorSpec::VelocityVerlet,
+        skin: Some(r.num_at(&["law", "neighbor_skin"])?),
+        rebuild_at_steps: run_starts(&r)?,
+        gravity,
+        gravity_on_fixed_dofs: false,
+        ..SimulationSpec::default()
+    });
     let (material_of, densities) = materials_by_density(&r)?;
-    for (k, rho) in densities.iter().enumerate() {
-        s += &format!("\n[[material]]\nname = \"m{k}\"\ndensity = {rho:e}\n");
-    }
+    scene.material = material_specs(&densities);
     // LIGGGHTS sets a driven atom's spin before each run, so the set-up
     // forces of step 0 already see the first phase's spin (its velocity
     // comes from `fix move`, only from step 1).
     let phases = r.phases()?;
-    s += &particle_blocks(&r, &material_of, |i| {
+    scene.particle = particle_specs(&r, &material_of, |i| {
         Ok(([0.0; 3], r.phase_vector(0, &phases[0], "angular_velocity", i)?))
     })?;
-    let family = case.law.as_str();
-    let mut law = format!(
-        "law = \"{family}\"\nyoung = {:e}\npoisson = {:e}\nrestitution = {:e}\nfriction = {:e}\n\
-         cohesion_energy_density = {cohesion:e}\n{options}",
+    let (young, poisson, restitution, friction) = (
         r.num_at(&["law", "young"])?,
         r.num_at(&["law", "poisson"])?,
         r.num_at(&["law", "restitution"])?,
         r.num_at(&["law", "friction"])?,
     );
-    if family == "liggghts_hooke" {
-        law += &format!(
-            "characteristic_velocity = {:e}\n",
-            r.num_at(&["law", "characteristic_velocity"])?
-        );
-    }
+    let law = |materials: [String; 2]| -> Result<ContactLawSpec, String> {
+        Ok(match case.law.as_str() {
+            "liggghts_hooke" => ContactLawSpec::LiggghtsHooke {
+                materials,
+                young,
+                poisson,
+                restitution,
+                friction,
+                characteristic_velocity: r.num_at(&["law", "characteristic_velocity"])?,
+                cohesion_energy_density,
+                rolling,
+                rolling_friction,
+                limit_force,
+                tangential_damping,
+                kt_to_kn,
+            },
+            _ => {
+                if r.get(&["law", "kt_to_kn"]).is_some() {
+                    return Err(r.bad("law.kt_to_kn", "absent: it is liggghts_hooke's"));
+                }
+                ContactLawSpec::LiggghtsHertz {
+                    materials,
+                    young,
+                    poisson,
+                    restitution,
+                    friction,
+                    cohesion_energy_density,
+                    rolling,
+                    rolling_friction,
+                    limit_force,
+                    tangential_damping,
+                }
+            }
+        })
+    };
     for (a, b) in material_pairs(densities.len()) {
-        s += &format!("\n[[contact_law]]\nmaterials = [\"m{a}\", \"m{b}\"]\n{law}");
+        scene.contact_law.push(law(material_pair(a, b))?);
     }
-    s += &motion_blocks(&r, dt, "")?;
+    scene.motion = motion_specs(&r, dt, None)?;
     Ok(Replay {
-        scene: s,
+        scene,
         steps,
         compare_until: steps,
         every,

@@ -19,13 +19,16 @@ pub use case::Case;
 pub use compare::{CurveAgreement, CurvePoint, FamilyError, Outcome, Sample, curve_agreement, replay, replay_scene};
 pub use lammps::BpmFit;
 
+use crate::scene::{
+    BondCreation, BondsSpec, MaterialSpec, MotionSpec, OutputSpec, ParticleSpec, Scene, SegmentSpec, SimulationSpec,
+};
 use case::Reader;
 
 /// A case as a bondlab scene, with what the comparison needs to know.
 #[derive(Clone, Debug)]
 pub struct Replay {
-    /// The scene file's text (TOML).
-    pub scene: String,
+    /// The scene, as [`Scene::parse`] would read it from a file.
+    pub scene: Scene,
     /// Steps to run.
     pub steps: u64,
     /// The last step compared (`steps` for the whole history): a mapping of
@@ -207,18 +210,62 @@ fn materials_by_density(r: &Reader) -> Result<(Vec<usize>, Vec<f64>), String> {
     Ok((of, densities))
 }
 
-fn v3(v: [f64; 3]) -> String {
-    format!("[{:e}, {:e}, {:e}]", v[0], v[1], v[2])
+/// A scene of `simulation` with nothing in it yet (no particle, law or
+/// motion; the default `[output]`, which the replay does not read).
+fn empty_scene(simulation: SimulationSpec) -> Scene {
+    Scene {
+        simulation,
+        material: Vec::new(),
+        particle: Vec::new(),
+        lattice: Vec::new(),
+        wall: Vec::new(),
+        contact_law: Vec::new(),
+        bond_law: Vec::new(),
+        bonds: BondsSpec::default(),
+        motion: Vec::new(),
+        output: OutputSpec::default(),
+    }
 }
 
-/// `[[particle]]` blocks. A free particle starts with its own velocity and
+/// The name of material `k` (`m0`, `m1`, ...).
+fn material_name(k: usize) -> String {
+    format!("m{k}")
+}
+
+/// The names of materials `a` and `b`, for a law between them.
+fn material_pair(a: usize, b: usize) -> [String; 2] {
+    [material_name(a), material_name(b)]
+}
+
+/// One material per density, named by [`material_name`].
+fn material_specs(densities: &[f64]) -> Vec<MaterialSpec> {
+    densities
+        .iter()
+        .enumerate()
+        .map(|(k, &density)| MaterialSpec {
+            name: material_name(k),
+            density,
+        })
+        .collect()
+}
+
+/// `[bonds]` listing `pairs`.
+fn listed_bonds(pairs: Vec<[u32; 2]>) -> BondsSpec {
+    BondsSpec {
+        create: BondCreation::Listed,
+        pairs,
+        ..BondsSpec::default()
+    }
+}
+
+/// The case's particles. A free particle starts with its own velocity and
 /// spin; a driven one with the velocity and spin `initial_motion(i)` gives.
-fn particle_blocks(
+fn particle_specs(
     r: &Reader,
     material_of: &[usize],
     initial_motion: impl Fn(usize) -> Result<([f64; 3], [f64; 3]), String>,
-) -> Result<String, String> {
-    let mut s = String::new();
+) -> Result<Vec<ParticleSpec>, String> {
+    let mut out = Vec::new();
     for (i, p) in r.particles()?.iter().enumerate() {
         let position = r.vec3(
             &format!("particle[{i}].position"),
@@ -229,7 +276,7 @@ fn particle_blocks(
             .get("radius")
             .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
             .ok_or_else(|| r.bad(&format!("particle[{i}].radius"), "a number"))?;
-        let (v, w) = if r.is_free(p) {
+        let (velocity, angular_velocity) = if r.is_free(p) {
             let get = |k: &str| match p.get(k) {
                 None => Ok([0.0; 3]),
                 Some(x) => r.vec3(&format!("particle[{i}].{k}"), x),
@@ -238,23 +285,24 @@ fn particle_blocks(
         } else {
             initial_motion(i)?
         };
-        s += &format!(
-            "\n[[particle]]\nposition = {}\nradius = {radius:e}\nmaterial = \"m{}\"\nvelocity = {}\nangular_velocity = {}\n",
-            v3(position),
-            material_of[i],
-            v3(v),
-            v3(w)
-        );
+        out.push(ParticleSpec {
+            position,
+            radius,
+            material: material_name(material_of[i]),
+            velocity,
+            angular_velocity,
+            fixed: None,
+        });
     }
-    Ok(s)
+    Ok(out)
 }
 
-/// One `[[motion]]` per driven particle: a segment per phase, of the
-/// phase's steps x dt, at the velocity and spin the phase prescribes.
-/// `extra` is added to each block (a driving option).
-fn motion_blocks(r: &Reader, dt: f64, extra: &str) -> Result<String, String> {
+/// One motion per driven particle: a segment per phase, of the phase's
+/// steps x dt, at the velocity and spin the phase prescribes; driven by
+/// `mass` when given (LAMMPS's heavy atoms).
+fn motion_specs(r: &Reader, dt: f64, mass: Option<f64>) -> Result<Vec<MotionSpec>, String> {
     let phases = r.phases()?;
-    let mut s = String::new();
+    let mut out = Vec::new();
     for (i, p) in r.particles()?.iter().enumerate() {
         if r.is_free(p) {
             continue;
@@ -262,19 +310,21 @@ fn motion_blocks(r: &Reader, dt: f64, extra: &str) -> Result<String, String> {
         let mut segments = Vec::new();
         for (k, ph) in phases.iter().enumerate() {
             let steps = r.phase_steps(k, ph)?;
-            segments.push(format!(
-                "{{ duration = {:e}, velocity = {}, angular_velocity = {} }}",
-                steps as f64 * dt,
-                v3(r.phase_vector(k, ph, "velocity", i)?),
-                v3(r.phase_vector(k, ph, "angular_velocity", i)?)
-            ));
+            segments.push(SegmentSpec {
+                duration: Some(steps as f64 * dt),
+                velocity: r.phase_vector(k, ph, "velocity", i)?,
+                angular_velocity: r.phase_vector(k, ph, "angular_velocity", i)?,
+            });
         }
-        s += &format!(
-            "\n[[motion]]\nparticles = [{i}]\n{extra}segments = [{}]\n",
-            segments.join(", ")
-        );
+        out.push(MotionSpec {
+            particles: vec![i as u32],
+            select: None,
+            dofs: None,
+            segments,
+            mass,
+        });
     }
-    Ok(s)
+    Ok(out)
 }
 
 /// The steps at which a phase that starts a new peer `run` begins (its

@@ -26,7 +26,13 @@
 //! law goes on acting on its broken bond): nothing else is needed for
 //! YADE's interaction life.
 
-use super::{Case, Replay, Tolerance, motion_blocks, particle_blocks, v3};
+use super::{
+    Case, Replay, Tolerance, empty_scene, listed_bonds, material_name, material_specs, motion_specs, particle_specs,
+};
+use crate::scene::{
+    BondLawSpec, BondsSpec, ContactLawSpec, IncrementGeometrySpec, IntegratorSpec, MohrCoulombStressSpec,
+    NormalUpdateSpec, PerMaterial, SimulationSpec, StrengthSpec, TimeStepSpec,
+};
 
 /// 1e-9 is the issue's tolerance for single-contact histories, and what is
 /// left below it is measured round-off, not a difference of law. The laws
@@ -52,8 +58,8 @@ const SINGLE_CONTACT: Tolerance = Tolerance {
 
 /// The material keys of each family, with YADE's defaults (`None`: required
 /// by the case file; caseio.py has checked it is there).
-fn material_keys(family: &str) -> &'static [(&'static str, Option<Fallback>)] {
-    use Fallback::*;
+fn material_keys(family: &str) -> &'static [(&'static str, Option<Value>)] {
+    use Value::*;
     match family {
         "yade_frict" => &[("young", None), ("poisson", None), ("friction_angle", None)],
         "yade_cohfrict" => &[
@@ -82,36 +88,46 @@ fn material_keys(family: &str) -> &'static [(&'static str, Option<Fallback>)] {
     }
 }
 
-#[derive(Clone, Copy)]
-enum Fallback {
+/// A YADE material value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Value {
     Num(f64),
     Bool(bool),
     Int(i64),
 }
 
-/// A material value of particle 0 and particle 1, as TOML text.
-fn per_material(r: &super::case::Reader, key: &str, default: Option<Fallback>) -> Result<(String, String), String> {
-    let text = |v: &toml::Value, k: &str| -> Result<String, String> {
+/// A material value of particle 0 and particle 1 (`default` when the case
+/// leaves it out; particle 1's is particle 0's unless `[law.particle_1]`
+/// gives it).
+fn per_material(r: &super::case::Reader, key: &str, default: Option<Value>) -> Result<[Value; 2], String> {
+    let value = |v: &toml::Value, k: &str| -> Result<Value, String> {
         match v {
-            toml::Value::Float(x) => Ok(format!("{x:e}")),
-            toml::Value::Integer(i) if key == "type" => Ok(i.to_string()),
-            toml::Value::Integer(i) => Ok(format!("{:e}", *i as f64)),
-            toml::Value::Boolean(b) => Ok(b.to_string()),
+            toml::Value::Float(x) => Ok(Value::Num(*x)),
+            toml::Value::Integer(i) if key == "type" => Ok(Value::Int(*i)),
+            toml::Value::Integer(i) => Ok(Value::Num(*i as f64)),
+            toml::Value::Boolean(b) => Ok(Value::Bool(*b)),
             _ => Err(r.bad(k, "a number or a boolean")),
         }
     };
     let p0 = match (r.get(&["law", key]), default) {
-        (Some(v), _) => text(v, &format!("law.{key}"))?,
-        (None, Some(Fallback::Num(x))) => format!("{x:e}"),
-        (None, Some(Fallback::Bool(b))) => b.to_string(),
-        (None, Some(Fallback::Int(i))) => i.to_string(),
+        (Some(v), _) => value(v, &format!("law.{key}"))?,
+        (None, Some(d)) => d,
         (None, None) => return Err(r.bad(&format!("law.{key}"), "given")),
     };
     let p1 = match r.get(&["law", "particle_1", key]) {
-        Some(v) => text(v, &format!("law.particle_1.{key}"))?,
-        None => p0.clone(),
+        Some(v) => value(v, &format!("law.particle_1.{key}"))?,
+        None => p0,
     };
-    Ok((p0, p1))
+    Ok([p0, p1])
+}
+
+/// One value for both materials when they agree, else one each.
+fn both_or_each<T: Copy + PartialEq>(v: [T; 2]) -> PerMaterial<T> {
+    if v[0] == v[1] {
+        PerMaterial::Both(v[0])
+    } else {
+        PerMaterial::Each(v)
+    }
 }
 
 pub(super) fn scene(case: &Case) -> Result<Replay, String> {
@@ -176,9 +192,9 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
     let damping = r.opt_num(&["simulation", "local_damping"])?.unwrap_or(0.0);
     let damp_gravity = r.opt_bool(&["simulation", "damp_gravity"])?.unwrap_or(true);
     let geometry = if r.opt_bool(&["law", "avoid_granular_ratcheting"])?.unwrap_or(true) {
-        "yade_scgeom"
+        IncrementGeometrySpec::YadeScgeom
     } else {
-        "yade_scgeom_contact_point"
+        IncrementGeometrySpec::YadeScgeomContactPoint
     };
     let particles = r.particles()?;
     if particles.len() < 2 {
@@ -209,35 +225,41 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
             }
         }
     }
-    let bond_pairs = match r.get(&["bonds", "pairs"]).and_then(|p| p.as_array()) {
-        None => String::new(),
+    let bond_pairs: Option<BondsSpec> = match r.get(&["bonds", "pairs"]).and_then(|p| p.as_array()) {
+        None => None,
         Some(pairs) => {
             let mut listed = Vec::new();
             for (k, pair) in pairs.iter().enumerate() {
-                let ids: Option<Vec<i64>> = pair
-                    .as_array()
-                    .map(|a| a.iter().filter_map(|x| x.as_integer()).collect());
+                let ids: Option<Vec<u32>> = pair.as_array().map(|a| {
+                    a.iter()
+                        .filter_map(|x| x.as_integer().and_then(|i| u32::try_from(i).ok()))
+                        .collect()
+                });
                 match ids.as_deref() {
-                    Some(&[a, b]) => listed.push(format!("[{a}, {b}]")),
+                    Some(&[a, b]) => listed.push([a, b]),
                     _ => return Err(r.bad(&format!("bonds.pairs[{k}]"), "a pair of particle ids")),
                 }
             }
-            format!("\n[bonds]\ncreate = \"listed\"\npairs = [{}]\n", listed.join(", "))
+            Some(listed_bonds(listed))
         }
     };
 
-    let mut s = format!(
-        "[simulation]\nsteps = {steps}\ntime_step = {dt:e}\nallow_supercritical = true\n\
-         integrator = \"leapfrog\"\nincrement_geometry = \"{geometry}\"\nincrement_at_setup = true\n\
-         gravity_on_fixed_dofs = false\n\
-         gravity = {}\nlocal_damping = {damping:e}\ndamp_gravity = {damp_gravity}\n",
-        v3(gravity)
-    );
-    for (k, rho) in densities.iter().enumerate().take(if own { 2 } else { 1 }) {
-        s += &format!("\n[[material]]\nname = \"m{k}\"\ndensity = {rho:e}\n");
-    }
+    let mut scene = empty_scene(SimulationSpec {
+        steps: Some(steps),
+        time_step: TimeStepSpec::Fixed(dt),
+        allow_supercritical: true,
+        integrator: IntegratorSpec::Leapfrog,
+        increment_geometry: geometry,
+        increment_at_setup: true,
+        gravity_on_fixed_dofs: false,
+        gravity,
+        local_damping: damping,
+        damp_gravity,
+        ..SimulationSpec::default()
+    });
+    scene.material = material_specs(&densities[..if own { 2 } else { 1 }]);
     let phases = r.phases()?;
-    s += &particle_blocks(&r, &material_of, |i| {
+    scene.particle = particle_specs(&r, &material_of, |i| {
         Ok((
             r.phase_vector(0, &phases[0], "velocity", i)?,
             r.phase_vector(0, &phases[0], "angular_velocity", i)?,
@@ -249,25 +271,30 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
     for &(key, default) in material_keys(family) {
         values.insert(key, per_material(&r, key, default)?);
     }
-    let pair = |key: &str| {
-        let (a, b) = &values[key];
-        if a == b {
-            format!("{key} = {a}\n")
-        } else {
-            format!("{key} = [{a}, {b}]\n")
+    let number = |key: &str| -> Result<[f64; 2], String> {
+        match values[key] {
+            [Value::Num(a), Value::Num(b)] => Ok([a, b]),
+            _ => Err(r.bad(&format!("law.{key}"), "a number")),
         }
     };
-    let materials = format!("materials = [\"m0\", \"m{}\"]\n", material_of[1]);
-    let elastic = pair("young") + &pair("poisson") + &pair("friction_angle");
+    let boolean = |key: &str| -> Result<[bool; 2], String> {
+        match values[key] {
+            [Value::Bool(a), Value::Bool(b)] => Ok([a, b]),
+            _ => Err(r.bad(&format!("law.{key}"), "true or false")),
+        }
+    };
+    let integer = |key: &str| -> Result<[i64; 2], String> {
+        match values[key] {
+            [Value::Int(a), Value::Int(b)] => Ok([a, b]),
+            _ => Err(r.bad(&format!("law.{key}"), "an integer")),
+        }
+    };
+    let pair = |key: &str| number(key).map(both_or_each);
+    let materials = || [material_name(0), material_name(material_of[1])];
     let listed = !r
         .get(&["bonds", "pairs"])
         .and_then(|p| p.as_array())
         .is_none_or(|a| a.is_empty());
-    let number = |key: &str| -> Result<[f64; 2], String> {
-        let (a, b) = &values[key];
-        let parse = |t: &str| t.parse::<f64>().map_err(|_| r.bad(&format!("law.{key}"), "a number"));
-        Ok([parse(a)?, parse(b)?])
-    };
     let radii = [num(&particles[0], 0, "radius")?, num(&particles[1], 1, "radius")?];
     if native {
         if !listed {
@@ -276,22 +303,25 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
         let (kn, ks) = yade_stiffness(number("young")?, number("poisson")?, radii);
         let min_r = radii[0].min(radii[1]);
         let min = |key: &str| -> Result<f64, String> { number(key).map(|v| v[0].min(v[1])) };
-        s += &format!("\n[[contact_law]]\nlaw = \"none\"\n{materials}");
+        scene.contact_law.push(ContactLawSpec::None { materials: materials() });
         match family {
             "yade_jcfpm" => {
                 // A = pi min(R)^2 (lambda = 1); k_n A = YADE's k_n, k_s A its k_s.
                 let area = std::f64::consts::PI * min_r * min_r;
-                s += &format!(
-                    "\n[[bond_law]]\nlaw = \"ding_zhang\"\n{materials}modulus = {:e}\nstiffness_ratio = {:e}\n\
-                     radius_multiplier = 1.0\nnormal_update = \"absolute\"\ntensile_strength = {:e}\n\
-                     cohesion = {:e}\nfriction_angle_deg = {:e}\nbeta_n = 0.0\nbeta_s = 0.0\n\
-                     mohr_coulomb_stress = \"mean\"\ntension_cap = false\n",
-                    kn * (radii[0] + radii[1]) / area,
-                    kn / ks,
-                    min("tensile_strength")?,
-                    min("cohesion")?,
-                    min("friction_angle")?.to_degrees(),
-                );
+                scene.bond_law.push(BondLawSpec::DingZhang {
+                    materials: materials(),
+                    modulus: kn * (radii[0] + radii[1]) / area,
+                    stiffness_ratio: kn / ks,
+                    radius_multiplier: 1.0,
+                    normal_update: NormalUpdateSpec::Absolute,
+                    tensile_strength: StrengthSpec::Value(min("tensile_strength")?),
+                    cohesion: StrengthSpec::Value(min("cohesion")?),
+                    friction_angle_deg: min("friction_angle")?.to_degrees(),
+                    beta_n: 0.0,
+                    beta_s: 0.0,
+                    mohr_coulomb_stress: MohrCoulombStressSpec::Mean,
+                    tension_cap: false,
+                });
             }
             "yade_cohfrict" => {
                 // k_n I = k_r fixes the section: I = A R_b^2 / 4, so
@@ -317,23 +347,24 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
                 // increment_at_setup they take iteration 0's increment, which
                 // CohFrict's total-form moments (from orientations) do not.
                 if !r.opt_bool(&["law", "incremental_form"])?.unwrap_or(false) {
-                    s = s.replace("increment_at_setup = true", "increment_at_setup = false");
+                    scene.simulation.increment_at_setup = false;
                 }
-                s += &format!(
-                    "\n[[bond_law]]\nlaw = \"parallel_bond\"\n{materials}modulus = {:e}\nstiffness_ratio = {:e}\n\
-                     radius_multiplier = {:e}\nnormal_update = \"absolute\"\n\
-                     tensile_strength = 1e30\nshear_strength = 1e30\n",
-                    kn * (radii[0] + radii[1]) / area,
-                    kn / ks,
-                    rb / min_r,
-                );
+                scene.bond_law.push(BondLawSpec::ParallelBond {
+                    materials: materials(),
+                    modulus: kn * (radii[0] + radii[1]) / area,
+                    stiffness_ratio: kn / ks,
+                    radius_multiplier: rb / min_r,
+                    normal_update: NormalUpdateSpec::Absolute,
+                    tensile_strength: StrengthSpec::Value(1e30),
+                    shear_strength: StrengthSpec::Value(1e30),
+                });
             }
             _ => return Err(r.bad("case.law", "yade_jcfpm or yade_cohfrict for a native mapping")),
         }
-        s += "\n[bonds]\ncreate = \"listed\"\npairs = [[0, 1]]\n";
-        s += &motion_blocks(&r, dt, "")?;
+        scene.bonds = listed_bonds(vec![[0, 1]]);
+        scene.motion = motion_specs(&r, dt, None)?;
         return Ok(Replay {
-            scene: s,
+            scene,
             steps,
             compare_until: steps,
             every,
@@ -345,7 +376,12 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
             if listed {
                 return Err(r.bad("bonds.pairs", "empty for yade_frict (a contact law)"));
             }
-            s += &format!("\n[[contact_law]]\nlaw = \"yade_frict\"\n{materials}{elastic}");
+            scene.contact_law.push(ContactLawSpec::YadeFrict {
+                materials: materials(),
+                young: pair("young")?,
+                poisson: pair("poisson")?,
+                friction_angle: pair("friction_angle")?,
+            });
         }
         "yade_cohfrict" => {
             if !listed {
@@ -354,38 +390,38 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
                     "[[0, 1]] for yade_cohfrict (bondlab mirrors its bond only)",
                 ));
             }
-            if values["is_cohesive"] != ("true".into(), "true".into()) {
+            if values["is_cohesive"] != [Value::Bool(true); 2] {
                 return Err(r.bad(
                     "law.is_cohesive",
                     "true for both materials: bondlab mirrors CohFrict's bond, not its frictional contact",
                 ));
             }
-            s += &format!("\n[[contact_law]]\nlaw = \"none\"\n{materials}");
-            s += &format!("\n[[bond_law]]\nlaw = \"yade_cohfrict\"\n{materials}{elastic}");
-            for key in [
-                "normal_cohesion",
-                "shear_cohesion",
-                "alpha_kr",
-                "alpha_ktw",
-                "eta_roll",
-                "eta_twist",
-                "fragile",
-                "moment_rotation_law",
-            ] {
-                s += &pair(key);
+            scene.contact_law.push(ContactLawSpec::None { materials: materials() });
+            scene.bond_law.push(BondLawSpec::YadeCohfrict {
+                materials: materials(),
+                young: pair("young")?,
+                poisson: pair("poisson")?,
+                friction_angle: pair("friction_angle")?,
+                normal_cohesion: pair("normal_cohesion")?,
+                shear_cohesion: pair("shear_cohesion")?,
+                alpha_kr: pair("alpha_kr")?,
+                alpha_ktw: pair("alpha_ktw")?,
+                eta_roll: pair("eta_roll")?,
+                eta_twist: pair("eta_twist")?,
+                fragile: both_or_each(boolean("fragile")?),
+                moment_rotation_law: both_or_each(boolean("moment_rotation_law")?),
+                incremental_form: r.opt_bool(&["law", "incremental_form"])?.unwrap_or(false),
+                unp_max: r.opt_num(&["law", "unp_max"])?.unwrap_or(0.0),
+            });
+            if let Some(bonds) = bond_pairs {
+                scene.bonds = bonds;
             }
-            s += &format!(
-                "incremental_form = {}\nunp_max = {:e}\n",
-                r.opt_bool(&["law", "incremental_form"])?.unwrap_or(false),
-                r.opt_num(&["law", "unp_max"])?.unwrap_or(0.0)
-            );
-            s += &bond_pairs;
         }
         _ => {
             // JCFpm makes cohesive only the interactions real at iteration 0
             // between equal types with some strength: the bond. Any other is
             // the contact law's.
-            let (t0, t1) = &values["type"];
+            let types = integer("type")?;
             let strong = number("tensile_strength")?.iter().fold(f64::INFINITY, |m, &x| m.min(x)) > 0.0
                 || number("cohesion")?.iter().fold(f64::INFINITY, |m, &x| m.min(x)) > 0.0;
             let position = |i: usize| -> Result<[f64; 3], String> {
@@ -399,8 +435,25 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
             // createInteraction (listed) makes it at any distance; the
             // collider only when touching.
             let made_at_0 = listed || (radii[0] + radii[1]).powi(2) - d2 >= 0.0;
-            let residual = pair("residual_friction_angle");
-            s += &format!("\n[[contact_law]]\nlaw = \"yade_jcfpm\"\n{materials}{elastic}{residual}");
+            scene.contact_law.push(ContactLawSpec::YadeJcfpm {
+                materials: materials(),
+                young: pair("young")?,
+                poisson: pair("poisson")?,
+                friction_angle: pair("friction_angle")?,
+                residual_friction_angle: pair("residual_friction_angle")?,
+            });
+            let bond_law = || -> Result<BondLawSpec, String> {
+                Ok(BondLawSpec::YadeJcfpm {
+                    materials: materials(),
+                    young: pair("young")?,
+                    poisson: pair("poisson")?,
+                    friction_angle: pair("friction_angle")?,
+                    residual_friction_angle: pair("residual_friction_angle")?,
+                    tensile_strength: pair("tensile_strength")?,
+                    cohesion: pair("cohesion")?,
+                    material_type: both_or_each(types),
+                })
+            };
             if particles.len() > 2 {
                 // An assembly (a specimen): the listed pairs are the bonds.
                 // YADE's collider also makes every pair touching at
@@ -413,21 +466,13 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
                     ));
                 }
                 jcfpm_touching_pairs_are_listed(&r, particles)?;
-                s += &format!(
-                    "\n[[bond_law]]\nlaw = \"yade_jcfpm\"\n{materials}{elastic}{residual}{}{}{}",
-                    pair("tensile_strength"),
-                    pair("cohesion"),
-                    pair("type")
-                );
-                s += &bond_pairs;
-            } else if made_at_0 && t0 == t1 && strong {
-                s += &format!(
-                    "\n[[bond_law]]\nlaw = \"yade_jcfpm\"\n{materials}{elastic}{residual}{}{}{}",
-                    pair("tensile_strength"),
-                    pair("cohesion"),
-                    pair("type")
-                );
-                s += "\n[bonds]\ncreate = \"listed\"\npairs = [[0, 1]]\n";
+                scene.bond_law.push(bond_law()?);
+                if let Some(bonds) = bond_pairs {
+                    scene.bonds = bonds;
+                }
+            } else if made_at_0 && types[0] == types[1] && strong {
+                scene.bond_law.push(bond_law()?);
+                scene.bonds = listed_bonds(vec![[0, 1]]);
             } else if listed && (radii[0] + radii[1]).powi(2) - d2 < 0.0 {
                 return Err(r.bad(
                     "bonds.pairs",
@@ -436,9 +481,9 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
             }
         }
     }
-    s += &motion_blocks(&r, dt, "")?;
+    scene.motion = motion_specs(&r, dt, None)?;
     Ok(Replay {
-        scene: s,
+        scene,
         steps,
         compare_until: steps,
         every,

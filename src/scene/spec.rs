@@ -38,76 +38,81 @@ pub struct Scene {
     pub output: OutputSpec,
 }
 
-/// `[simulation]`.
+/// `[simulation]`. A key left out takes its value from
+/// [`SimulationSpec::default`], the one place the defaults are written.
 #[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct SimulationSpec {
     /// Number of steps (give this or `duration`).
     pub steps: Option<u64>,
     /// Simulated time, s (give this or `steps`).
     pub duration: Option<f64>,
     /// Time step, s, or "auto".
-    #[serde(default)]
     pub time_step: TimeStepSpec,
     /// Fraction of the critical estimate used by "auto".
-    #[serde(default = "default_safety")]
     pub safety_factor: f64,
     /// Accept a fixed time step above the critical estimate.
-    #[serde(default)]
     pub allow_supercritical: bool,
     /// "velocity_verlet" (default) or "leapfrog".
-    #[serde(default)]
     pub integrator: IntegratorSpec,
     /// Gravitational acceleration, m/s^2.
-    #[serde(default)]
     pub gravity: [f64; 3],
     /// Local damping coefficient in [0, 1).
-    #[serde(default)]
     pub local_damping: f64,
     /// Whether local damping acts on gravity too.
-    #[serde(default = "yes")]
     pub damp_gravity: bool,
     /// Where the increments of a step are measured: "current" (default),
     /// "midstep", "yade_scgeom" or "yade_scgeom_contact_point".
-    #[serde(default)]
     pub increment_geometry: IncrementGeometrySpec,
     /// The forces of step 0 advance the histories by one increment from the
     /// velocities at step 0 (YADE's iteration 0).
-    #[serde(default)]
     pub increment_at_setup: bool,
     /// Whether gravity enters the force of fixed degrees of freedom (YADE:
     /// no).
-    #[serde(default = "yes")]
     pub gravity_on_fixed_dofs: bool,
     /// Steps at whose positions the neighbour list is rebuilt whatever the
     /// skin says (LIGGGHTS rebuilds at every `run` set-up).
-    #[serde(default)]
     pub rebuild_at_steps: Vec<u64>,
     /// Steps at which a peer's `run` set-up is mirrored (LAMMPS: velocities
     /// set, forces recomputed without advancing histories).
-    #[serde(default)]
     pub setup_at_steps: Vec<u64>,
     /// How orientations follow the spin: "exact" (default) or "richardson".
-    #[serde(default)]
     pub orientation_update: OrientationUpdateSpec,
     /// The arithmetic of the velocity-Verlet kicks: "bondlab" (default),
     /// "lammps_sphere" or "lammps_bpm_sphere".
-    #[serde(default)]
     pub kick_arithmetic: KickArithmeticSpec,
     /// Neighbour-list skin, m (default: 0.2 times the smallest radius).
     pub skin: Option<f64>,
     /// Largest overlap allowed between generated particles, as a fraction of
     /// the smaller radius.
-    #[serde(default = "default_overlap")]
     pub max_initial_overlap: f64,
 }
 
-fn default_safety() -> f64 {
-    0.8
+impl Default for SimulationSpec {
+    fn default() -> Self {
+        SimulationSpec {
+            steps: None,
+            duration: None,
+            time_step: TimeStepSpec::default(),
+            safety_factor: 0.8,
+            allow_supercritical: false,
+            integrator: IntegratorSpec::default(),
+            gravity: [0.0; 3],
+            local_damping: 0.0,
+            damp_gravity: true,
+            increment_geometry: IncrementGeometrySpec::default(),
+            increment_at_setup: false,
+            gravity_on_fixed_dofs: true,
+            rebuild_at_steps: Vec::new(),
+            setup_at_steps: Vec::new(),
+            orientation_update: OrientationUpdateSpec::default(),
+            kick_arithmetic: KickArithmeticSpec::default(),
+            skin: None,
+            max_initial_overlap: 1e-6,
+        }
+    }
 }
-fn default_overlap() -> f64 {
-    1e-6
-}
+
 fn yes() -> bool {
     true
 }
