@@ -4,10 +4,18 @@ The format is documented key by key in docs/crosscheck.md. load(path)
 returns a Case: the validated tables with every default filled in. Every
 error names the file and the key, and unknown keys are refused (as bondlab's
 own scene reader does), so a misspelt key never passes silently.
+
+This file is the one source of the case format's defaults (the tables
+below). The Rust reader (src/crosscheck/case.rs) fills the keys a case
+leaves out from scripts/crosscheck/case_defaults.json, which
+`python3 scripts/crosscheck/caseio.py --write-defaults` writes from them;
+`cargo test --test case_defaults` fails when the two differ.
 """
 import hashlib
+import json
 import math
 import os
+import sys
 import tomllib
 
 PEERS = ("yade", "liggghts", "lammps")
@@ -84,6 +92,15 @@ LAW_KEYS = {
         "contact_hooke_stiffness": (NUM, None),
     },
 }
+# Defaults of the other tables: key -> value.
+SIMULATION_DEFAULTS = {"gravity": [0.0, 0.0, 0.0], "local_damping": 0.0, "damp_gravity": True}
+PARTICLE_DEFAULTS = {"motion": "driven", "velocity": [0.0, 0.0, 0.0], "angular_velocity": [0.0, 0.0, 0.0]}
+# A phase's velocity and angular_velocity tables name the particles they drive; a driven particle not named gets
+# PHASE_UNNAMED_PARTICLE.
+PHASE_DEFAULTS = {"velocity": {}, "angular_velocity": {}, "continue_run": False}
+PHASE_UNNAMED_PARTICLE = [0.0, 0.0, 0.0]
+OUTPUT_DEFAULTS = {"every": 1, "particles": "all", "pairs": "all"}
+
 # YADE material keys that [law.particle_1] may override (the material of particle 1)
 YADE_MATERIAL_KEYS = ("young", "poisson", "friction_angle", "normal_cohesion", "shear_cohesion", "alpha_kr",
                       "alpha_ktw", "eta_roll", "eta_twist", "fragile", "is_cohesive", "moment_rotation_law",
@@ -246,9 +263,9 @@ def load(path):
     if "dt" not in sim:
         _err(path, "simulation.dt", "required")
     c.dt = _num(path, "simulation.dt", sim["dt"], lo=0.0, lo_open=True)
-    c.gravity = _vec(path, "simulation.gravity", sim.get("gravity", [0.0, 0.0, 0.0]))
-    c.local_damping = _num(path, "simulation.local_damping", sim.get("local_damping", 0.0), lo=0.0, hi=0.999)
-    c.damp_gravity = _kind(path, "simulation.damp_gravity", BOOL, sim.get("damp_gravity", True))
+    c.gravity = _vec(path, "simulation.gravity", sim.get("gravity", SIMULATION_DEFAULTS["gravity"]))
+    c.local_damping = _num(path, "simulation.local_damping", sim.get("local_damping", SIMULATION_DEFAULTS["local_damping"]), lo=0.0, hi=0.999)
+    c.damp_gravity = _kind(path, "simulation.damp_gravity", BOOL, sim.get("damp_gravity", SIMULATION_DEFAULTS["damp_gravity"]))
 
     parts = doc["particle"]
     if not isinstance(parts, list) or not 2 <= len(parts) <= MAX_PARTICLES:
@@ -266,13 +283,13 @@ def load(path):
         q = {"radius": _num(path, w + ".radius", p["radius"], lo=0.0, lo_open=True),
              "position": _vec(path, w + ".position", p["position"]),
              "density": _num(path, w + ".density", p["density"], lo=0.0, lo_open=True),
-             "motion": p.get("motion", "driven")}
+             "motion": p.get("motion", PARTICLE_DEFAULTS["motion"])}
         if q["motion"] not in ("driven", "free"):
             _err(path, w + ".motion", "must be \"driven\" or \"free\"")
         if q["motion"] == "driven" and ("velocity" in p or "angular_velocity" in p):
             _err(path, w, "a driven particle takes its velocities from the [[phase]] tables, not velocity/angular_velocity")
-        q["velocity"] = _vec(path, w + ".velocity", p.get("velocity", [0.0, 0.0, 0.0]))
-        q["angular_velocity"] = _vec(path, w + ".angular_velocity", p.get("angular_velocity", [0.0, 0.0, 0.0]))
+        q["velocity"] = _vec(path, w + ".velocity", p.get("velocity", PARTICLE_DEFAULTS["velocity"]))
+        q["angular_velocity"] = _vec(path, w + ".angular_velocity", p.get("angular_velocity", PARTICLE_DEFAULTS["angular_velocity"]))
         c.particles.append(q)
 
     c.bonds = []
@@ -327,15 +344,15 @@ def load(path):
         steps = _kind(path, w + ".steps", INT, ph["steps"])
         if steps < 1:
             _err(path, w + ".steps", "must be >= 1")
-        v = _per_particle(path, w + ".velocity", ph.get("velocity", {}), n)
-        om = _per_particle(path, w + ".angular_velocity", ph.get("angular_velocity", {}), n)
+        v = _per_particle(path, w + ".velocity", ph.get("velocity", PHASE_DEFAULTS["velocity"]), n)
+        om = _per_particle(path, w + ".angular_velocity", ph.get("angular_velocity", PHASE_DEFAULTS["angular_velocity"]), n)
         for i in list(v) + list(om):
             if c.particles[i]["motion"] != "driven":
                 _err(path, w, "particle %d is free: its motion cannot be prescribed" % i)
-        cont = _kind(path, w + ".continue_run", BOOL, ph.get("continue_run", False))
+        cont = _kind(path, w + ".continue_run", BOOL, ph.get("continue_run", PHASE_DEFAULTS["continue_run"]))
         c.phases.append({"steps": steps,
-                         "velocity": [v.get(i, [0.0, 0.0, 0.0]) for i in range(n)],
-                         "angular_velocity": [om.get(i, [0.0, 0.0, 0.0]) for i in range(n)],
+                         "velocity": [v.get(i, PHASE_UNNAMED_PARTICLE) for i in range(n)],
+                         "angular_velocity": [om.get(i, PHASE_UNNAMED_PARTICLE) for i in range(n)],
                          "continue_run": cont})
         if cont and k == 0:
             _err(path, w + ".continue_run", "the first phase starts the first run")
@@ -346,15 +363,15 @@ def load(path):
 
     out = doc.get("output", {})
     _table(path, out, "output", {"every", "particles", "pairs", "curve"})
-    c.every = _kind(path, "output.every", INT, out.get("every", 1))
+    c.every = _kind(path, "output.every", INT, out.get("every", OUTPUT_DEFAULTS["every"]))
     if c.every < 1:
         _err(path, "output.every", "must be >= 1")
     # What the reference records (specimen-scale assemblies keep their files small): the particles listed (default
     # "all"), the pairs ("all" or "none"), and the curve: the summed force on the listed particles at every step.
     c.output_particles = None
-    c.output_pairs = "all"
+    c.output_pairs = OUTPUT_DEFAULTS["pairs"]
     c.curve = None
-    if "particles" in out and out["particles"] != "all":
+    if out.get("particles", OUTPUT_DEFAULTS["particles"]) != "all":
         c.output_particles = _ids(path, "output.particles", out["particles"], n)
     if "pairs" in out:
         if out["pairs"] not in ("all", "none"):
@@ -487,3 +504,35 @@ def find_case(arg, root):
     if os.path.exists(p):
         return p
     raise CaseError("no case %r (neither a file nor fixtures/cases/%s.toml)" % (arg, arg))
+
+
+def defaults():
+    """Every default of the case format, as data: per table the value of each key a case may leave out (None: the
+    key is optional and has no value when absent); per law family the same for [law]. Required keys are not
+    listed."""
+    return {
+        "simulation": SIMULATION_DEFAULTS,
+        "particle": PARTICLE_DEFAULTS,
+        "phase": PHASE_DEFAULTS,
+        "phase_unnamed_particle": PHASE_UNNAMED_PARTICLE,
+        "output": OUTPUT_DEFAULTS,
+        "law": {family: {k: d for k, (_, d) in keys.items() if d is not REQUIRED} for family, keys in LAW_KEYS.items()},
+    }
+
+
+def defaults_json():
+    """defaults() as the text of case_defaults.json."""
+    return json.dumps(defaults(), indent=1, sort_keys=True) + "\n"
+
+
+DEFAULTS_FILE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "case_defaults.json")
+
+if __name__ == "__main__":
+    if sys.argv[1:] == ["--write-defaults"]:
+        with open(DEFAULTS_FILE, "w") as fh:
+            fh.write(defaults_json())
+    elif sys.argv[1:] == ["--defaults"]:
+        sys.stdout.write(defaults_json())
+    else:
+        sys.exit("usage: caseio.py --defaults (print the case format's defaults as JSON) | --write-defaults "
+                 "(write them to case_defaults.json)")

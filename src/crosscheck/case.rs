@@ -3,8 +3,87 @@
 //! generators refuse a bad case before any peer runs); this reader only
 //! needs to turn a valid case into a bondlab scene, and names the key when a
 //! case is not what it expects, rather than panicking.
+//!
+//! The case format's defaults are caseio.py's alone: it writes them to
+//! `scripts/crosscheck/case_defaults.json`, and [`Case::load`] fills every
+//! key a case leaves out from that file, so the scene builders read each
+//! value as given or resolved and hold no default of their own
+//! (`tests/case_defaults.rs` proves the file is what caseio.py says).
 
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// The case format's defaults, as `caseio.py --write-defaults` writes them.
+const DEFAULTS_JSON: &str = include_str!("../../scripts/crosscheck/case_defaults.json");
+
+/// The parsed [`DEFAULTS_JSON`].
+pub fn defaults() -> &'static serde_json::Value {
+    static PARSED: OnceLock<serde_json::Value> = OnceLock::new();
+    PARSED.get_or_init(|| serde_json::from_str(DEFAULTS_JSON).expect("case_defaults.json is written by caseio.py"))
+}
+
+/// A default as TOML (`None` for JSON's null: an optional key with no
+/// value).
+fn toml_value(v: &serde_json::Value) -> Option<toml::Value> {
+    use serde_json::Value as J;
+    Some(match v {
+        J::Null => return None,
+        J::Bool(b) => toml::Value::Boolean(*b),
+        J::Number(n) => match n.as_i64() {
+            Some(i) => toml::Value::Integer(i),
+            None => toml::Value::Float(n.as_f64()?),
+        },
+        J::String(s) => toml::Value::String(s.clone()),
+        J::Array(a) => toml::Value::Array(a.iter().filter_map(toml_value).collect()),
+        J::Object(o) => toml::Value::Table(
+            o.iter()
+                .filter_map(|(k, v)| Some((k.clone(), toml_value(v)?)))
+                .collect(),
+        ),
+    })
+}
+
+/// Fills the keys `table` leaves out from `defaults` (a JSON object).
+fn fill(table: &mut toml::Value, defaults: &serde_json::Value) {
+    let (Some(t), Some(d)) = (table.as_table_mut(), defaults.as_object()) else {
+        return;
+    };
+    for (k, v) in d {
+        if !t.contains_key(k)
+            && let Some(v) = toml_value(v)
+        {
+            t.insert(k.clone(), v);
+        }
+    }
+}
+
+/// The case `doc` with every default of the case format filled in, for law
+/// family `law`: `[simulation]`, each `[[particle]]` and `[[phase]]`,
+/// `[output]` and `[law]`. A missing required table stays missing (the
+/// reader names it).
+fn resolve(doc: &mut toml::Value, law: &str) {
+    let d = defaults();
+    if let Some(t) = doc.as_table_mut()
+        && !t.contains_key("output")
+    {
+        t.insert("output".into(), toml::Value::Table(toml::Table::new()));
+    }
+    for table in ["simulation", "output"] {
+        if let Some(t) = doc.get_mut(table) {
+            fill(t, &d[table]);
+        }
+    }
+    if let Some(t) = doc.get_mut("law") {
+        fill(t, &d["law"][law]);
+    }
+    for array in ["particle", "phase"] {
+        if let Some(items) = doc.get_mut(array).and_then(|a| a.as_array_mut()) {
+            for item in items {
+                fill(item, &d[array]);
+            }
+        }
+    }
+}
 
 /// A parsed case file.
 #[derive(Clone, Debug)]
@@ -55,6 +134,7 @@ impl Case {
                     .ok_or_else(|| r.bad("case.peers", "a list of names"))
             })
             .collect::<Result<Vec<_>, _>>()?;
+        resolve(&mut case.doc, &law);
         case.law = law;
         case.peers = peers;
         Ok(case)
@@ -122,31 +202,21 @@ impl<'a> Reader<'a> {
         number(self.required(keys)?).ok_or_else(|| self.bad(&keys.join("."), "a number"))
     }
 
+    pub(crate) fn bool_at(&self, keys: &[&str]) -> Result<bool, String> {
+        self.required(keys)?
+            .as_bool()
+            .ok_or_else(|| self.bad(&keys.join("."), "true or false"))
+    }
+
+    pub(crate) fn vec3_at(&self, keys: &[&str]) -> Result<[f64; 3], String> {
+        self.vec3(&keys.join("."), self.required(keys)?)
+    }
+
     /// An optional number, `None` when absent.
     pub(crate) fn opt_num(&self, keys: &[&str]) -> Result<Option<f64>, String> {
         match self.get(keys) {
             None => Ok(None),
             Some(v) => number(v).map(Some).ok_or_else(|| self.bad(&keys.join("."), "a number")),
-        }
-    }
-
-    pub(crate) fn opt_bool(&self, keys: &[&str]) -> Result<Option<bool>, String> {
-        match self.get(keys) {
-            None => Ok(None),
-            Some(v) => v
-                .as_bool()
-                .map(Some)
-                .ok_or_else(|| self.bad(&keys.join("."), "true or false")),
-        }
-    }
-
-    pub(crate) fn opt_str(&self, keys: &[&str]) -> Result<Option<&'a str>, String> {
-        match self.get(keys) {
-            None => Ok(None),
-            Some(v) => v
-                .as_str()
-                .map(Some)
-                .ok_or_else(|| self.bad(&keys.join("."), "a string")),
         }
     }
 
@@ -189,16 +259,22 @@ impl<'a> Reader<'a> {
         Ok(n)
     }
 
-    /// `[output].every` (default 1).
+    /// `[output].every`.
     pub(crate) fn every(&self) -> Result<u64, String> {
-        match self.get(&["output", "every"]) {
-            None => Ok(1),
-            Some(v) => v
-                .as_integer()
-                .filter(|&e| e > 0)
-                .map(|e| e as u64)
-                .ok_or_else(|| self.bad("output.every", "a positive integer")),
-        }
+        self.required(&["output", "every"])?
+            .as_integer()
+            .filter(|&e| e > 0)
+            .map(|e| e as u64)
+            .ok_or_else(|| self.bad("output.every", "a positive integer"))
+    }
+
+    /// Whether phase `k` continues the peer's previous `run` rather than
+    /// starting one.
+    pub(crate) fn continues_run(&self, k: usize, phase: &toml::Value) -> Result<bool, String> {
+        phase
+            .get("continue_run")
+            .and_then(|c| c.as_bool())
+            .ok_or_else(|| self.bad(&format!("phase[{k}].continue_run"), "true or false"))
     }
 
     /// `[output].pairs = "none"`: the reference lists no pair rows (a
@@ -230,8 +306,8 @@ impl<'a> Reader<'a> {
         p.get("motion").and_then(|m| m.as_str()) == Some("free")
     }
 
-    /// The velocity or spin a phase prescribes for particle `i` (zero when
-    /// it names none).
+    /// The velocity or spin a phase prescribes for particle `i` (the case
+    /// format's `phase_unnamed_particle` when it names none).
     pub(crate) fn phase_vector(
         &self,
         k: usize,
@@ -240,7 +316,9 @@ impl<'a> Reader<'a> {
         i: usize,
     ) -> Result<[f64; 3], String> {
         match phase.get(table).and_then(|t| t.get(i.to_string())) {
-            None => Ok([0.0; 3]),
+            None => toml_value(&defaults()["phase_unnamed_particle"])
+                .ok_or_else(|| self.bad("phase_unnamed_particle", "in case_defaults.json"))
+                .and_then(|v| self.vec3("phase_unnamed_particle", &v)),
             Some(v) => self.vec3(&format!("phase[{k}].{table}.{i}"), v),
         }
     }

@@ -73,15 +73,15 @@ fn granular_law(r: &Reader, materials: [String; 2]) -> Result<ContactLawSpec, St
         tangential_stiffness: num("tangential_stiffness")?,
         tangential_damping: r.num_at(&["law", "tangential_damping"])?,
         friction: r.num_at(&["law", "friction"])?,
-        rolling: r.opt_str(&["law", "rolling"])?.unwrap_or("none").to_string(),
+        rolling: text("rolling")?,
         rolling_stiffness: num("rolling_stiffness")?,
         rolling_damping: num("rolling_damping")?,
         rolling_friction: num("rolling_friction")?,
-        twisting: r.opt_str(&["law", "twisting"])?.unwrap_or("none").to_string(),
+        twisting: text("twisting")?,
         twisting_stiffness: num("twisting_stiffness")?,
         twisting_damping: num("twisting_damping")?,
         twisting_friction: num("twisting_friction")?,
-        limit_damping: r.opt_bool(&["law", "limit_damping"])?.unwrap_or(false),
+        limit_damping: r.bool_at(&["law", "limit_damping"])?,
     })
 }
 
@@ -89,7 +89,6 @@ fn granular_law(r: &Reader, materials: [String; 2]) -> Result<ContactLawSpec, St
 /// `[law]` keys one to one.
 fn bpm_law(r: &Reader, materials: [String; 2]) -> Result<BondLawSpec, String> {
     let num = |k: &str| r.num_at(&["law", k]);
-    let damping = |k: &str| -> Result<f64, String> { Ok(r.opt_num(&["law", k])?.unwrap_or(0.0)) };
     Ok(BondLawSpec::LammpsBpmRotational {
         materials,
         kr: num("kr")?,
@@ -100,12 +99,12 @@ fn bpm_law(r: &Reader, materials: [String; 2]) -> Result<BondLawSpec, String> {
         fcs: num("fcs")?,
         tct: num("tct")?,
         tcb: num("tcb")?,
-        gamma_n: damping("gamma_n")?,
-        gamma_s: damping("gamma_s")?,
-        gamma_r: damping("gamma_r")?,
-        gamma_t: damping("gamma_t")?,
-        smooth: r.opt_bool(&["law", "smooth"])?.unwrap_or(false),
-        normalize: r.opt_bool(&["law", "normalize"])?.unwrap_or(false),
+        gamma_n: num("gamma_n")?,
+        gamma_s: num("gamma_s")?,
+        gamma_r: num("gamma_r")?,
+        gamma_t: num("gamma_t")?,
+        smooth: r.bool_at(&["law", "smooth"])?,
+        normalize: r.bool_at(&["law", "normalize"])?,
         // The case format has no `break`: LAMMPS's default, yes.
         breaks: true,
         overlay_pair: false,
@@ -127,12 +126,10 @@ fn frame(case: &Case, orientation_update: OrientationUpdateSpec) -> Result<Frame
     let dt = r.num_at(&["simulation", "dt"])?;
     let steps = r.total_steps()?;
     let every = r.every()?;
-    if let Some(g) = r.get(&["simulation", "gravity"])
-        && r.vec3("simulation.gravity", g)? != [0.0; 3]
-    {
+    if r.vec3_at(&["simulation", "gravity"])? != [0.0; 3] {
         return Err(r.bad("simulation.gravity", "zero for LAMMPS (the generator has no gravity)"));
     }
-    if r.opt_num(&["simulation", "local_damping"])?.unwrap_or(0.0) != 0.0 {
+    if r.num_at(&["simulation", "local_damping"])? != 0.0 {
         return Err(r.bad("simulation.local_damping", "0 for LAMMPS (it has no local damping)"));
     }
     let phases = r.phases()?;
@@ -140,7 +137,7 @@ fn frame(case: &Case, orientation_update: OrientationUpdateSpec) -> Result<Frame
     let mut starts = Vec::new();
     let mut start = 0;
     for (k, ph) in phases.iter().enumerate() {
-        if ph.get("continue_run").and_then(|c| c.as_bool()).unwrap_or(false) {
+        if r.continues_run(k, ph)? {
             return Err(r.bad(
                 &format!("phase[{k}].continue_run"),
                 "absent for LAMMPS (every phase is a run)",
@@ -290,12 +287,12 @@ const NATIVE_WHY: &str = "the parallel bond sums exact rotation increments where
 pub(super) fn scene_native(case: &Case, fit: BpmFit) -> Result<Replay, String> {
     let r = case.reader();
     for k in ["gamma_n", "gamma_s", "gamma_r", "gamma_t"] {
-        if r.opt_num(&["law", k])?.unwrap_or(0.0) != 0.0 {
+        if r.num_at(&["law", k])? != 0.0 {
             return Err(r.bad(&format!("law.{k}"), "0: the native mapping is of the elastic response"));
         }
     }
     for k in ["smooth", "normalize"] {
-        if r.opt_bool(&["law", k])?.unwrap_or(false) {
+        if r.bool_at(&["law", k])? {
             return Err(r.bad(
                 &format!("law.{k}"),
                 "false: the native mapping is of the elastic response",

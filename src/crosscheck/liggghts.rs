@@ -32,50 +32,44 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
     let dt = r.num_at(&["simulation", "dt"])?;
     let steps = r.total_steps()?;
     let every = r.every()?;
-    let cohesion_energy_density = match r.opt_str(&["law", "cohesion"])? {
-        Some("sjkr") => r.num_at(&["law", "cohesion_energy_density"])?,
-        None => 0.0,
-        Some(other) => {
+    let cohesion_energy_density = match r.str_at(&["law", "cohesion"])? {
+        "sjkr" => r.num_at(&["law", "cohesion_energy_density"])?,
+        "off" => 0.0,
+        other => {
             return Err(r.bad(
                 "law.cohesion",
-                &format!("\"sjkr\" or absent (bondlab does not mirror {other})"),
+                &format!("\"sjkr\" or \"off\" (bondlab does not mirror {other})"),
             ));
         }
     };
-    let (rolling, rolling_friction) = match r.opt_str(&["law", "rolling"])? {
-        None => (RollingSpec::None, 0.0),
-        Some(model) => {
-            let model = match model {
-                "none" => RollingSpec::None,
-                "epsd2" => RollingSpec::Epsd2,
-                "cdt" => RollingSpec::Cdt,
-                other => {
-                    return Err(r.bad(
-                        "law.rolling",
-                        &format!("\"epsd2\", \"cdt\" or absent (bondlab does not mirror {other})"),
-                    ));
-                }
-            };
-            (model, r.num_at(&["law", "rolling_friction"])?)
+    let (rolling, rolling_friction) = match r.str_at(&["law", "rolling"])? {
+        "off" => (RollingSpec::None, 0.0),
+        "epsd2" => (RollingSpec::Epsd2, r.num_at(&["law", "rolling_friction"])?),
+        "cdt" => (RollingSpec::Cdt, r.num_at(&["law", "rolling_friction"])?),
+        other => {
+            return Err(r.bad(
+                "law.rolling",
+                &format!("\"off\", \"epsd2\" or \"cdt\" (bondlab does not mirror {other})"),
+            ));
         }
     };
-    let switch =
-        |key: &str, default: bool| -> Result<bool, String> { Ok(r.opt_bool(&["law", key])?.unwrap_or(default)) };
+    let switch = |key: &str| r.bool_at(&["law", key]);
     let (limit_force, tangential_damping, kt_to_kn) = (
-        switch("limit_force", false)?,
-        switch("tangential_damping", true)?,
-        switch("kt_to_kn", false)?,
+        switch("limit_force")?,
+        switch("tangential_damping")?,
+        if case.law == "liggghts_hooke" {
+            switch("kt_to_kn")?
+        } else {
+            false
+        },
     );
     for unmirrored in ["torsion_torque", "tangential_reduce"] {
-        if r.get(&["law", unmirrored]).is_some() {
-            return Err(r.bad(&format!("law.{unmirrored}"), "absent: bondlab does not mirror it"));
+        if r.bool_at(&["law", unmirrored])? {
+            return Err(r.bad(&format!("law.{unmirrored}"), "false: bondlab does not mirror it"));
         }
     }
-    let gravity = match r.get(&["simulation", "gravity"]) {
-        Some(g) => r.vec3("simulation.gravity", g)?,
-        None => [0.0; 3],
-    };
-    if r.opt_num(&["simulation", "local_damping"])?.unwrap_or(0.0) != 0.0 {
+    let gravity = r.vec3_at(&["simulation", "gravity"])?;
+    if r.num_at(&["simulation", "local_damping"])? != 0.0 {
         return Err(r.bad("simulation.local_damping", "0 for LIGGGHTS (it has no local damping)"));
     }
     // The generators apply gravity to the free atoms only (`fix gravity` on

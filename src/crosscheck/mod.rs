@@ -15,7 +15,7 @@ mod liggghts;
 pub mod report;
 mod yade;
 
-pub use case::Case;
+pub use case::{Case, defaults as case_defaults};
 pub use compare::{CurveAgreement, CurvePoint, FamilyError, Outcome, Sample, curve_agreement, replay, replay_scene};
 pub use lammps::BpmFit;
 
@@ -277,9 +277,9 @@ fn particle_specs(
             .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
             .ok_or_else(|| r.bad(&format!("particle[{i}].radius"), "a number"))?;
         let (velocity, angular_velocity) = if r.is_free(p) {
-            let get = |k: &str| match p.get(k) {
-                None => Ok([0.0; 3]),
-                Some(x) => r.vec3(&format!("particle[{i}].{k}"), x),
+            let get = |k: &str| {
+                let key = format!("particle[{i}].{k}");
+                r.vec3(&key, p.get(k).ok_or_else(|| r.bad(&key, "given"))?)
             };
             (get("velocity")?, get("angular_velocity")?)
         } else {
@@ -334,8 +334,7 @@ fn run_starts(r: &Reader) -> Result<Vec<u64>, String> {
     let mut out = Vec::new();
     let mut start = 0;
     for (k, ph) in r.phases()?.iter().enumerate() {
-        let continues = ph.get("continue_run").and_then(|c| c.as_bool()).unwrap_or(false);
-        if k > 0 && !continues {
+        if k > 0 && !r.continues_run(k, ph)? {
             out.push(start);
         }
         start += r.phase_steps(k, ph)?;

@@ -56,34 +56,33 @@ const SINGLE_CONTACT: Tolerance = Tolerance {
     why: "issue 3's single-contact bound; bondlab is the mirror to 1.5e-13, and YADE differs from both by k_n x 1 ulp of the centre distance (Eigen's summation order): <= 5e-11 measured",
 };
 
-/// The material keys of each family, with YADE's defaults (`None`: required
-/// by the case file; caseio.py has checked it is there).
-fn material_keys(family: &str) -> &'static [(&'static str, Option<Value>)] {
-    use Value::*;
+/// The material keys of each family (a case leaves none out: those with
+/// a default are filled by [`Case::load`]).
+fn material_keys(family: &str) -> &'static [&'static str] {
     match family {
-        "yade_frict" => &[("young", None), ("poisson", None), ("friction_angle", None)],
+        "yade_frict" => &["young", "poisson", "friction_angle"],
         "yade_cohfrict" => &[
-            ("young", None),
-            ("poisson", None),
-            ("friction_angle", None),
-            ("normal_cohesion", None),
-            ("shear_cohesion", None),
-            ("alpha_kr", Some(Num(2.0))),
-            ("alpha_ktw", Some(Num(2.0))),
-            ("eta_roll", Some(Num(-1.0))),
-            ("eta_twist", Some(Num(-1.0))),
-            ("fragile", Some(Bool(true))),
-            ("is_cohesive", Some(Bool(true))),
-            ("moment_rotation_law", None),
+            "young",
+            "poisson",
+            "friction_angle",
+            "normal_cohesion",
+            "shear_cohesion",
+            "alpha_kr",
+            "alpha_ktw",
+            "eta_roll",
+            "eta_twist",
+            "fragile",
+            "is_cohesive",
+            "moment_rotation_law",
         ],
         _ => &[
-            ("young", None),
-            ("poisson", None),
-            ("friction_angle", None),
-            ("residual_friction_angle", Some(Num(-1.0))),
-            ("tensile_strength", None),
-            ("cohesion", None),
-            ("type", Some(Int(0))),
+            "young",
+            "poisson",
+            "friction_angle",
+            "residual_friction_angle",
+            "tensile_strength",
+            "cohesion",
+            "type",
         ],
     }
 }
@@ -96,10 +95,9 @@ enum Value {
     Int(i64),
 }
 
-/// A material value of particle 0 and particle 1 (`default` when the case
-/// leaves it out; particle 1's is particle 0's unless `[law.particle_1]`
-/// gives it).
-fn per_material(r: &super::case::Reader, key: &str, default: Option<Value>) -> Result<[Value; 2], String> {
+/// A material value of particle 0 and particle 1 (particle 1's is particle
+/// 0's unless `[law.particle_1]` gives it).
+fn per_material(r: &super::case::Reader, key: &str) -> Result<[Value; 2], String> {
     let value = |v: &toml::Value, k: &str| -> Result<Value, String> {
         match v {
             toml::Value::Float(x) => Ok(Value::Num(*x)),
@@ -109,10 +107,9 @@ fn per_material(r: &super::case::Reader, key: &str, default: Option<Value>) -> R
             _ => Err(r.bad(k, "a number or a boolean")),
         }
     };
-    let p0 = match (r.get(&["law", key]), default) {
-        (Some(v), _) => value(v, &format!("law.{key}"))?,
-        (None, Some(d)) => d,
-        (None, None) => return Err(r.bad(&format!("law.{key}"), "given")),
+    let p0 = match r.get(&["law", key]) {
+        Some(v) => value(v, &format!("law.{key}"))?,
+        None => return Err(r.bad(&format!("law.{key}"), "given")),
     };
     let p1 = match r.get(&["law", "particle_1", key]) {
         Some(v) => value(v, &format!("law.particle_1.{key}"))?,
@@ -185,13 +182,10 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
     let dt = r.num_at(&["simulation", "dt"])?;
     let steps = r.total_steps()?;
     let every = r.every()?;
-    let gravity = match r.get(&["simulation", "gravity"]) {
-        Some(g) => r.vec3("simulation.gravity", g)?,
-        None => [0.0; 3],
-    };
-    let damping = r.opt_num(&["simulation", "local_damping"])?.unwrap_or(0.0);
-    let damp_gravity = r.opt_bool(&["simulation", "damp_gravity"])?.unwrap_or(true);
-    let geometry = if r.opt_bool(&["law", "avoid_granular_ratcheting"])?.unwrap_or(true) {
+    let gravity = r.vec3_at(&["simulation", "gravity"])?;
+    let damping = r.num_at(&["simulation", "local_damping"])?;
+    let damp_gravity = r.bool_at(&["simulation", "damp_gravity"])?;
+    let geometry = if r.bool_at(&["law", "avoid_granular_ratcheting"])? {
         IncrementGeometrySpec::YadeScgeom
     } else {
         IncrementGeometrySpec::YadeScgeomContactPoint
@@ -268,8 +262,8 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
 
     // The law's material values, per side.
     let mut values = std::collections::BTreeMap::new();
-    for &(key, default) in material_keys(family) {
-        values.insert(key, per_material(&r, key, default)?);
+    for &key in material_keys(family) {
+        values.insert(key, per_material(&r, key)?);
     }
     let number = |key: &str| -> Result<[f64; 2], String> {
         match values[key] {
@@ -346,7 +340,7 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
                 // The parallel bond's moments are incremental: under
                 // increment_at_setup they take iteration 0's increment, which
                 // CohFrict's total-form moments (from orientations) do not.
-                if !r.opt_bool(&["law", "incremental_form"])?.unwrap_or(false) {
+                if !r.bool_at(&["law", "incremental_form"])? {
                     scene.simulation.increment_at_setup = false;
                 }
                 scene.bond_law.push(BondLawSpec::ParallelBond {
@@ -410,8 +404,8 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
                 eta_twist: pair("eta_twist")?,
                 fragile: both_or_each(boolean("fragile")?),
                 moment_rotation_law: both_or_each(boolean("moment_rotation_law")?),
-                incremental_form: r.opt_bool(&["law", "incremental_form"])?.unwrap_or(false),
-                unp_max: r.opt_num(&["law", "unp_max"])?.unwrap_or(0.0),
+                incremental_form: r.bool_at(&["law", "incremental_form"])?,
+                unp_max: r.num_at(&["law", "unp_max"])?,
             });
             if let Some(bonds) = bond_pairs {
                 scene.bonds = bonds;
