@@ -6,6 +6,7 @@
 use crate::Vec3;
 use crate::laws::{BondState, ContactHistory};
 use crate::model::{Particles, Wall};
+use crate::periodic::PeriodicCell;
 
 /// A candidate frictional contact between two unbonded spheres (a < b).
 #[derive(Clone, Copy, Debug)]
@@ -75,6 +76,8 @@ pub struct NeighborList {
     pub rebuilds: u64,
     reference: Vec<Vec3>,
     wall_reference: Vec<Vec3>,
+    /// Periodic edge lengths at the last rebuild, m.
+    cell_reference: Vec3,
     spare_pairs: Vec<ContactPair>,
     spare_wall_pairs: Vec<WallPair>,
     cell_start: Vec<u32>,
@@ -129,6 +132,12 @@ impl NeighborList {
     /// Whether anything may have moved far enough since the last rebuild for
     /// a pair to come into contact unseen.
     pub fn needs_rebuild(&self, particles: &Particles, walls: &[Wall]) -> bool {
+        self.needs_rebuild_in(particles, walls, None)
+    }
+
+    /// [`NeighborList::needs_rebuild`] in a periodic cell: a pair across the
+    /// boundary also comes closer by the change of the edge lengths.
+    pub fn needs_rebuild_in(&self, particles: &Particles, walls: &[Wall], cell: Option<&PeriodicCell>) -> bool {
         if self.reference.len() != particles.len() || self.wall_reference.len() != walls.len() {
             return true;
         }
@@ -142,13 +151,29 @@ impl NeighborList {
             .zip(&self.wall_reference)
             .map(|(w, r)| (w.point - r).dot(&w.normal).abs())
             .fold(0.0, f64::max);
-        2.0 * max_particle > self.skin || max_particle + max_wall > self.skin
+        let max_cell = cell.map_or(0.0, |c| (c.length - self.cell_reference).amax());
+        2.0 * max_particle + max_cell > self.skin || max_particle + max_wall > self.skin
     }
 
     /// Rebuilds the candidate lists, carrying history over for pairs that
     /// were already listed.
     pub fn rebuild(&mut self, particles: &Particles, walls: &[Wall], laws: &impl LawTable) {
+        self.rebuild_in(particles, walls, laws, None);
+    }
+
+    /// [`NeighborList::rebuild`] in a periodic cell: pairs are found on the
+    /// folded coordinates and taken at their minimum image.
+    pub fn rebuild_in(
+        &mut self,
+        particles: &Particles,
+        walls: &[Wall],
+        laws: &impl LawTable,
+        cell: Option<&PeriodicCell>,
+    ) {
         self.rebuilds += 1;
+        if let Some(c) = cell {
+            self.cell_reference = c.length;
+        }
         self.reference.clear();
         self.reference.extend_from_slice(&particles.position);
         self.wall_reference.clear();
@@ -156,7 +181,10 @@ impl NeighborList {
 
         std::mem::swap(&mut self.pairs, &mut self.spare_pairs);
         self.pairs.clear();
-        self.build_sphere_pairs(particles, laws);
+        match cell {
+            Some(c) => self.build_periodic_pairs(particles, laws, c),
+            None => self.build_sphere_pairs(particles, laws),
+        }
         self.pairs.sort_unstable_by_key(|p| ((p.a as u64) << 32) | p.b as u64);
         carry_history(
             &self.spare_pairs,
@@ -168,7 +196,9 @@ impl NeighborList {
                 // theirs on separation anyway.
                 let (a, b) = (new.a as usize, new.b as usize);
                 let reach = particles.radius[a] + particles.radius[b];
-                if (particles.position[b] - particles.position[a]).norm_squared() < reach * reach {
+                let (xa, xb) = (particles.position[a], particles.position[b]);
+                let d = cell.map_or(xb - xa, |c| c.separation(xa, xb));
+                if d.norm_squared() < reach * reach {
                     new.state = old.state;
                 }
                 new.normal = old.normal;
@@ -317,6 +347,148 @@ impl NeighborList {
     }
 }
 
+impl NeighborList {
+    /// The cell grid on a periodic domain: along a periodic axis the grid
+    /// spans the cell (folded coordinates, cells at least the reach wide,
+    /// the last neighbour of the last cell is the first), and a pair is
+    /// taken at its minimum image. An axis with fewer than 3 cells gets one,
+    /// so that no pair is found twice; the box is at least 2 reaches long
+    /// (checked when the scene is read and at every step), so the image is
+    /// unique.
+    fn build_periodic_pairs(&mut self, particles: &Particles, laws: &impl LawTable, cell: &PeriodicCell) {
+        let n = particles.len();
+        if n < 2 {
+            return;
+        }
+        let (mut lo, mut hi) = (particles.position[0], particles.position[0]);
+        let mut rmax = 0.0f64;
+        for (x, &r) in particles.position.iter().zip(&particles.radius) {
+            lo = lo.inf(x);
+            hi = hi.sup(x);
+            rmax = rmax.max(r);
+        }
+        let mut extent = hi - lo;
+        for k in 0..3 {
+            if cell.periodic[k] {
+                lo[k] = cell.origin[k];
+                extent[k] = cell.length[k];
+            }
+        }
+        let grid = |h: f64| -> [usize; 3] {
+            [0, 1, 2].map(|k| {
+                if !extent[k].is_finite() {
+                    1
+                } else if cell.periodic[k] {
+                    let m = (extent[k] / h).floor() as usize;
+                    if m < 3 { 1 } else { m }
+                } else {
+                    (extent[k] / h).floor() as usize + 1
+                }
+            })
+        };
+        let mut h = 2.0 * rmax + self.skin;
+        let max_cells = 4 * n + 64;
+        let mut dims = grid(h);
+        while dims.iter().product::<usize>() > max_cells {
+            h *= 1.5;
+            dims = grid(h);
+        }
+        let size = Vec3::from_fn(|k, _| {
+            if cell.periodic[k] {
+                extent[k] / dims[k] as f64
+            } else {
+                h
+            }
+        });
+        let cell_count = dims[0] * dims[1] * dims[2];
+        let cell_coord = |x: &Vec3| {
+            [0, 1, 2].map(|k| {
+                let u = if cell.periodic[k] {
+                    cell.folded(x[k], k)
+                } else {
+                    x[k] - lo[k]
+                };
+                ((u / size[k]) as usize).min(dims[k] - 1)
+            })
+        };
+
+        self.cell_start.clear();
+        self.cell_start.resize(cell_count + 1, 0);
+        self.cell_of.clear();
+        for x in &particles.position {
+            let c = cell_coord(x);
+            let id = (c[2] * dims[1] + c[1]) * dims[0] + c[0];
+            self.cell_of.push(id as u32);
+            self.cell_start[id + 1] += 1;
+        }
+        for c in 0..cell_count {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.cell_items.clear();
+        self.cell_items.resize(n, 0);
+        for i in (0..n).rev() {
+            let c = self.cell_of[i] as usize;
+            self.cell_start[c + 1] -= 1;
+            self.cell_items[self.cell_start[c + 1] as usize] = i as u32;
+        }
+        for c in 0..cell_count {
+            self.cell_start[c] = self.cell_start[c + 1];
+        }
+        self.cell_start[cell_count] = n as u32;
+
+        // The neighbour of cell index `c + d` along axis `k`, if any.
+        let step = |k: usize, c: usize, d: i64| -> Option<usize> {
+            let m = dims[k] as i64;
+            let t = c as i64 + d;
+            if cell.periodic[k] {
+                (m > 1 || d == 0).then_some(t.rem_euclid(m) as usize)
+            } else {
+                (0..m).contains(&t).then_some(t as usize)
+            }
+        };
+        for i in 0..n {
+            let xi = particles.position[i];
+            let ri = particles.radius[i];
+            let c = cell_coord(&xi);
+            for dz in -1i64..=1 {
+                let Some(z) = step(2, c[2], dz) else { continue };
+                for dy in -1i64..=1 {
+                    let Some(y) = step(1, c[1], dy) else { continue };
+                    for dx in -1i64..=1 {
+                        let Some(x) = step(0, c[0], dx) else { continue };
+                        let id = (z * dims[1] + y) * dims[0] + x;
+                        let (s, e) = (self.cell_start[id] as usize, self.cell_start[id + 1] as usize);
+                        for k in s..e {
+                            let j = self.cell_items[k] as usize;
+                            if j <= i {
+                                continue;
+                            }
+                            let reach = ri + particles.radius[j] + self.skin;
+                            let d = cell.separation(xi, particles.position[j]);
+                            if d.norm_squared() > reach * reach {
+                                continue;
+                            }
+                            if self.bonded(i as u32, j as u32) {
+                                continue;
+                            }
+                            let Some(law) = laws.sphere_law(particles.material[i], particles.material[j]) else {
+                                continue;
+                            };
+                            self.pairs.push(ContactPair {
+                                a: i as u32,
+                                b: j as u32,
+                                law,
+                                normal: d.normalize(),
+                                state: ContactHistory::default(),
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// Copies history from `old` into `new` for the keys both hold; both sorted.
 fn carry_history<T>(old: &[T], new: &mut [T], key: impl Fn(&T) -> u64, copy: impl Fn(&T, &mut T)) {
     let mut k = 0;
@@ -370,6 +542,52 @@ mod tests {
         }
         let found: Vec<_> = list.pairs.iter().map(|c| (c.a, c.b)).collect();
         assert!(!brute.is_empty());
+        assert_eq!(found, brute);
+    }
+
+    #[test]
+    fn periodic_grid_finds_exactly_the_minimum_image_pairs_a_brute_force_search_finds() {
+        // 0.15 m: two cells of the reach along z, searched as one.
+        for lz in [0.37, 0.15] {
+            periodic_case(lz);
+        }
+    }
+
+    fn periodic_case(lz: f64) {
+        let cell = PeriodicCell::new(
+            [true, false, true],
+            Vec3::new(-0.5, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, lz),
+            false,
+        );
+        let mut p = Particles::default();
+        let mut seed = 987u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..400 {
+            // Unwrapped centres up to two periods outside the cell.
+            let x = Vec3::new(-2.5 + 5.0 * rnd(), rnd(), -2.0 * lz + 4.0 * lz * rnd());
+            p.push_sphere(x, 0.01 + 0.02 * rnd(), 1000.0, 0);
+        }
+        let mut list = NeighborList::new(0.005, p.len(), &[]);
+        list.rebuild_in(&p, &[], &AllLinear, Some(&cell));
+        let mut brute = vec![];
+        for i in 0..p.len() {
+            for j in i + 1..p.len() {
+                let reach = p.radius[i] + p.radius[j] + 0.005;
+                if cell.separation(p.position[i], p.position[j]).norm_squared() <= reach * reach {
+                    brute.push((i as u32, j as u32));
+                }
+            }
+        }
+        let found: Vec<_> = list.pairs.iter().map(|c| (c.a, c.b)).collect();
+        let across = brute
+            .iter()
+            .filter(|&&(i, j)| (p.position[j as usize] - p.position[i as usize]).norm() > 0.1)
+            .count();
+        assert!(across > 10, "only {across} pairs across the boundary");
         assert_eq!(found, brute);
     }
 }

@@ -9,6 +9,7 @@ use crate::geometry::{self, BodyState, IncrementGeometry, PairBodies, PairKinema
 use crate::integrate::{self, Integrator, LocalDamping, OrientationUpdate};
 use crate::laws::{BondModel, ContactModel, Failure, FailureMode, Response};
 use crate::model::{DofMask, Material, Particles, Schedule, Wall};
+use crate::periodic::{self, PeriodicCell};
 use rayon::prelude::*;
 
 /// Settings of the time integration.
@@ -145,6 +146,8 @@ pub struct Simulation {
     pub breaks: Vec<BreakEvent>,
     /// Total number of breaks.
     pub broken_bonds: usize,
+    /// The periodic cell, if any axis repeats (`src/periodic.rs`).
+    pub periodic: Option<PeriodicCell>,
     ready: bool,
     /// What the contact pairs that carry a force add at the current step,
     /// in list order, one list per chunk of pairs.
@@ -173,8 +176,8 @@ fn bodies(p: &Particles, a: usize, b: usize, body_a: &BodyState, body_b: &BodySt
 /// Lever arms at the middle of the centre line (for the laws whose force
 /// acts there): the midpoint minus each centre.
 #[inline]
-fn midpoint_arms(k: &mut PairKinematics, p: &Particles, a: usize, b: usize) {
-    let half = (p.position[a] - p.position[b]) * 0.5;
+fn midpoint_arms(k: &mut PairKinematics, a: &BodyState, b: &BodyState) {
+    let half = (a.position - b.position) * 0.5;
     k.branch_a = -half;
     k.branch_b = half;
 }
@@ -279,13 +282,14 @@ fn for_each_chunk<T: Send, S: ChunkScratch>(
 fn contact_load<const YADE: bool>(
     c: &mut ContactPair,
     p: &Particles,
+    cell: Option<&PeriodicCell>,
     laws: &[ContactModel],
     scheme: IncrementGeometry,
     dt: f64,
     advance: bool,
 ) -> Option<PairLoad> {
     let law = &laws[c.law as usize];
-    let (body_a, body_b) = (body(p, c.a as usize), body(p, c.b as usize));
+    let (body_a, body_b) = periodic::pair_states(cell, body(p, c.a as usize), body(p, c.b as usize));
     // The same kinematics as `sphere_sphere_with`, but the increments and
     // frame (a sine and cosine per pair) only where the law reads them.
     let mut k = geometry::sphere_sphere_at_rest(&body_a, &body_b, dt);
@@ -317,9 +321,11 @@ fn contact_load<const YADE: bool>(
 /// Kinematics, laws and load of one bond (and its parallel contact), with
 /// the failure if the bond breaks at this step.
 #[inline]
+#[allow(clippy::too_many_arguments)]
 fn bond_load<const YADE: bool>(
     bond: &mut Bond,
     p: &Particles,
+    cell: Option<&PeriodicCell>,
     bond_laws: &[BondModel],
     contact_laws: &[ContactModel],
     scheme: IncrementGeometry,
@@ -327,17 +333,18 @@ fn bond_load<const YADE: bool>(
     advance: bool,
 ) -> (PairLoad, Option<Failure>) {
     let (a, b) = (bond.a as usize, bond.b as usize);
+    let (body_a, body_b) = periodic::pair_states(cell, body(p, a), body(p, b));
     let mut k = if YADE {
-        geometry::sphere_sphere_with(scheme, &body(p, a), &body(p, b), Some(bond.normal), dt, advance)
+        geometry::sphere_sphere_with(scheme, &body_a, &body_b, Some(bond.normal), dt, advance)
     } else {
-        geometry::sphere_sphere_native(scheme, &body(p, a), &body(p, b), Some(bond.normal), dt, advance)
+        geometry::sphere_sphere_native(scheme, &body_a, &body_b, Some(bond.normal), dt, advance)
     };
     if !advance
         && bond
             .contact_law
             .is_some_and(|cl| contact_laws[cl as usize].reads_velocity())
     {
-        geometry::with_relative_velocity(&mut k, &body(p, a), &body(p, b));
+        geometry::with_relative_velocity(&mut k, &body_a, &body_b);
     }
     let mut r = Response::default();
     let mut failure = None;
@@ -406,6 +413,7 @@ fn yade_view(k: &PairKinematics, p: &Particles, a: usize, b: usize, old_normal: 
 fn peer_bond_load(
     bond: &mut Bond,
     p: &Particles,
+    cell: Option<&PeriodicCell>,
     law: &BondModel,
     contact_laws: &[ContactModel],
     scheme: IncrementGeometry,
@@ -413,7 +421,7 @@ fn peer_bond_load(
     advance: bool,
 ) -> (PairLoad, Option<Failure>) {
     let (a, b) = (bond.a as usize, bond.b as usize);
-    let (body_a, body_b) = (body(p, a), body(p, b));
+    let (body_a, body_b) = periodic::pair_states(cell, body(p, a), body(p, b));
     let mut k = geometry::sphere_sphere_with(scheme, &body_a, &body_b, Some(bond.normal), dt, advance);
     if !advance
         && bond
@@ -442,7 +450,7 @@ fn peer_bond_load(
             failure = r.failure;
         }
         let mut km = k;
-        midpoint_arms(&mut km, p, a, b);
+        midpoint_arms(&mut km, &body_a, &body_b);
         load = PairLoad::new(bond.a, bond.b, &km, &r);
         // The peer's own torques, where the law gives them (bpm/rotational:
         // its shear torque is not bit for bit the lever arm's).
@@ -499,6 +507,7 @@ impl Simulation {
             time: 0.0,
             breaks: Vec::new(),
             broken_bonds: 0,
+            periodic: None,
             ready: false,
             contact_loads: Vec::new(),
             bond_loads: Vec::new(),
@@ -525,8 +534,12 @@ impl Simulation {
 
     /// Builds the neighbour list if it does not match the particles yet.
     fn ensure_neighbors(&mut self) {
-        if self.neighbors.needs_rebuild(&self.particles, &self.walls) {
-            self.neighbors.rebuild(&self.particles, &self.walls, &self.pairs);
+        if self
+            .neighbors
+            .needs_rebuild_in(&self.particles, &self.walls, self.periodic.as_ref())
+        {
+            self.neighbors
+                .rebuild_in(&self.particles, &self.walls, &self.pairs, self.periodic.as_ref());
         }
     }
 
@@ -560,7 +573,8 @@ impl Simulation {
         self.initialize();
         // 0. a rebuild asked for at this step's positions
         if self.settings.rebuild_at_steps.binary_search(&self.step).is_ok() {
-            self.neighbors.rebuild(&self.particles, &self.walls, &self.pairs);
+            self.neighbors
+                .rebuild_in(&self.particles, &self.walls, &self.pairs, self.periodic.as_ref());
         }
         // 0'. velocities set on particles driven by mass, where a segment starts
         let t_mid = self.time + 0.5 * self.settings.dt;
@@ -594,6 +608,9 @@ impl Simulation {
             wall.velocity = wall.schedule.at(t_mid).0;
             wall.point += wall.velocity * dt;
         }
+        if let Some(cell) = &mut self.periodic {
+            cell.advance(dt);
+        }
         self.step += 1;
         self.time = self.step as f64 * dt;
         if let Some(particle) = bad {
@@ -603,9 +620,16 @@ impl Simulation {
                 quantity: "position or angular velocity",
             });
         }
+        if let Some(e) = self.periodic_too_short() {
+            return Err(e);
+        }
         // 4. broad phase
-        if self.neighbors.needs_rebuild(&self.particles, &self.walls) {
-            self.neighbors.rebuild(&self.particles, &self.walls, &self.pairs);
+        if self
+            .neighbors
+            .needs_rebuild_in(&self.particles, &self.walls, self.periodic.as_ref())
+        {
+            self.neighbors
+                .rebuild_in(&self.particles, &self.walls, &self.pairs, self.periodic.as_ref());
         }
         // 5. forces
         self.compute_forces(true);
@@ -646,6 +670,7 @@ impl Simulation {
         // loads are added to the particles in list order, contacts first and
         // bonds next, so the sums are the same whatever the thread count.
         let shared = &*p;
+        let cell = self.periodic.as_ref();
         let laws = &self.contact_laws;
         // The YADE increment geometries hand the laws ScGeom's view of the
         // step too: a separate instance of the loop, so the native one
@@ -656,13 +681,13 @@ impl Simulation {
                 loads.extend(
                     pairs
                         .iter_mut()
-                        .filter_map(|c| contact_load::<true>(c, shared, laws, scheme, dt, advance)),
+                        .filter_map(|c| contact_load::<true>(c, shared, cell, laws, scheme, dt, advance)),
                 );
             } else {
                 loads.extend(
                     pairs
                         .iter_mut()
-                        .filter_map(|c| contact_load::<false>(c, shared, laws, scheme, dt, advance)),
+                        .filter_map(|c| contact_load::<false>(c, shared, cell, laws, scheme, dt, advance)),
                 );
             }
         });
@@ -674,11 +699,11 @@ impl Simulation {
                 for (j, bond) in bonds.iter_mut().enumerate() {
                     let law = &bond_laws[bond.law as usize];
                     let (load, failure) = if law.reads_bodies() {
-                        peer_bond_load(bond, shared, law, laws, scheme, dt, advance)
+                        peer_bond_load(bond, shared, cell, law, laws, scheme, dt, advance)
                     } else if yade {
-                        bond_load::<true>(bond, shared, bond_laws, laws, scheme, dt, advance)
+                        bond_load::<true>(bond, shared, cell, bond_laws, laws, scheme, dt, advance)
                     } else {
-                        bond_load::<false>(bond, shared, bond_laws, laws, scheme, dt, advance)
+                        bond_load::<false>(bond, shared, cell, bond_laws, laws, scheme, dt, advance)
                     };
                     chunk.loads.push(load);
                     if let Some(f) = failure {
@@ -690,9 +715,9 @@ impl Simulation {
             for_each_chunk(&mut self.bonds, &mut self.bond_loads, |start, bonds, chunk| {
                 for (j, bond) in bonds.iter_mut().enumerate() {
                     let (load, failure) = if yade {
-                        bond_load::<true>(bond, shared, bond_laws, laws, scheme, dt, advance)
+                        bond_load::<true>(bond, shared, cell, bond_laws, laws, scheme, dt, advance)
                     } else {
-                        bond_load::<false>(bond, shared, bond_laws, laws, scheme, dt, advance)
+                        bond_load::<false>(bond, shared, cell, bond_laws, laws, scheme, dt, advance)
                     };
                     chunk.loads.push(load);
                     if let Some(f) = failure {
@@ -746,7 +771,7 @@ impl Simulation {
     /// Kinematics of particles `a`, `b` now, with their relative velocity at
     /// the contact but without increments.
     pub fn pair_kinematics(&self, a: usize, b: usize) -> PairKinematics<'static> {
-        let (body_a, body_b) = (body(&self.particles, a), body(&self.particles, b));
+        let (body_a, body_b) = self.pair_states(a, b);
         let mut k = geometry::sphere_sphere_at_rest(&body_a, &body_b, self.settings.dt);
         // Damped laws report forces that depend on the relative velocity.
         geometry::with_relative_velocity(&mut k, &body_a, &body_b);
@@ -767,8 +792,18 @@ impl Simulation {
     /// The raw states of particles `a` and `b`, which the laws that mirror a
     /// peer read ([`PairKinematics::bodies`]).
     pub fn pair_bodies(&self, a: usize, b: usize) -> PairBodies {
-        let (body_a, body_b) = (body(&self.particles, a), body(&self.particles, b));
+        let (body_a, body_b) = self.pair_states(a, b);
         bodies(&self.particles, a, b, &body_a, &body_b)
+    }
+
+    /// The states of particles `a` and `b`, B at its image nearest to A in a
+    /// periodic cell.
+    pub fn pair_states(&self, a: usize, b: usize) -> (BodyState, BodyState) {
+        periodic::pair_states(
+            self.periodic.as_ref(),
+            body(&self.particles, a),
+            body(&self.particles, b),
+        )
     }
 
     /// The force and moment the last force computation applied to the

@@ -51,6 +51,17 @@ pub enum RunError {
     },
     /// Writing results failed.
     Io(std::io::Error),
+    /// A periodic edge became shorter than twice the longest pair reach.
+    CellTooShort {
+        /// Step at which it was detected.
+        step: u64,
+        /// The axis (0, 1, 2 for x, y, z).
+        axis: usize,
+        /// Its length, m.
+        length: f64,
+        /// The shortest allowed, m.
+        minimum: f64,
+    },
 }
 
 impl fmt::Display for RunError {
@@ -67,6 +78,17 @@ impl fmt::Display for RunError {
                  (the time step is probably too large, or a stiffness is unrealistic)"
             ),
             RunError::Io(e) => write!(f, "could not write results: {e}"),
+            RunError::CellTooShort {
+                step,
+                axis,
+                length,
+                minimum,
+            } => write!(
+                f,
+                "periodic cell: the {} edge is {length:e} m at step {step}, shorter than {minimum:e} m \
+                 (twice the longest pair reach), so a pair no longer has one nearest image",
+                ["x", "y", "z"][*axis]
+            ),
         }
     }
 }

@@ -21,6 +21,7 @@ pub mod integrate;
 pub mod lab;
 pub mod laws;
 pub mod model;
+pub mod periodic;
 pub mod record;
 pub mod runner;
 pub mod scene;

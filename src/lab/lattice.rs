@@ -112,3 +112,134 @@ pub fn lattice_specimen(kind: Lattice, cells: [u32; 3], radius: f64) -> Result<S
         report,
     ))
 }
+
+/// The simple cubic lattice with the diagonals of its vertical planes
+/// ([`vertical_diagonal_lattice`]), as sites, bonds and a cell.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DiagonalLattice {
+    /// Centres, m: site (i, j, k) at ((i, j, k) + 1/2) a.
+    pub position: Vec<[f64; 3]>,
+    /// Parity of i + j + k of each site (0 even, 1 odd): the axial bonds
+    /// join sites of opposite parity, the diagonals sites of the same one,
+    /// so giving the two parities two materials gives the two bond families
+    /// two laws.
+    pub parity: Vec<u8>,
+    /// Axial bonds (1,0,0), (0,1,0), (0,0,1), as (a, b) with a < b.
+    pub axial: Vec<[u32; 2]>,
+    /// Diagonal bonds (1,0,+-1), (0,1,+-1), as (a, b) with a < b.
+    pub diagonal: Vec<[u32; 2]>,
+    /// The cell: [0, n a) along each axis.
+    pub size: [f64; 3],
+}
+
+/// A lattice of `cells` sites along x, y, z at spacing `a`, bonded along
+/// (1,0,0), (0,1,0), (0,0,1) and the diagonals of the vertical planes
+/// (1,0,+-1), (0,1,+-1), but not (1,1,0): no bond crosses both faces of a
+/// vertical edge, so under a uniaxial load along z with free lateral faces
+/// the affine field is an exact equilibrium (docs/lab-tests.md, "the
+/// periodic column"). Along an axis marked `periodic` the bonds wrap round
+/// (the count must then be even, so the parities match across the
+/// boundary, and at least 4, so that no pair is bonded twice and the cell
+/// is at least 2 bond lengths long).
+pub fn vertical_diagonal_lattice(cells: [u32; 3], a: f64, periodic: [bool; 3]) -> Result<DiagonalLattice, SceneError> {
+    if !(a.is_finite() && a > 0.0) {
+        return Err(SceneError::new("spacing", format!("must be finite and > 0 m, got {a}")));
+    }
+    for k in 0..3 {
+        let n = cells[k];
+        if n == 0 || n > 200 {
+            return Err(SceneError::new(format!("cells[{k}]"), "must lie in 1..=200"));
+        }
+        if periodic[k] && (n < 4 || n % 2 == 1) {
+            return Err(SceneError::new(
+                format!("cells[{k}]"),
+                format!("a periodic axis needs an even count of at least 4, got {n}"),
+            ));
+        }
+    }
+    let [nx, ny, nz] = cells.map(|c| c as i64);
+    let id = |i: i64, j: i64, k: i64| ((k * ny + j) * nx + i) as u32;
+    let (mut position, mut parity) = (Vec::new(), Vec::new());
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                position.push([i, j, k].map(|c| (c as f64 + 0.5) * a));
+                parity.push(((i + j + k) % 2) as u8);
+            }
+        }
+    }
+    // The neighbour at an offset, wrapped on periodic axes.
+    let at = |s: [i64; 3], o: [i64; 3]| -> Option<u32> {
+        let mut t = [0i64; 3];
+        for k in 0..3 {
+            let n = cells[k] as i64;
+            t[k] = s[k] + o[k];
+            if periodic[k] {
+                t[k] = t[k].rem_euclid(n);
+            } else if !(0..n).contains(&t[k]) {
+                return None;
+            }
+        }
+        Some(id(t[0], t[1], t[2]))
+    };
+    let (mut axial, mut diagonal) = (Vec::new(), Vec::new());
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                let me = id(i, j, k);
+                const OFFSETS: [([i64; 3], bool); 7] = [
+                    ([1, 0, 0], false),
+                    ([0, 1, 0], false),
+                    ([0, 0, 1], false),
+                    ([1, 0, 1], true),
+                    ([1, 0, -1], true),
+                    ([0, 1, 1], true),
+                    ([0, 1, -1], true),
+                ];
+                for (o, is_diagonal) in OFFSETS {
+                    if let Some(other) = at([i, j, k], o) {
+                        let list = if is_diagonal { &mut diagonal } else { &mut axial };
+                        list.push([me.min(other), me.max(other)]);
+                    }
+                }
+            }
+        }
+    }
+    axial.sort_unstable();
+    diagonal.sort_unstable();
+    Ok(DiagonalLattice {
+        position,
+        parity,
+        axial,
+        diagonal,
+        size: [nx, ny, nz].map(|n| n as f64 * a),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vertical_diagonal_lattice_has_seven_bond_directions_per_site_and_no_duplicates() {
+        let l = vertical_diagonal_lattice([4, 4, 6], 2.0, [true, true, true]).unwrap();
+        let n = 4 * 4 * 6;
+        assert_eq!(l.axial.len(), 3 * n);
+        assert_eq!(l.diagonal.len(), 4 * n);
+        let mut all: Vec<_> = l.axial.iter().chain(&l.diagonal).collect();
+        all.sort_unstable();
+        all.dedup();
+        assert_eq!(all.len(), 7 * n);
+        for [a, b] in &l.axial {
+            assert_ne!(l.parity[*a as usize], l.parity[*b as usize]);
+        }
+        for [a, b] in &l.diagonal {
+            assert_eq!(l.parity[*a as usize], l.parity[*b as usize]);
+        }
+        // Free lateral faces: the face sites miss their outward bonds.
+        let free = vertical_diagonal_lattice([3, 3, 4], 2.0, [false, false, true]).unwrap();
+        assert_eq!(free.axial.len(), 2 * (2 * 3 * 4) + 36);
+        assert_eq!(free.diagonal.len(), 2 * 2 * (2 * 3 * 4));
+        assert!(vertical_diagonal_lattice([3, 3, 5], 2.0, [false, false, true]).is_err());
+    }
+}

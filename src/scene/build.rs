@@ -805,17 +805,21 @@ impl Scene {
                 "the scene has no particles: add [[particle]] or [[lattice]] entries",
             ));
         }
+        let mut cell = super::periodic::cell(self.periodic.as_ref(), &particles, &self.wall)?;
+        let separation = |p: &Particles, a: usize, b: usize| match &cell {
+            Some(c) => c.separation(p.position[a], p.position[b]),
+            None => p.position[b] - p.position[a],
+        };
         // Overlaps between generated particles.
         if particles.len() > first_generated {
             let mut probe = NeighborList::new(0.0, particles.len(), &[]);
-            probe.rebuild(&particles, &[], &Everything);
+            probe.rebuild_in(&particles, &[], &Everything, cell.as_ref());
             for c in &probe.pairs {
                 let (a, b) = (c.a as usize, c.b as usize);
                 if b < first_generated {
                     continue;
                 }
-                let overlap =
-                    particles.radius[a] + particles.radius[b] - (particles.position[b] - particles.position[a]).norm();
+                let overlap = particles.radius[a] + particles.radius[b] - separation(&particles, a, b).norm();
                 let limit = overlap_limit * particles.radius[a].min(particles.radius[b]);
                 if overlap > limit {
                     let li = generated_by[b - first_generated];
@@ -1382,12 +1386,10 @@ impl Scene {
                     ));
                 }
                 let mut probe = NeighborList::new(gap, n, &[]);
-                probe.rebuild(&particles, &[], &Everything);
+                probe.rebuild_in(&particles, &[], &Everything, cell.as_ref());
                 for c in &probe.pairs {
                     let (a, b) = (c.a as usize, c.b as usize);
-                    let g = (particles.position[b] - particles.position[a]).norm()
-                        - particles.radius[a]
-                        - particles.radius[b];
+                    let g = separation(&particles, a, b).norm() - particles.radius[a] - particles.radius[b];
                     if g <= gap
                         && table.bond[particles.material[a] as usize * n_mat + particles.material[b] as usize].is_some()
                     {
@@ -1428,7 +1430,7 @@ impl Scene {
                 let (ma, mb) = (particles.material[a as usize], particles.material[b as usize]);
                 let law = table.bond[ma as usize * n_mat + mb as usize].expect("checked above");
                 let (ts, ss) = &bond_strengths[law as usize];
-                let delta = particles.position[b as usize] - particles.position[a as usize];
+                let delta = separation(&particles, a as usize, b as usize);
                 let tensile = draw(ts, &mut rng);
                 let shear = draw(ss, &mut rng);
                 let model = &bond_laws[law as usize];
@@ -1609,6 +1611,9 @@ impl Scene {
             increment_at_setup: sim_spec.increment_at_setup,
             gravity_on_fixed_dofs: sim_spec.gravity_on_fixed_dofs,
         };
+        if let Some(c) = &mut cell {
+            super::periodic::check_size(c, &particles, &bonds, skin)?;
+        }
         let mut sim = Simulation::new(
             particles,
             walls,
@@ -1621,6 +1626,10 @@ impl Scene {
             settings,
             skin,
         );
+        if let (Some(mut c), Some(s)) = (cell, &self.periodic) {
+            c.set_strain_rate(Vec3::from(s.strain_rate), &mut sim.particles);
+            sim.periodic = Some(c);
+        }
         let critical = sim.critical_time_step();
         let dt = match &sim_spec.time_step {
             TimeStepSpec::Fixed(dt) => {

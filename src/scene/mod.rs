@@ -4,6 +4,7 @@
 //! and assembles a [`crate::engine::Simulation`].
 
 mod build;
+mod periodic;
 mod spec;
 
 pub use build::{Built, OutputPlan, PairSelection, ParticleSelection};

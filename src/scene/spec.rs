@@ -36,6 +36,28 @@ pub struct Scene {
     /// What to record.
     #[serde(default)]
     pub output: OutputSpec,
+    /// A periodic cell (any of the three axes), optionally deforming.
+    #[serde(default)]
+    pub periodic: Option<PeriodicSpec>,
+}
+
+/// The `[periodic]` table.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PeriodicSpec {
+    /// Which axes repeat: any of "x", "y", "z".
+    pub axes: Vec<String>,
+    /// Lower corner of the cell, m (components of non-periodic axes unused).
+    pub min: [f64; 3],
+    /// Upper corner of the cell, m.
+    pub max: [f64; 3],
+    /// Engineering strain rate of each periodic edge, 1/s: dL/dt = rate L0.
+    #[serde(default)]
+    pub strain_rate: [f64; 3],
+    /// Whether the particles are given the homogeneous velocity field of the
+    /// rate at the start, so the specimen follows the cell.
+    #[serde(default = "yes")]
+    pub affine: bool,
 }
 
 /// `[simulation]`.
