@@ -55,6 +55,14 @@ class AStep:
         self.pairs = pairs
 
 
+def image(case, xa, xb):
+    """xb at its image nearest to xa in a periodic case's cell [0, size) (every axis periodic); xb itself
+    otherwise. Positions are unwrapped in every peer's output (YADE's state.pos; LAMMPS's xu)."""
+    if getattr(case, "periodic", None) is None:
+        return xb
+    return [xb[d] - case.periodic[d] * round((xb[d] - xa[d]) / case.periodic[d]) for d in range(3)]
+
+
 def contact_rows(case, steps):
     """AStep list -> contacts.csv rows: every declared bond (bonded, then broken for ever after) and every
     touching unbonded pair, one row per pair and step, sorted by (id_a, id_b)."""
@@ -66,7 +74,8 @@ def contact_rows(case, steps):
         keys = set(k for k, d in s.pairs.items() if d["touching"] or d["intact"] is not None) | bonds
         for (a, b) in sorted(keys):
             d = s.pairs.get((a, b))
-            xa, xb = s.p[a]["x"], s.p[b]["x"]
+            xa = s.p[a]["x"]
+            xb = image(case, xa, s.p[b]["x"])
             dd = sub(xb, xa)
             dist = norm(dd)
             n = mul(dd, 1.0 / dist)
@@ -284,6 +293,9 @@ def record_step():
 
 O.reset()
 O.dt = CASE["dt"]
+if CASE.get("periodic") is not None:
+    O.periodic = True                  # a cell [0, size) on all three axes; positions stay unwrapped
+    O.cell.setBox(vec(CASE["periodic"]))
 m = dict(CASE["mat"])
 if LAW == "frict":
     mat = FrictMat(**m)
@@ -342,6 +354,8 @@ def yade_translate(case):
     d = peer_yade.translate(case)       # the same material, law and Newton options as a two-particle case
     d["bonds"] = [list(b) for b in case.bonds]
     d.pop("bond", None)
+    if case.periodic is not None:
+        d["periodic"] = case.periodic
     if case.selective:
         d["record_steps"] = case.peer_steps()
         d["curve"] = case.curve
@@ -446,7 +460,8 @@ def yade_torques(case):
         for (a, b), d in s.pairs.items():
             if i not in (a, b):
                 continue
-            xa, xb = s.p[a]["x"], s.p[b]["x"]
+            xa = s.p[a]["x"]
+            xb = image(case, xa, s.p[b]["x"])
             dd = sub(xb, xa)
             dist = norm(dd)
             nn = mul(dd, 1.0 / dist)

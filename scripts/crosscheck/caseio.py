@@ -217,7 +217,7 @@ def load(path):
     c.path = path
     c.name = os.path.splitext(os.path.basename(path))[0]
     c.sha256 = hashlib.sha256(raw).hexdigest()
-    _table(path, doc, "", {"case", "simulation", "particle", "bonds", "law", "phase", "output", "expect"})
+    _table(path, doc, "", {"case", "simulation", "particle", "bonds", "law", "phase", "output", "expect", "periodic"})
     for t in ("case", "simulation", "particle", "law", "phase"):
         if t not in doc:
             _err(path, t, "missing table")
@@ -249,6 +249,18 @@ def load(path):
     c.gravity = _vec(path, "simulation.gravity", sim.get("gravity", [0.0, 0.0, 0.0]))
     c.local_damping = _num(path, "simulation.local_damping", sim.get("local_damping", 0.0), lo=0.0, hi=0.999)
     c.damp_gravity = _kind(path, "simulation.damp_gravity", BOOL, sim.get("damp_gravity", True))
+
+    c.periodic = None
+    if "periodic" in doc:
+        pt = doc["periodic"]
+        _table(path, pt, "periodic", {"size"})
+        if "size" not in pt:
+            _err(path, "periodic.size", "required")
+        size = _vec(path, "periodic.size", pt["size"])
+        if any(not x > 0.0 for x in size):
+            _err(path, "periodic.size", "every edge must be > 0 m")
+        # A cell [0, size) periodic on all three axes, the one form every peer has (YADE's cell starts at 0).
+        c.periodic = size
 
     parts = doc["particle"]
     if not isinstance(parts, list) or not 2 <= len(parts) <= MAX_PARTICLES:

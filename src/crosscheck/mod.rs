@@ -135,6 +135,10 @@ pub const ASSEMBLY_WINDOWS: &[(&str, &str, u64)] = &[
     ("yade_cohfrict_chain_bending", "yade", 2000),
     // 13 breaks (steps 366 to 454) on the same steps; at most 2.5e-10.
     ("yade_cohfrict_lattice_break", "yade", 1000),
+    // Bonds across two periodic boundaries: at most 4.7e-10 over the run.
+    ("yade_cohfrict_periodic", "yade", 400),
+    // Contacts across two periodic boundaries: at most 6e-11 over the run.
+    ("yade_frict_periodic", "yade", 300),
     // Bit for bit LAMMPS's in every particle and to 1.5e-14 in the pair
     // rows (peeled off the per-atom forces) over the whole run, since the
     // replay takes LAMMPS's own bpm torques and nve/bpm/sphere's kick
@@ -303,4 +307,17 @@ fn material_pairs(count: usize) -> Vec<(usize, usize)> {
         }
     }
     out
+}
+
+/// A case's `[periodic]` table (a cell [0, size) periodic on all three
+/// axes, the form every peer has) as the scene's; empty without one.
+pub(crate) fn periodic_table(r: &case::Reader) -> Result<String, String> {
+    let Some(v) = r.get(&["periodic", "size"]) else {
+        return Ok(String::new());
+    };
+    let size = r.vec3("periodic.size", v)?;
+    Ok(format!(
+        "\n[periodic]\naxes = [\"x\", \"y\", \"z\"]\nmin = [0.0, 0.0, 0.0]\nmax = [{:e}, {:e}, {:e}]\n",
+        size[0], size[1], size[2]
+    ))
 }

@@ -437,6 +437,7 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
         }
     }
     s += &motion_blocks(&r, dt, "")?;
+    s += &super::periodic_table(&r)?;
     Ok(Replay {
         scene: s,
         steps,
