@@ -501,11 +501,13 @@ def liggghts_input(case):
     m = c["mat"]
     R = max(q["radius"] for q in case.particles)
     lo, hi = _box(case, 20 * R + 0.05)
+    if case.periodic is not None:
+        lo, hi = [0.0, 0.0, 0.0], list(case.periodic)
     L = []
     a = L.append
     a("atom_style granular")
     a("atom_modify map array")
-    a("boundary f f f")
+    a("boundary p p p" if case.periodic is not None else "boundary f f f")
     a("newton off")
     a("communicate single vel yes")
     a("units si")
@@ -548,7 +550,9 @@ def liggghts_input(case):
             a("variable v%s%d equal %s" % (comp, k + 1, _g(segs[0]["vel"][k][d])))
         a("fix mv%d a%d move variable NULL NULL NULL v_vx%d v_vy%d v_vz%d" % ((k + 1,) * 5))
     a("compute pl all pair/gran/local id force torque")
-    a("dump d1 all custom 1 atoms.dump id x y z vx vy vz fx fy fz omegax omegay omegaz tqx tqy tqz")
+    # Unwrapped positions in a periodic cell (image flags), as bondlab writes them.
+    xyz = "xu yu zu" if case.periodic is not None else "x y z"
+    a("dump d1 all custom 1 atoms.dump id %s vx vy vz fx fy fz omegax omegay omegaz tqx tqy tqz" % xyz)
     a('dump_modify d1 sort id format "%%d%s"' % (" %.17g" * 15))
     a("dump d2 all local 1 pairs.dump c_pl[1] c_pl[2] c_pl[3] c_pl[4] c_pl[5] c_pl[6] c_pl[7] c_pl[8] c_pl[9]")
     a('dump_modify d2 format "%s"' % " ".join(["%.17g"] * 9))
@@ -651,7 +655,7 @@ def liggghts_steps(case, raw):
         for a in range(n):
             xa = p[a]["x"]
             for b in range(a + 1, n):
-                xb = p[b]["x"]
+                xb = image(case, xa, p[b]["x"])
                 dx, dy, dz = xa[0] - xb[0], xa[1] - xb[1], xa[2] - xb[2]
                 rs = radii[a] + radii[b]
                 touch = dx * dx + dy * dy + dz * dz < rs * rs
@@ -678,7 +682,8 @@ def liggghts_torques(case):
             if ti == i:
                 acc = add(acc, tq)
             else:
-                xa, xb = s.p[a]["x"], s.p[b]["x"]
+                xa = s.p[a]["x"]
+                xb = image(case, xa, s.p[b]["x"])
                 delta = radii[a] + radii[b] - norm(sub(xb, xa))
                 acc = add(acc, mul(tq, (radii[i] - 0.5 * delta) / (radii[ti] - 0.5 * delta)))
         return acc
@@ -752,11 +757,19 @@ def lammps_input(case):
     R = max(q["radius"] for q in case.particles)
     big = max(abs(x) for q in case.particles for x in q["position"]) + 20 * R
     h = 5.0 if big < 4.0 else math.ceil(2 * big)
+    if case.periodic is not None:
+        # a cell [0, size) periodic on all three axes; the dumps write unwrapped positions (image flags)
+        bounds = "p p p"
+        region = "region box block 0 %s 0 %s 0 %s\n" % tuple(_g(x) for x in case.periodic)
+    else:
+        bounds = "f f f"
+        region = "region box block %s %s %s %s %s %s\n" % ((_g(-h), _g(h)) * 3)
     L = []
     a = L.append
     if bpm:
-        a("units lj\natom_style bpm/sphere\nboundary f f f\nnewton on off\ncomm_modify vel yes\natom_modify map array\n")
-        a("region box block %s %s %s %s %s %s\n" % ((_g(-h), _g(h)) * 3))
+        a("units lj\natom_style bpm/sphere\nboundary %s\nnewton on off\ncomm_modify vel yes\natom_modify map array\n"
+          % bounds)
+        a(region)
         deg = {}
         for b in case.bonds:
             for i in b:
@@ -766,8 +779,8 @@ def lammps_input(case):
         a("create_box 1 box bond/types 1 extra/bond/per/atom %d extra/special/per/atom %d\n"
           % ((6, 24) if most <= 6 else (most, 400)))
     else:
-        a("units lj\natom_style sphere\nboundary f f f\nnewton on\ncomm_modify vel yes\natom_modify map array\n")
-        a("region box block %s %s %s %s %s %s\ncreate_box 1 box\n" % ((_g(-h), _g(h)) * 3))
+        a("units lj\natom_style sphere\nboundary %s\nnewton on\ncomm_modify vel yes\natom_modify map array\n" % bounds)
+        a(region + "create_box 1 box\n")
     for q in case.particles:
         a("create_atoms 1 single %s %s %s\n" % tuple(_g(c) for c in q["position"]))
     for i, q in enumerate(case.particles):
@@ -836,7 +849,10 @@ def lammps_input(case):
             if k > 0 or any(v) or any(w) or q["motion"] == "driven":
                 a("set atom %d vx %s vy %s vz %s omega %s %s %s\n" % ((i + 1,) + tuple(_g(c) for c in list(v) + list(w))))
         a("run %d\n" % ph["steps"])
-    return "".join(L)
+    text = "".join(L)
+    if case.periodic is not None:
+        text = text.replace(" id x y z vx ", " id xu yu zu vx ")     # unwrapped, as bondlab writes positions
+    return text
 
 
 def lammps_generate(case, outdir):
@@ -918,7 +934,7 @@ def lammps_steps(case, raw):
             rest_t = [list(q["t"]) for q in p]
             for leaf, other in order:
                 a, b = min(leaf, other), max(leaf, other)
-                r_ab = sub(p[a]["x"], p[b]["x"])               # r = x_a - x_b (from 2 to 1)
+                r_ab = sub(p[a]["x"], image(case, p[a]["x"], p[b]["x"]))   # r = x_a - x_b (from 2 to 1)
                 if leaf == b:
                     Fb, Tb = rest_f[b], rest_t[b]
                     Ta = sub(cross(r_ab, Fb), Tb)
@@ -934,7 +950,8 @@ def lammps_steps(case, raw):
                 M = sub(Tb, cross(mul(r_ab, 0.5), Fb))          # pure moment on b: tq_b - (r/2) x F_b
                 pairs[(a, b)] = {"F": Fb, "M": M, "intact": True, "touching": True, "Ta": Ta, "Tb": Tb}
             for (a, b), d in pairs.items():
-                xa, xb = p[a]["x"], p[b]["x"]
+                xa = p[a]["x"]
+                xb = image(case, xa, p[b]["x"])
                 rr = norm(sub(xb, xa))
                 d["touching"] = rr < radii[a] + radii[b]
         else:
@@ -949,7 +966,7 @@ def lammps_steps(case, raw):
             for a in range(n):
                 xa = p[a]["x"]
                 for b in range(a + 1, n):
-                    xb = p[b]["x"]
+                    xb = image(case, xa, p[b]["x"])
                     dx = [xa[0] - xb[0], xa[1] - xb[1], xa[2] - xb[2]]
                     rs = radii[a] + radii[b]
                     touch = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2] < rs * rs
@@ -985,7 +1002,7 @@ def bpm_angles(case, steps):
     stats = {"gamma": [0.0, math.inf, 0, 0], "relative_rotation": [0.0, math.inf, 0, 0]}
     for s in steps:
         for (a, b) in case.bonds:
-            r = sub(s.p[a]["x"], s.p[b]["x"])
+            r = sub(s.p[a]["x"], image(case, s.p[a]["x"], s.p[b]["x"]))
             if s.step == 0:
                 r0[(a, b)] = r
             rb = _qrot_t(s.p[b]["q"], r)

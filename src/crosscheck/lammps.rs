@@ -230,6 +230,7 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
         }
     }
     s += &motions;
+    s += &super::periodic_table(&r)?;
     Ok(Replay {
         scene: s,
         steps,
@@ -338,6 +339,7 @@ pub(super) fn scene_native(case: &Case, fit: BpmFit) -> Result<Replay, String> {
     }
     s += &bonds_block(&r)?;
     s += &motions;
+    s += &super::periodic_table(&r)?;
     Ok(Replay {
         scene: s,
         steps,

@@ -105,6 +105,7 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
         s += &format!("\n[[contact_law]]\nmaterials = [\"m{a}\", \"m{b}\"]\n{law}");
     }
     s += &motion_blocks(&r, dt, "")?;
+    s += &super::periodic_table(&r)?;
     Ok(Replay {
         scene: s,
         steps,

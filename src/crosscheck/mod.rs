@@ -139,6 +139,10 @@ pub const ASSEMBLY_WINDOWS: &[(&str, &str, u64)] = &[
     ("yade_cohfrict_periodic", "yade", 400),
     // Contacts across two periodic boundaries: at most 6e-11 over the run.
     ("yade_frict_periodic", "yade", 300),
+    // Contacts across two periodic boundaries: at most 9.6e-13 over the run.
+    ("liggghts_hooke_periodic", "liggghts", 300),
+    // Contacts across two periodic boundaries: at most 1e-10 over the run.
+    ("lammps_hertz_mindlin_periodic", "lammps", 300),
     // Bit for bit LAMMPS's in every particle and to 1.5e-14 in the pair
     // rows (peeled off the per-atom forces) over the whole run, since the
     // replay takes LAMMPS's own bpm torques and nve/bpm/sphere's kick
