@@ -250,6 +250,7 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
             scene.contact_law.push(granular_law(&r, material_pair(a, b))?);
         }
     }
+    scene.periodic = super::periodic_spec(&r)?;
     Ok(Replay {
         scene,
         steps,
@@ -361,6 +362,7 @@ pub(super) fn scene_native(case: &Case, fit: BpmFit) -> Result<Replay, String> {
         });
     }
     scene.bonds = bonds_spec(&r)?;
+    scene.periodic = super::periodic_spec(&r)?;
     Ok(Replay {
         scene,
         steps,

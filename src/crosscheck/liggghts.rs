@@ -139,6 +139,7 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
         scene.contact_law.push(law(material_pair(a, b))?);
     }
     scene.motion = motion_specs(&r, dt, None)?;
+    scene.periodic = super::periodic_spec(&r)?;
     Ok(Replay {
         scene,
         steps,

@@ -138,6 +138,14 @@ pub const ASSEMBLY_WINDOWS: &[(&str, &str, u64)] = &[
     ("yade_cohfrict_chain_bending", "yade", 2000),
     // 13 breaks (steps 366 to 454) on the same steps; at most 2.5e-10.
     ("yade_cohfrict_lattice_break", "yade", 1000),
+    // Bonds across two periodic boundaries: at most 4.7e-10 over the run.
+    ("yade_cohfrict_periodic", "yade", 400),
+    // Contacts across two periodic boundaries: at most 6e-11 over the run.
+    ("yade_frict_periodic", "yade", 300),
+    // Contacts across two periodic boundaries: at most 9.6e-13 over the run.
+    ("liggghts_hooke_periodic", "liggghts", 300),
+    // Contacts across two periodic boundaries: at most 1e-10 over the run.
+    ("lammps_hertz_mindlin_periodic", "lammps", 300),
     // Bit for bit LAMMPS's in every particle and to 1.5e-14 in the pair
     // rows (peeled off the per-atom forces) over the whole run, since the
     // replay takes LAMMPS's own bpm torques and nve/bpm/sphere's kick
@@ -224,6 +232,7 @@ fn empty_scene(simulation: SimulationSpec) -> Scene {
         bonds: BondsSpec::default(),
         motion: Vec::new(),
         output: OutputSpec::default(),
+        periodic: None,
     }
 }
 
@@ -352,4 +361,19 @@ fn material_pairs(count: usize) -> Vec<(usize, usize)> {
         }
     }
     out
+}
+
+/// A case's `[periodic]` table (a cell [0, size) periodic on all three
+/// axes, fixed in size), as the scene's `[periodic]`.
+pub(crate) fn periodic_spec(r: &case::Reader) -> Result<Option<crate::scene::PeriodicSpec>, String> {
+    let Some(v) = r.get(&["periodic", "size"]) else {
+        return Ok(None);
+    };
+    Ok(Some(crate::scene::PeriodicSpec {
+        axes: vec!["x".into(), "y".into(), "z".into()],
+        min: [0.0; 3],
+        max: r.vec3("periodic.size", v)?,
+        strain_rate: [0.0; 3],
+        affine: true,
+    }))
 }

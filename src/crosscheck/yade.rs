@@ -476,6 +476,7 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
         }
     }
     scene.motion = motion_specs(&r, dt, None)?;
+    scene.periodic = super::periodic_spec(&r)?;
     Ok(Replay {
         scene,
         steps,

@@ -4,10 +4,12 @@
 
 use super::checks::{Everything, R, non_negative, particle_pair};
 use super::laws::Laws;
+use super::particles::separation;
 use crate::detect::{Bond, LawTable, NeighborList};
 use crate::error::SceneError;
 use crate::laws::{BondState, ContactHistory};
 use crate::model::{Material, Particles};
+use crate::periodic::PeriodicCell;
 use crate::scene::spec::*;
 use rand::SeedableRng;
 use rand_distr::Distribution;
@@ -19,6 +21,7 @@ pub(super) fn bonded_pairs(
     particles: &Particles,
     materials: &[Material],
     laws: &Laws,
+    cell: Option<&PeriodicCell>,
 ) -> R<Vec<(u32, u32)>> {
     let n = particles.len();
     let n_mat = laws.table.count;
@@ -42,11 +45,10 @@ pub(super) fn bonded_pairs(
                 ));
             }
             let mut probe = NeighborList::new(gap, n, &[]);
-            probe.rebuild(particles, &[], &Everything);
+            probe.rebuild_in(particles, &[], &Everything, cell);
             for c in &probe.pairs {
                 let (a, b) = (c.a as usize, c.b as usize);
-                let g =
-                    (particles.position[b] - particles.position[a]).norm() - particles.radius[a] - particles.radius[b];
+                let g = separation(particles, cell, a, b).norm() - particles.radius[a] - particles.radius[b];
                 if g <= gap
                     && table.bond[particles.material[a] as usize * n_mat + particles.material[b] as usize].is_some()
                 {
@@ -85,7 +87,13 @@ pub(super) fn bonded_pairs(
 
 /// A bond for each pair, its strengths drawn with `[bonds].seed`, pair
 /// after pair (tensile, then shear).
-pub(super) fn install_bonds(seed: u64, bonded_pairs: &[(u32, u32)], particles: &Particles, laws: &Laws) -> Vec<Bond> {
+pub(super) fn install_bonds(
+    seed: u64,
+    bonded_pairs: &[(u32, u32)],
+    particles: &Particles,
+    laws: &Laws,
+    cell: Option<&PeriodicCell>,
+) -> Vec<Bond> {
     let n_mat = laws.table.count;
     let table = &laws.table;
     let bond_laws = &laws.bond;
@@ -97,7 +105,7 @@ pub(super) fn install_bonds(seed: u64, bonded_pairs: &[(u32, u32)], particles: &
             let (ma, mb) = (particles.material[a as usize], particles.material[b as usize]);
             let law = table.bond[ma as usize * n_mat + mb as usize].expect("checked above");
             let (ts, ss) = &bond_strengths[law as usize];
-            let delta = particles.position[b as usize] - particles.position[a as usize];
+            let delta = separation(particles, cell, a as usize, b as usize);
             let tensile = draw(ts, &mut rng);
             let shear = draw(ss, &mut rng);
             let model = &bond_laws[law as usize];

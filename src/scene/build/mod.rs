@@ -20,6 +20,7 @@ mod yade_values;
 pub use output::{OutputPlan, PairSelection, ParticleSelection};
 
 use super::spec::Scene;
+use crate::Vec3;
 use crate::engine::Simulation;
 use checks::R;
 
@@ -43,15 +44,18 @@ impl Scene {
     pub fn build(&self, force_time_step: bool) -> R<Built> {
         let run = simulation::run_settings(&self.simulation)?;
         let (materials, mats) = materials::materials(&self.material)?;
-        let mut particles = particles::particles(self, &materials, &mats, run.overlap_limit)?;
+        let (mut particles, mut cell) = particles::particles(self, &materials, &mats, run.overlap_limit)?;
         let walls = walls::walls(&self.wall, &mats)?;
         let laws = laws::law_table(self, &mats, &materials, &particles, &walls)?;
-        let bonded_pairs = bonds::bonded_pairs(&self.bonds, &particles, &materials, &laws)?;
-        let bonds = bonds::install_bonds(self.bonds.seed, &bonded_pairs, &particles, &laws);
+        let bonded_pairs = bonds::bonded_pairs(&self.bonds, &particles, &materials, &laws, cell.as_ref())?;
+        let bonds = bonds::install_bonds(self.bonds.seed, &bonded_pairs, &particles, &laws, cell.as_ref());
         let schedules = motion::motions(&self.motion, &mut particles)?;
         let output = output::output_plan(&self.output, particles.len())?;
         let skin = timestep::skin(&self.simulation, &particles)?;
         let settings = timestep::settings(&self.simulation, &run);
+        if let Some(c) = &mut cell {
+            crate::scene::periodic::check_size(c, &particles, &bonds, skin)?;
+        }
         let mut sim = Simulation::new(
             particles,
             walls,
@@ -64,6 +68,10 @@ impl Scene {
             settings,
             skin,
         );
+        if let (Some(mut c), Some(s)) = (cell, &self.periodic) {
+            c.set_strain_rate(Vec3::from(s.strain_rate), &mut sim.particles);
+            sim.periodic = Some(c);
+        }
         let critical = sim.critical_time_step();
         let dt = timestep::time_step(&self.simulation, run.safety, critical, force_time_step)?;
         sim.set_time_step(dt);

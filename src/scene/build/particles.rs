@@ -1,5 +1,6 @@
 //! The particles: those listed in `[[particle]]` and those generated on
-//! `[[lattice]]` sites, and the check that generated ones do not overlap.
+//! `[[lattice]]` sites, the periodic cell they live in (if any), and the
+//! check that generated ones do not overlap.
 
 use super::checks::{Everything, R, finite, positive, vec3};
 use super::materials::Materials;
@@ -8,12 +9,18 @@ use crate::Vec3;
 use crate::detect::NeighborList;
 use crate::error::SceneError;
 use crate::model::{Material, Particles};
+use crate::periodic::PeriodicCell;
 use crate::scene::spec::*;
 use rand::{RngExt, SeedableRng};
 
 /// Builds every particle: the listed ones first (ids from 0), then each
-/// lattice's in turn.
-pub(super) fn particles(scene: &Scene, materials: &[Material], mats: &Materials, overlap_limit: f64) -> R<Particles> {
+/// lattice's in turn; with `[periodic]`, the cell they are checked against.
+pub(super) fn particles(
+    scene: &Scene,
+    materials: &[Material],
+    mats: &Materials,
+    overlap_limit: f64,
+) -> R<(Particles, Option<PeriodicCell>)> {
     let mut particles = listed_particles(&scene.particle, materials, mats)?;
     let first_generated = particles.len();
     let generated_by = lattice_particles(&scene.lattice, materials, mats, &mut particles)?;
@@ -23,8 +30,9 @@ pub(super) fn particles(scene: &Scene, materials: &[Material], mats: &Materials,
             "the scene has no particles: add [[particle]] or [[lattice]] entries",
         ));
     }
-    check_initial_overlaps(&particles, first_generated, &generated_by, overlap_limit)?;
-    Ok(particles)
+    let cell = crate::scene::periodic::cell(scene.periodic.as_ref(), &particles, &scene.wall)?;
+    check_initial_overlaps(&particles, first_generated, &generated_by, overlap_limit, cell.as_ref())?;
+    Ok((particles, cell))
 }
 
 /// The `[[particle]]` tables, one sphere each.
@@ -102,18 +110,18 @@ fn check_initial_overlaps(
     first_generated: usize,
     generated_by: &[usize],
     overlap_limit: f64,
+    cell: Option<&PeriodicCell>,
 ) -> R<()> {
     // Overlaps between generated particles.
     if particles.len() > first_generated {
         let mut probe = NeighborList::new(0.0, particles.len(), &[]);
-        probe.rebuild(particles, &[], &Everything);
+        probe.rebuild_in(particles, &[], &Everything, cell);
         for c in &probe.pairs {
             let (a, b) = (c.a as usize, c.b as usize);
             if b < first_generated {
                 continue;
             }
-            let overlap =
-                particles.radius[a] + particles.radius[b] - (particles.position[b] - particles.position[a]).norm();
+            let overlap = particles.radius[a] + particles.radius[b] - separation(particles, cell, a, b).norm();
             let limit = overlap_limit * particles.radius[a].min(particles.radius[b]);
             if overlap > limit {
                 let li = generated_by[b - first_generated];
@@ -183,4 +191,13 @@ fn lattice_sites(l: &LatticeSpec, s: f64) -> Vec<Vec3> {
         }
     }
     out
+}
+
+/// The vector from particle `a` to `b`: to `b`'s nearest image in a
+/// periodic cell.
+pub(super) fn separation(particles: &Particles, cell: Option<&PeriodicCell>, a: usize, b: usize) -> Vec3 {
+    match cell {
+        Some(c) => c.separation(particles.position[a], particles.position[b]),
+        None => particles.position[b] - particles.position[a],
+    }
 }
