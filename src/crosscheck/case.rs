@@ -1,8 +1,8 @@
 //! A cross-check case file (`fixtures/cases/<name>.toml`), as the Rust side
-//! reads it. `scripts/crosscheck/caseio.py` is the validator of record (the
-//! generators refuse a bad case before any peer runs); this reader only
-//! needs to turn a valid case into a bondlab scene, and names the key when a
-//! case is not what it expects, rather than panicking.
+//! reads it. `Case::load` checks it as strictly as
+//! `scripts/crosscheck/caseio.py` (the generators' validator) does, in
+//! `validate.rs`: a malformed case is refused with the file and the key
+//! named, never with a panic in a scene builder.
 
 use std::path::{Path, PathBuf};
 
@@ -57,6 +57,7 @@ impl Case {
             .collect::<Result<Vec<_>, _>>()?;
         case.law = law;
         case.peers = peers;
+        super::validate::check(&case)?;
         Ok(case)
     }
 
@@ -162,12 +163,23 @@ impl<'a> Reader<'a> {
 
     /// The `[[particle]]` tables.
     pub(crate) fn particles(&self) -> Result<&'a Vec<toml::Value>, String> {
-        self.array_at(&["particle"])
+        let p = self.array_at(&["particle"])?;
+        // The builders index particles 0 and 1 (a case made in memory is not
+        // checked by `Case::load`).
+        if p.len() < 2 {
+            return Err(self.bad("particle", "at least two [[particle]] tables"));
+        }
+        Ok(p)
     }
 
     /// The `[[phase]]` tables.
     pub(crate) fn phases(&self) -> Result<&'a Vec<toml::Value>, String> {
-        self.array_at(&["phase"])
+        let p = self.array_at(&["phase"])?;
+        // The builders read phase 0's velocities.
+        if p.is_empty() {
+            return Err(self.bad("phase", "at least one [[phase]] table"));
+        }
+        Ok(p)
     }
 
     /// Steps of phase `k`.

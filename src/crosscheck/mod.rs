@@ -13,6 +13,7 @@ mod compare;
 mod lammps;
 mod liggghts;
 pub mod report;
+mod validate;
 mod yade;
 
 pub use case::Case;
