@@ -51,6 +51,25 @@ pub enum RunError {
     },
     /// Writing results failed.
     Io(std::io::Error),
+    /// The output directory could not be prepared: nothing was written.
+    Setup(String),
+    /// A per-step check found the state unstable before the step was
+    /// written (see `crate::stability`).
+    Unstable {
+        /// Step at which it was found.
+        step: u64,
+        /// The check that fired.
+        check: &'static str,
+        /// The particle or pair, as text ("particle 3", "pair (3, 7)").
+        culprit: String,
+        /// The value and the bound it crossed.
+        detail: String,
+    },
+    /// The run was stopped by SIGINT or SIGTERM after a whole recorded step.
+    Interrupted {
+        /// Last step done.
+        step: u64,
+    },
 }
 
 impl fmt::Display for RunError {
@@ -67,6 +86,18 @@ impl fmt::Display for RunError {
                  (the time step is probably too large, or a stiffness is unrealistic)"
             ),
             RunError::Io(e) => write!(f, "could not write results: {e}"),
+            RunError::Setup(e) => e.fmt(f),
+            RunError::Unstable {
+                step,
+                check,
+                culprit,
+                detail,
+            } => write!(
+                f,
+                "unstable at step {step}: {culprit}: {check} ({detail}); the step was not written \
+                 (the time step is probably too large for the stiffnesses)"
+            ),
+            RunError::Interrupted { step } => write!(f, "interrupted by a signal after step {step}"),
         }
     }
 }

@@ -24,6 +24,7 @@ pub mod model;
 pub mod record;
 pub mod runner;
 pub mod scene;
+pub mod stability;
 
 /// The 3-vector type used everywhere (components in the global frame).
 pub type Vec3 = nalgebra::Vector3<f64>;

@@ -29,15 +29,17 @@ enum Command {
     Run {
         /// The scene file (TOML).
         scene: PathBuf,
-        /// Output directory (created if needed).
-        #[arg(long, default_value = "out")]
-        out: PathBuf,
+        /// Output directory (created if needed; default: out/<scene file name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
         /// Accept a fixed time step above the critical estimate.
         #[arg(long)]
         force_dt: bool,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
     /// Validate a scene without running it.
     Check {
@@ -46,6 +48,8 @@ enum Command {
         /// Accept a fixed time step above the critical estimate.
         #[arg(long)]
         force_dt: bool,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
     /// The embedded default: a UCS test of a bonded Ding & Zhang specimen of
     /// about 2,000 grains (made once, then reused from the output directory).
@@ -150,6 +154,44 @@ enum Command {
     },
 }
 
+/// The budget a scene must fit (`bondlab run` and `check`).
+#[derive(clap::Args)]
+struct LimitArgs {
+    /// Largest estimated memory of the scene: bytes, or with a K, M, G or T
+    /// suffix (powers of 1024). Default 4G.
+    #[arg(long, value_parser = parse_bytes)]
+    max_memory: Option<u64>,
+    /// Largest number of steps. Default 100000000.
+    #[arg(long)]
+    max_steps: Option<u64>,
+}
+
+impl LimitArgs {
+    fn limits(&self) -> bondlab::scene::Limits {
+        let d = bondlab::scene::Limits::default();
+        bondlab::scene::Limits {
+            max_memory: self.max_memory.unwrap_or(d.max_memory),
+            max_steps: self.max_steps.unwrap_or(d.max_steps),
+        }
+    }
+}
+
+fn parse_bytes(s: &str) -> Result<u64, String> {
+    let t = s.trim();
+    let (digits, shift) = match t.chars().last().map(|c| c.to_ascii_uppercase()) {
+        Some('K') => (&t[..t.len() - 1], 10),
+        Some('M') => (&t[..t.len() - 1], 20),
+        Some('G') => (&t[..t.len() - 1], 30),
+        Some('T') => (&t[..t.len() - 1], 40),
+        _ => (t, 0),
+    };
+    let n: u64 = digits
+        .parse()
+        .map_err(|_| format!("{s:?} is not a number of bytes (for example 8G, 512M or 1000000)"))?;
+    n.checked_mul(1u64 << shift)
+        .ok_or_else(|| format!("{s:?} is too large"))
+}
+
 /// Prints a line on standard output; a closed pipe (`bondlab ... | head`) is
 /// not an error worth a panic.
 macro_rules! say {
@@ -179,14 +221,26 @@ fn main() -> ExitCode {
             out,
             quiet,
             force_dt,
+            limits,
         } => {
             let parsed = match Scene::read(&scene) {
                 Ok(s) => s,
                 Err(e) => return fail(&scene.display().to_string(), &e),
             };
+            let out = out.unwrap_or_else(|| default_out(&scene));
+            // SIGINT and SIGTERM only raise the flag: the run stops after a
+            // whole step and says so in run.json.
+            let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+            for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+                if let Err(e) = signal_hook::flag::register(sig, stop.clone()) {
+                    eprintln!("bondlab: cannot handle signal {sig}: {e}");
+                }
+            }
             let opts = RunOptions {
                 quiet,
                 force_time_step: force_dt,
+                limits: limits.limits(),
+                stop: Some(stop),
             };
             finish(
                 runner::run(&parsed, &scene.display().to_string(), &out, &opts),
@@ -194,9 +248,17 @@ fn main() -> ExitCode {
                 &scene.display().to_string(),
             )
         }
-        Command::Check { scene, force_dt } => {
+        Command::Check {
+            scene,
+            force_dt,
+            limits,
+        } => {
             let label = scene.display().to_string();
-            match Scene::read(&scene).and_then(|s| s.build(force_dt)) {
+            let opts = bondlab::scene::BuildOptions {
+                force_time_step: force_dt,
+                limits: limits.limits(),
+            };
+            match Scene::read(&scene).and_then(|s| s.build_with(&opts)) {
                 Ok(b) => {
                     say!(
                         "{label}: valid; {} particles, {} walls, {} bonds, dt = {:e} s (critical estimate {:e} s), {} steps",
@@ -280,6 +342,14 @@ fn main() -> ExitCode {
     }
 }
 
+/// `out/<scene file name>`: a run of another scene does not replace this one.
+fn default_out(scene: &std::path::Path) -> PathBuf {
+    let name = scene
+        .file_stem()
+        .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
+    PathBuf::from("out").join(name)
+}
+
 fn fail(label: &str, e: &dyn std::fmt::Display) -> ExitCode {
     eprintln!("bondlab: {label}: {e}");
     ExitCode::from(2)
@@ -299,9 +369,19 @@ fn finish(r: Result<runner::RunReport, bondlab::error::RunError>, out: &std::pat
                 rep.particle_steps_per_second
             );
             say!("outputs in {}/ (run.json, units.csv and the CSV files)", out.display());
+            let _ = std::io::Write::flush(&mut std::io::stdout());
             ExitCode::SUCCESS
         }
         Err(bondlab::error::RunError::Scene(e)) => fail(label, &e),
+        Err(bondlab::error::RunError::Setup(e)) => fail(label, &e),
+        Err(e @ bondlab::error::RunError::Interrupted { .. }) => {
+            eprintln!("bondlab: {label}: {e}");
+            eprintln!(
+                "bondlab: the outputs in {}/ end on the last recorded step; run.json says \"interrupted\"",
+                out.display()
+            );
+            ExitCode::from(130)
+        }
         Err(e) => {
             eprintln!("bondlab: {label}: run failed: {e}");
             eprintln!(

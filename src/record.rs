@@ -1,7 +1,10 @@
 //! Writers for a run's outputs: `contacts.csv`, `particles.csv`, `walls.csv`,
 //! `breaks.csv`, `energy.csv` and `units.csv` (the companion file that gives
-//! every column's unit and sign convention). Rows are flushed at each
-//! recorded step, so a run that fails keeps everything written before.
+//! every column's unit and sign convention). Every file has its header from
+//! the start. Rows are flushed at each recorded step and the files' lengths
+//! noted ([`Recorder::commit`]), so a run that fails keeps everything
+//! written before, and a write that fails half-way is cut back to the last
+//! whole recorded step ([`Recorder::rollback`]).
 
 use crate::engine::{BreakEvent, Simulation};
 use crate::scene::{OutputPlan, PairSelection, ParticleSelection};
@@ -9,7 +12,36 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
 
-type Csv = csv::Writer<BufWriter<File>>;
+type Csv = csv::Writer<BufWriter<Sink>>;
+
+/// An output file that can be switched off: after a rollback, what the
+/// writers still buffer (and flush when dropped) must not land beyond the
+/// cut.
+struct Sink {
+    file: File,
+    off: std::sync::atomic::AtomicBool,
+}
+
+impl Sink {
+    fn new(file: File) -> Self {
+        Self {
+            file,
+            off: false.into(),
+        }
+    }
+    fn is_off(&self) -> bool {
+        self.off.load(std::sync::atomic::Ordering::Relaxed)
+    }
+}
+
+impl Write for Sink {
+    fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+        if self.is_off() { Ok(b.len()) } else { self.file.write(b) }
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        if self.is_off() { Ok(()) } else { self.file.flush() }
+    }
+}
 
 /// Every file a run may write into its output directory.
 pub const OUTPUT_FILES: &[&str] = &[
@@ -144,10 +176,12 @@ pub struct Recorder {
     walls: Option<Csv>,
     energy: Option<Csv>,
     breaks: Csv,
+    /// Each open file's length at the last commit, bytes.
+    committed: Vec<(&'static str, u64)>,
 }
 
 fn open(dir: &Path, name: &str, header: &[&str]) -> std::io::Result<Csv> {
-    let mut w = csv::Writer::from_writer(BufWriter::new(File::create(dir.join(name))?));
+    let mut w = csv::Writer::from_writer(BufWriter::new(Sink::new(File::create(dir.join(name))?)));
     w.write_record(header).map_err(std::io::Error::other)?;
     Ok(w)
 }
@@ -230,14 +264,104 @@ impl Recorder {
                 "step", "time", "id_a", "id_b", "law", "mode", "sigma", "tau", "strength",
             ],
         )?;
-        Ok(Self {
+        let mut rec = Self {
             plan: plan.clone(),
             contacts,
             particles,
             walls,
             energy,
             breaks,
-        })
+            committed: Vec::new(),
+        };
+        // The headers reach the disk now, breaks.csv's too.
+        rec.flush()?;
+        rec.commit()?;
+        Ok(rec)
+    }
+
+    /// The open files, by name.
+    fn files(&mut self) -> impl Iterator<Item = (&'static str, &mut Csv)> {
+        [
+            ("contacts.csv", self.contacts.as_mut()),
+            ("particles.csv", self.particles.as_mut()),
+            ("walls.csv", self.walls.as_mut()),
+            ("energy.csv", self.energy.as_mut()),
+            ("breaks.csv", Some(&mut self.breaks)),
+        ]
+        .into_iter()
+        .filter_map(|(n, w)| w.map(|w| (n, w)))
+    }
+
+    /// Notes the length of every file (flushed) as the point a failed write
+    /// is cut back to.
+    pub fn commit(&mut self) -> std::io::Result<()> {
+        let mut lengths = Vec::with_capacity(5);
+        for (name, w) in self.files() {
+            w.flush()?;
+            lengths.push((name, w.get_ref().get_ref().file.metadata()?.len()));
+        }
+        self.committed = lengths;
+        Ok(())
+    }
+
+    /// The files' lengths at the last commit, bytes.
+    pub fn committed(&self) -> &[(&'static str, u64)] {
+        &self.committed
+    }
+
+    /// Cuts every file back to its length at the last commit, after a write
+    /// failed (a full disk): no file ends on a partial row. The files are
+    /// then closed to writing: the rows still buffered are dropped.
+    pub fn rollback(&mut self) -> std::io::Result<()> {
+        let committed = self.committed.clone();
+        let mut first_error = Ok(());
+        for (name, w) in self.files() {
+            if let Some(&(_, len)) = committed.iter().find(|(n, _)| *n == name) {
+                let sink = w.get_ref().get_ref();
+                sink.off.store(true, std::sync::atomic::Ordering::Relaxed);
+                if let Err(e) = sink.file.set_len(len).and_then(|_| sink.file.sync_all()) {
+                    first_error = first_error.and(Err(e));
+                }
+            }
+        }
+        first_error
+    }
+
+    /// Reopens the files of an interrupted run in `dir`, each cut back to
+    /// the length `lengths` gives it (those of a checkpoint), to append to.
+    pub fn reopen(dir: &Path, plan: &OutputPlan, lengths: &[(String, u64)]) -> std::io::Result<Self> {
+        let reopen = |name: &str| -> std::io::Result<Option<Csv>> {
+            let Some(&(_, len)) = lengths.iter().find(|(n, _)| n == name) else {
+                return Ok(None);
+            };
+            let file = std::fs::OpenOptions::new().write(true).open(dir.join(name))?;
+            if file.metadata()?.len() < len {
+                return Err(std::io::Error::other(format!(
+                    "{name} is shorter than the checkpoint says ({len} bytes): it cannot be resumed"
+                )));
+            }
+            file.set_len(len)?;
+            let mut file = file;
+            std::io::Seek::seek(&mut file, std::io::SeekFrom::Start(len))?;
+            Ok(Some(
+                csv::WriterBuilder::new()
+                    .has_headers(false)
+                    .from_writer(BufWriter::new(Sink::new(file))),
+            ))
+        };
+        let breaks =
+            reopen("breaks.csv")?.ok_or_else(|| std::io::Error::other("the checkpoint lists no breaks.csv"))?;
+        let mut rec = Self {
+            plan: plan.clone(),
+            contacts: reopen("contacts.csv")?,
+            particles: reopen("particles.csv")?,
+            walls: reopen("walls.csv")?,
+            energy: reopen("energy.csv")?,
+            breaks,
+            committed: Vec::new(),
+        };
+        rec.commit()?;
+        Ok(rec)
     }
 
     /// Whether step `step` of a run of `last` steps is recorded.
@@ -359,18 +483,9 @@ impl Recorder {
 
     /// Flushes every file.
     pub fn flush(&mut self) -> std::io::Result<()> {
-        for w in [
-            &mut self.contacts,
-            &mut self.particles,
-            &mut self.walls,
-            &mut self.energy,
-        ]
-        .into_iter()
-        .flatten()
-        {
+        for (_, w) in self.files() {
             w.flush()?;
         }
-        self.breaks.flush()?;
-        std::io::stdout().flush()
+        Ok(())
     }
 }

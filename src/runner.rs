@@ -1,13 +1,20 @@
 //! Running a scene to completion with its outputs: the loop behind
-//! `bondlab run`. Validation happens before the output directory is touched;
-//! a run that fails mid-way keeps every row already written and says why in
-//! `run.json`.
+//! `bondlab run`. Validation happens before the output directory is touched.
+//! `run.json` is written at the start with `status = "running"` and
+//! replaced atomically at the end (`completed`, `failed` or
+//! `interrupted`); a run that fails mid-way keeps every whole recorded step
+//! already written and says why; SIGINT and SIGTERM (through
+//! [`RunOptions::stop`]) end it after a whole step.
 
 use crate::error::RunError;
 use crate::record::Recorder;
-use crate::scene::{Built, Scene};
+use crate::scene::{BuildOptions, Built, Limits, Scene};
+use crate::stability::{self, Bounds, Monitor};
 use serde::Serialize;
+use std::io::Write;
 use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 /// Options of a run.
@@ -17,6 +24,23 @@ pub struct RunOptions {
     pub quiet: bool,
     /// Accept a fixed time step above the critical estimate.
     pub force_time_step: bool,
+    /// The budget the scene must fit.
+    pub limits: Limits,
+    /// Set (by a signal handler) to stop the run after the current step.
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
+/// Where the check that stopped an unstable run fired.
+#[derive(Clone, Debug, Serialize)]
+pub struct Instability {
+    /// Step at which it fired (not written).
+    pub step: u64,
+    /// `non_finite`, `speed`, `kinetic_energy_growth` or `overlap`.
+    pub check: &'static str,
+    /// The particle or pair.
+    pub culprit: String,
+    /// The value and the bound.
+    pub detail: String,
 }
 
 /// The content of `run.json`.
@@ -26,10 +50,13 @@ pub struct RunReport {
     pub version: &'static str,
     /// The scene file, or "embedded default".
     pub scene: String,
-    /// "completed" or "failed".
+    /// "running" (written at the start), then "completed", "failed" or
+    /// "interrupted".
     pub status: &'static str,
-    /// Why the run failed, if it did.
+    /// Why the run failed or stopped, if it did.
     pub error: Option<String>,
+    /// The stability check that stopped the run, if one did.
+    pub instability: Option<Instability>,
     /// Integrator name.
     pub integrator: &'static str,
     /// Time step, s.
@@ -62,11 +89,20 @@ pub struct RunReport {
     pub laws: Vec<String>,
     /// Wall-clock time of the stepping loop, s (output included).
     pub wall_time_s: f64,
+    /// Steps done per second of the stepping loop.
+    pub steps_per_second: f64,
     /// particles x steps / wall time.
     pub particle_steps_per_second: f64,
 }
 
-fn report(built: &Built, label: &str, steps: u64, wall: Duration, error: Option<&RunError>) -> RunReport {
+fn report(
+    built: &Built,
+    label: &str,
+    status: &'static str,
+    stepped: u64,
+    wall: Duration,
+    error: Option<&RunError>,
+) -> RunReport {
     let sim = &built.sim;
     let contacts = sim
         .neighbors
@@ -82,13 +118,27 @@ fn report(built: &Built, label: &str, steps: u64, wall: Duration, error: Option<
     RunReport {
         version: env!("CARGO_PKG_VERSION"),
         scene: label.to_string(),
-        status: if error.is_some() { "failed" } else { "completed" },
+        status,
         error: error.map(|e| e.to_string()),
+        instability: match error {
+            Some(RunError::Unstable {
+                step,
+                check,
+                culprit,
+                detail,
+            }) => Some(Instability {
+                step: *step,
+                check,
+                culprit: culprit.clone(),
+                detail: detail.clone(),
+            }),
+            _ => None,
+        },
         integrator: sim.settings.integrator.name(),
         dt: sim.settings.dt,
         critical_dt: built.critical_dt.is_finite().then_some(built.critical_dt),
         steps_requested: built.steps,
-        steps_done: steps,
+        steps_done: sim.step,
         time: sim.time,
         particles: sim.particles.len(),
         walls: sim.walls.len(),
@@ -99,64 +149,187 @@ fn report(built: &Built, label: &str, steps: u64, wall: Duration, error: Option<
         neighbor_rebuilds: sim.neighbors.rebuilds,
         laws,
         wall_time_s: secs,
+        steps_per_second: if secs > 0.0 { stepped as f64 / secs } else { 0.0 },
         particle_steps_per_second: if secs > 0.0 {
-            (sim.particles.len() as f64 * steps as f64) / secs
+            (sim.particles.len() as f64 * stepped as f64) / secs
         } else {
             0.0
         },
     }
 }
 
-fn write_report(out: &Path, r: &RunReport) -> std::io::Result<()> {
-    let text = serde_json::to_string_pretty(r).map_err(std::io::Error::other)?;
-    std::fs::write(out.join("run.json"), text + "\n")
+/// Bytes the first `run.json` is padded to (with trailing spaces, which
+/// JSON allows): the final report can overwrite it in place when the disk
+/// is too full for a new file.
+const REPORT_RESERVE: usize = 4096;
+
+/// Writes `run.json` atomically: a temporary file written and synced, then
+/// renamed over the old one. If that fails (a full disk), the old file is
+/// overwritten in place within the space it holds.
+pub fn write_report(out: &Path, r: &RunReport, reserve: bool) -> std::io::Result<()> {
+    let mut text = serde_json::to_string_pretty(r).map_err(std::io::Error::other)? + "\n";
+    if reserve && text.len() < REPORT_RESERVE {
+        text.push_str(&" ".repeat(REPORT_RESERVE - 1 - text.len()));
+        text.push('\n');
+    }
+    let (path, tmp) = (out.join("run.json"), out.join("run.json.tmp"));
+    let atomic = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(text.as_bytes())?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, &path)?;
+        // The rename itself reaches the disk with the directory.
+        std::fs::File::open(out).and_then(|d| d.sync_all()).or(Ok(()))
+    })();
+    if atomic.is_ok() {
+        return atomic;
+    }
+    let _ = std::fs::remove_file(&tmp);
+    let mut f = std::fs::OpenOptions::new().write(true).open(&path)?;
+    let old = f.metadata()?.len() as usize;
+    if text.len() < old {
+        text.push_str(&" ".repeat(old - 1 - text.len()));
+        text.push('\n');
+    }
+    f.write_all(text.as_bytes())?;
+    f.sync_all()?;
+    atomic.or(Ok(()))
+}
+
+/// Creates the output directory, refusing a path that is a file.
+fn prepare(out: &Path) -> Result<(), RunError> {
+    if out.exists() && !out.is_dir() {
+        return Err(RunError::Setup(format!(
+            "--out {}: is a file, not a directory; nothing was written",
+            out.display()
+        )));
+    }
+    std::fs::create_dir_all(out).map_err(|e| {
+        RunError::Setup(format!(
+            "cannot create the output directory {}: {e}; nothing was written",
+            out.display()
+        ))
+    })
+}
+
+/// The progress bar, drawn after a second, its rate and ETA from the steps
+/// of the stepping loop and its time alone.
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    start: Instant,
+    first_step: u64,
+    total: u64,
+}
+
+impl Progress {
+    fn new(first_step: u64, total: u64) -> Self {
+        Self {
+            bar: None,
+            start: Instant::now(),
+            first_step,
+            total,
+        }
+    }
+
+    fn update(&mut self, step: u64) {
+        let elapsed = self.start.elapsed();
+        if self.bar.is_none() {
+            if elapsed < Duration::from_secs(1) {
+                return;
+            }
+            let b = indicatif::ProgressBar::new(self.total);
+            b.set_style(
+                indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps, {msg}").expect("valid template"),
+            );
+            self.bar = Some(b);
+        }
+        let rate = (step - self.first_step) as f64 / elapsed.as_secs_f64();
+        let eta = (self.total - step) as f64 / rate;
+        if let Some(b) = &self.bar {
+            b.set_position(step);
+            b.set_message(format!(
+                "{rate:.0} steps/s, eta {}",
+                indicatif::HumanDuration(Duration::from_secs_f64(eta.min(1e9)))
+            ));
+        }
+    }
+
+    fn finish(self) {
+        if let Some(b) = self.bar {
+            b.finish_and_clear();
+        }
+    }
 }
 
 /// Validates `scene`, then runs it, writing outputs into `out` (created if
 /// needed). `label` names the scene in `run.json`.
 pub fn run(scene: &Scene, label: &str, out: &Path, opts: &RunOptions) -> Result<RunReport, RunError> {
-    let mut built = scene.build(opts.force_time_step)?;
-    std::fs::create_dir_all(out)?;
-    let mut rec = Recorder::create(out, &built.output, &built.sim)?;
-    let start = Instant::now();
+    let mut built = scene.build_with(&BuildOptions {
+        force_time_step: opts.force_time_step,
+        limits: opts.limits,
+    })?;
+    prepare(out)?;
+    let mut rec = Recorder::create(out, &built.output, &built.sim)
+        .map_err(|e| RunError::Setup(format!("cannot create the outputs in {}: {e}", out.display())))?;
+    let running = report(&built, label, "running", 0, Duration::ZERO, None);
+    write_report(out, &running, true)
+        .map_err(|e| RunError::Setup(format!("cannot write {}/run.json: {e}", out.display())))?;
+    let first_step = built.sim.step;
     let total = built.steps;
-    let mut bar: Option<indicatif::ProgressBar> = None;
+    let bounds = Bounds::of(&built.sim);
+    let mut monitor = Monitor::default();
+    let mut progress = Progress::new(first_step, total);
+    let start = Instant::now();
     let result = (|| -> Result<(), RunError> {
         rec.write_step(&built.sim)?;
-        for _ in 0..total {
-            built.sim.advance()?;
-            rec.write_breaks(&mut built.sim.breaks)?;
-            let step = built.sim.step;
-            if rec.is_record_step(step, total) {
-                rec.write_step(&built.sim)?;
+        rec.commit()?;
+        while built.sim.step < total {
+            if opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
+                return Err(RunError::Interrupted { step: built.sim.step });
             }
-            if !opts.quiet && step % 64 == 0 {
-                match &bar {
-                    Some(b) => b.set_position(step),
-                    None if start.elapsed() > Duration::from_secs(1) => {
-                        let b = indicatif::ProgressBar::new(total);
-                        b.set_style(
-                            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps, {per_sec}, eta {eta}")
-                                .expect("valid template"),
-                        );
-                        b.set_position(step);
-                        bar = Some(b);
-                    }
-                    None => {}
-                }
+            built.sim.advance()?;
+            let sim = &built.sim;
+            stability::check_particles(sim, &bounds, &mut monitor)?;
+            let step = sim.step;
+            let recorded = rec.is_record_step(step, total);
+            if recorded || step.is_multiple_of(stability::PAIR_CHECK_EVERY) {
+                stability::check_overlaps(sim)?;
+            }
+            if !built.sim.breaks.is_empty() {
+                rec.write_breaks(&mut built.sim.breaks)?;
+                rec.commit()?;
+            }
+            if recorded {
+                rec.write_step(&built.sim)?;
+                rec.commit()?;
+            }
+            if !opts.quiet && step.is_multiple_of(64) {
+                progress.update(step);
             }
         }
         Ok(())
     })();
-    if let Some(b) = bar {
-        b.finish_and_clear();
+    progress.finish();
+    let wall = start.elapsed();
+    if matches!(result, Err(RunError::Io(_))) {
+        // No file may end on a partial row.
+        let _ = rec.rollback();
     }
-    let steps_done = built.sim.step;
-    // Whatever happened, keep what was written and say how it ended.
-    let flushed = rec.flush();
-    let r = report(&built, label, steps_done, start.elapsed(), result.as_ref().err());
-    write_report(out, &r)?;
+    let status = match &result {
+        Ok(()) => "completed",
+        Err(RunError::Interrupted { .. }) => "interrupted",
+        Err(_) => "failed",
+    };
+    let r = report(
+        &built,
+        label,
+        status,
+        built.sim.step - first_step,
+        wall,
+        result.as_ref().err(),
+    );
+    let written = write_report(out, &r, false);
     result?;
-    flushed?;
+    written?;
     Ok(r)
 }

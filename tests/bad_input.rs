@@ -398,9 +398,12 @@ fn a_supercritical_time_step_is_refused_unless_allowed() {
         "time_step = 1.0e-3\nallow_supercritical = true",
     );
     assert_accepted(&allowed);
-    // ... and `bondlab run --force-dt` runs it (one step, so nothing blows up).
+    // ... and `bondlab run --force-dt` runs a step above the critical one
+    // (1.5 times it, for one step, so the stability check has nothing to
+    // stop; 1e-3 s would move a grain a thousand radii in the step).
     let tmp = tempfile::tempdir().unwrap();
-    let p = write_scene(tmp.path(), "s.toml", &edit(&fixed, "steps = 20", "steps = 1"));
+    let above = good_with("time_step = \"auto\"", "time_step = 2.0e-6");
+    let p = write_scene(tmp.path(), "s.toml", &edit(&above, "steps = 20", "steps = 1"));
     let out = tmp.path().join("out");
     let run = bondlab(&[
         "run",
@@ -417,8 +420,8 @@ fn a_supercritical_time_step_is_refused_unless_allowed() {
     );
     let report: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("run.json")).unwrap()).unwrap();
     assert_eq!(report["status"], "completed");
-    assert_eq!(report["dt"], 1.0e-3);
-    assert!(report["critical_dt"].as_f64().unwrap() < 1.0e-3);
+    assert_eq!(report["dt"], 2.0e-6);
+    assert!(report["critical_dt"].as_f64().unwrap() < 2.0e-6);
 
     // A time step that is not a number or "auto" is named too.
     assert_refused(
@@ -692,7 +695,7 @@ const BLOW_UP: &str = r#"
 [simulation]
 steps = 100
 time_step = 1.0
-gravity = [0.0, 0.0, -1.0e306]
+gravity = [0.0, 0.0, -5.0e-5]
 
 [[material]]
 name = "rock"
@@ -745,8 +748,13 @@ fn a_run_that_fails_midway_keeps_its_rows_and_says_why() {
     assert_eq!(report["status"], "failed");
     let steps_done = report["steps_done"].as_u64().unwrap();
     assert!(steps_done > 5 && steps_done < 100, "failed at step {steps_done}");
+    // The stability check stops it at the step where the falling sphere
+    // first moves more than half its radius in a step (v dt > R / 2), before
+    // that step is written (it used to write NaN rows first).
     let error = report["error"].as_str().unwrap();
-    for e in ["particle 1", &format!("at step {steps_done}"), "NaN or infinite"] {
+    assert_eq!(report["instability"]["check"], "speed", "{error}");
+    assert_eq!(report["instability"]["step"], steps_done, "{error}");
+    for e in ["particle 1", &format!("at step {steps_done}"), "speed"] {
         assert!(error.contains(e), "run.json's error should mention {e:?}: {error}");
         assert!(message.contains(e), "stderr should mention {e:?}: {message}");
     }
@@ -762,9 +770,13 @@ fn a_run_that_fails_midway_keeps_its_rows_and_says_why() {
     }
     let last = rows.last().unwrap();
     let z: f64 = last[5].parse().unwrap();
+    // Velocity Verlet is exact under a constant force: z = -g t^2 / 2.
+    let t = (steps_done - 1) as f64 * report["dt"].as_f64().unwrap();
+    let fall = 0.5 * 5.0e-5 * t * t;
     assert!(
-        z.is_finite() && z < -1.0e300,
-        "the last recorded row is the last finite state: z = {z}"
+        (z + fall).abs() <= 1e-9 * fall,
+        "the last recorded row is the last sound state of the fall: z = {z}, expected {}",
+        -fall
     );
     let energy = std::fs::read_to_string(out.join("energy.csv")).unwrap();
     assert_eq!(energy.lines().count() as u64, 1 + steps_done);

@@ -679,10 +679,9 @@ fn lattice_sites(l: &LatticeSpec, s: f64) -> Vec<Vec3> {
 }
 
 impl Scene {
-    /// Validates the scene and builds the simulation at step 0. With
-    /// `force_time_step`, a fixed time step above the critical estimate is
-    /// accepted (as `simulation.allow_supercritical` does).
-    pub fn build(&self, force_time_step: bool) -> R<Built> {
+    /// Validates the scene and builds the simulation at step 0, without the
+    /// checks of `validate.rs` and `budget.rs` ([`Scene::build`] makes them).
+    pub(super) fn build_unchecked(&self, force_time_step: bool) -> R<Built> {
         let sim_spec = &self.simulation;
         // Run length.
         let steps_or_duration = match (sim_spec.steps, sim_spec.duration) {
@@ -1640,7 +1639,9 @@ impl Scene {
                 if !critical.is_finite() {
                     return Err(SceneError::new(
                         "simulation.time_step",
-                        "\"auto\" needs something with stiffness (a contact law or a bond): give a time step in seconds",
+                        "\"auto\" found no finite critical time step: no free particle has a stiffness (a contact law or a \
+                         bond), or its mass is too large for its stiffness (check the densities and moduli); give a \
+                         time step in seconds",
                     ));
                 }
                 safety * critical

@@ -3,9 +3,13 @@
 //! (unknown keys are refused by name); [`Scene::build`] validates every value
 //! and assembles a [`crate::engine::Simulation`].
 
+mod budget;
 mod build;
 mod spec;
+mod strict;
+mod validate;
 
+pub use budget::{BuildOptions, Limits};
 pub use build::{Built, OutputPlan, PairSelection, ParticleSelection};
 pub use spec::*;
 
@@ -19,7 +23,7 @@ impl Scene {
     /// Parses a scene from TOML text. Syntax errors, wrong types and unknown
     /// keys are reported with their line and the key's name.
     pub fn parse(text: &str) -> Result<Scene, SceneError> {
-        toml::from_str(text).map_err(|e| SceneError::new("", e.to_string().trim_end().to_string()))
+        toml::from_str(text).map_err(|e| strict::explain(e.to_string().trim_end().to_string(), text))
     }
 
     /// Reads and parses a scene file.

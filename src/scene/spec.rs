@@ -59,7 +59,7 @@ pub struct SimulationSpec {
     #[serde(default)]
     pub integrator: IntegratorSpec,
     /// Gravitational acceleration, m/s^2.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::strict::array")]
     pub gravity: [f64; 3],
     /// Local damping coefficient in [0, 1).
     #[serde(default)]
@@ -256,16 +256,17 @@ pub enum DofSpec {
 #[serde(deny_unknown_fields)]
 pub struct ParticleSpec {
     /// Centre, m.
+    #[serde(deserialize_with = "super::strict::array")]
     pub position: [f64; 3],
     /// Radius, m.
     pub radius: f64,
     /// Material name.
     pub material: String,
     /// Initial velocity, m/s.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::strict::array")]
     pub velocity: [f64; 3],
     /// Initial angular velocity, rad/s.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::strict::array")]
     pub angular_velocity: [f64; 3],
     /// Fixed degrees of freedom.
     pub fixed: Option<DofSpec>,
@@ -290,8 +291,10 @@ pub struct LatticeSpec {
     /// Lattice kind.
     pub kind: LatticeKind,
     /// Centre of the first sphere, m.
+    #[serde(deserialize_with = "super::strict::array")]
     pub origin: [f64; 3],
     /// Number of sites along x, y, z (for fcc: of cubic cells).
+    #[serde(deserialize_with = "super::strict::array")]
     pub count: [u32; 3],
     /// Sphere radius, m.
     pub radius: f64,
@@ -314,10 +317,10 @@ pub struct SegmentSpec {
     /// Length of the segment, s (may be left out on the last: it then lasts forever).
     pub duration: Option<f64>,
     /// Velocity, m/s.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::strict::array")]
     pub velocity: [f64; 3],
     /// Angular velocity, rad/s.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::strict::array")]
     pub angular_velocity: [f64; 3],
 }
 
@@ -328,8 +331,10 @@ pub struct WallSpec {
     /// Name, used in `walls.csv`.
     pub name: String,
     /// A point on the plane, m.
+    #[serde(deserialize_with = "super::strict::array")]
     pub point: [f64; 3],
     /// Normal, pointing to the particles' side (normalised on reading).
+    #[serde(deserialize_with = "super::strict::array")]
     pub normal: [f64; 3],
     /// Material name.
     pub material: String,
@@ -723,7 +728,7 @@ pub struct BondsSpec {
     #[serde(default)]
     pub gap_tolerance: f64,
     /// Listed pairs of particle ids.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::strict::arrays")]
     pub pairs: Vec<[u32; 2]>,
     /// Seed of the per-bond strength draws.
     #[serde(default)]
@@ -735,8 +740,10 @@ pub struct BondsSpec {
 #[serde(deny_unknown_fields)]
 pub struct BoxSpec {
     /// Lower corner, m.
+    #[serde(deserialize_with = "super::strict::array")]
     pub min: [f64; 3],
     /// Upper corner, m.
+    #[serde(deserialize_with = "super::strict::array")]
     pub max: [f64; 3],
 }
 
