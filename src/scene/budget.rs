@@ -138,7 +138,9 @@ fn check_memory(s: &Scene, e: &Estimate, limits: &Limits) -> R<()> {
         .map(|p| p.radius)
         .chain(s.lattice.iter().map(|l| l.radius))
         .fold(f64::INFINITY, f64::min);
-    let field = if s.bonds.create == BondCreation::Gap && !(s.bonds.gap_tolerance.abs() <= r_min) {
+    let field = if s.bonds.create == BondCreation::Gap
+        && (s.bonds.gap_tolerance.abs() > r_min || s.bonds.gap_tolerance.is_nan())
+    {
         "bonds.gap_tolerance"
     } else if !s.lattice.is_empty() {
         "lattice"
