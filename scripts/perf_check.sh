@@ -4,9 +4,9 @@
 # embedded demo with the release binary, into DIR; with a second argument
 # REF (an earlier DIR), compares every output file but run.json with cmp.
 #
-#   scripts/perf_check.sh /tmp/check_before
+#   scripts/perf_check.sh out/check_before
 #   ... change the engine ...
-#   scripts/perf_check.sh /tmp/check_after /tmp/check_before
+#   scripts/perf_check.sh out/check_after out/check_before
 set -euo pipefail
 cd "$(dirname "$0")/.."
 dir=${1:?usage: perf_check.sh DIR [REF]}

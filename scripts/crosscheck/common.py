@@ -7,7 +7,8 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 PEERS_DIR = os.path.join(ROOT, "scripts", "peers")
-LMP_PREFIX = os.environ.get("LMP_PREFIX", "/tmp/lmp")
+# LAMMPS lives in a venv inside the ignored build area unless LMP_PREFIX says otherwise.
+LMP_PREFIX = os.environ.get("LMP_PREFIX", os.path.join(ROOT, "target", "peers", "lammps"))
 
 for sub in ("", "yade", "liggghts", "lammps"):
     p = os.path.join(PEERS_DIR, sub) if sub else PEERS_DIR

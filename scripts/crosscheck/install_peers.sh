@@ -2,10 +2,10 @@
 # Install the three peer codes as peer-codes.md measured them, idempotently:
 #   YADE 2023.02a and LIGGGHTS-PUBLIC 3.8.0 from Debian (apt-get; needs root),
 #   LAMMPS (22 Jul 2025) with MPICH from PyPI into a venv at $LMP_PREFIX
-#   (default /tmp/lmp), plus matplotlib there for the report's overlays.
+#   (default target/peers/lammps in the project, ignored by git), plus matplotlib there for the report's overlays.
 # Already-installed pieces are left alone, so a second run costs seconds.
 set -euo pipefail
-LMP_PREFIX=${LMP_PREFIX:-/tmp/lmp}
+LMP_PREFIX=${LMP_PREFIX:-$(cd "$(dirname "$0")/../.." && pwd)/target/peers/lammps}
 export DEBIAN_FRONTEND=noninteractive
 need_apt=()
 command -v yade >/dev/null 2>&1 || need_apt+=(yade)

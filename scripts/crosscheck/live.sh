@@ -16,7 +16,7 @@
 # Needs the peers (scripts/crosscheck/install_peers.sh) and a release build.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
-export LMP_PREFIX=${LMP_PREFIX:-/tmp/lmp}
+export LMP_PREFIX=${LMP_PREFIX:-$PWD/target/peers/lammps}
 OUT=${1:-out/live}
 shift || true
 PY="$LMP_PREFIX/bin/python"

@@ -6,7 +6,7 @@
 #
 #   scripts/crosscheck/regenerate.sh [CASE ...]      (default: all cases)
 #
-# Needs yade, liggghts and LAMMPS in $LMP_PREFIX (default /tmp/lmp). Runs
+# Needs yade, liggghts and LAMMPS in $LMP_PREFIX (default target/peers/lammps). Runs
 # the cases one after the other (2 cores here; YADE needs ~1.5 s to start).
 # Removes references whose case file is gone. Exits non-zero, listing them,
 # if any case failed (peer failure, missing output, unmet [expect], or a

@@ -9,7 +9,9 @@ import tempfile
 
 from gen_lammps import DUMP_COLS, dump_block  # noqa: F401  (one definition, in the generator)
 
-LMP_PREFIX = os.environ.get("LMP_PREFIX", "/tmp/lmp")
+# The venv install_peers.sh makes, inside the project's ignored build area, unless LMP_PREFIX says otherwise.
+_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+LMP_PREFIX = os.environ.get("LMP_PREFIX", os.path.join(_ROOT, "target", "peers", "lammps"))
 
 
 def run_lammps(text, workdir=None, keep=False):

@@ -2,7 +2,7 @@
 """Run every confirmation case of docs/peers/lammps.md and print a table of the
 max relative difference (LAMMPS vs the Python re-implementation) per case.
 
-  LMP_PREFIX=/tmp/lmp python3 scripts/peers/lammps/run_checks.py
+  python3 scripts/peers/lammps/run_checks.py     (LAMMPS in target/peers/lammps, or LMP_PREFIX)
 
 Relative error = |ref - lmp| / max(|lmp|, 1e-6 * largest |lmp| of that kind).
 Each run is a few hundred steps of two atoms (about 0.3 s each).
