@@ -8,7 +8,8 @@
 //!
 //! Bounded in time: `BONDLAB_FUZZ_SECS` seconds per parser (default 30, so
 //! the two take about a minute of `cargo test`); `BONDLAB_FUZZ_SEED` picks
-//! another sequence. A crash is written to `target/fuzz-crashes/` and
+//! another sequence. A mutant that takes more than `BONDLAB_FUZZ_SLOW_SECS`
+//! (20 s) counts as a hang. A crash is written to `target/fuzz-crashes/` and
 //! belongs, once fixed, in `fixtures/fuzz/` (`scene_*.toml` or
 //! `case_<case name>.toml`), which [`the_crashes_found_stay_fixed`] replays.
 
@@ -210,6 +211,34 @@ fn budget() -> Duration {
     Duration::from_secs_f64(secs)
 }
 
+/// A mutant that takes longer than this (`BONDLAB_FUZZ_SLOW_SECS`, default
+/// 20 s) is a hang.
+fn slow() -> Duration {
+    let secs = std::env::var("BONDLAB_FUZZ_SLOW_SECS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20.0);
+    Duration::from_secs_f64(secs)
+}
+
+/// The first mutant run (`BONDLAB_FUZZ_SKIP_TO`, default 1): the ones
+/// before it are generated, not run, to reproduce one of a long sequence.
+fn skip_to() -> u64 {
+    std::env::var("BONDLAB_FUZZ_SKIP_TO")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1)
+}
+
+/// Saves a mutant that crashed or hung into `target/fuzz-crashes/`.
+fn save(kind: &str, name: &str, n: u64, text: &str) -> PathBuf {
+    let dir = root().join("target/fuzz-crashes");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join(format!("{kind}_{name}_{n}.toml"));
+    std::fs::write(&file, text).unwrap();
+    file
+}
+
 fn runner() -> TestRunner {
     let seed: u64 = std::env::var("BONDLAB_FUZZ_SEED")
         .ok()
@@ -235,12 +264,23 @@ fn fuzz(kind: &str, seeds: &[(String, String)], target: impl Fn(&str, &str)) -> 
         let (name, seed) = &seeds[k];
         let text = edits.iter().fold(seed.clone(), |t, m| apply(&t, m));
         tried += 1;
-        if std::panic::catch_unwind(AssertUnwindSafe(|| target(name, &text))).is_err() {
+        if tried < skip_to() {
+            continue;
+        }
+        let one = Instant::now();
+        let panicked = std::panic::catch_unwind(AssertUnwindSafe(|| target(name, &text))).is_err();
+        if one.elapsed() > slow() {
             std::panic::set_hook(quiet);
-            let dir = root().join("target/fuzz-crashes");
-            std::fs::create_dir_all(&dir).unwrap();
-            let file = dir.join(format!("{kind}_{name}_{tried}.toml"));
-            std::fs::write(&file, &text).unwrap();
+            let file = save(kind, name, tried, &text);
+            panic!(
+                "{kind} parser took {:.0} s on a mutant of {name} ({edits:?}), saved as {}",
+                one.elapsed().as_secs_f64(),
+                file.display()
+            );
+        }
+        if panicked {
+            std::panic::set_hook(quiet);
+            let file = save(kind, name, tried, &text);
             panic!(
                 "{kind} parser panicked on a mutant of {name} ({edits:?}), saved as {}",
                 file.display()

@@ -44,7 +44,8 @@ pub struct Estimate {
     /// Particles (listed and generated).
     pub particles: f64,
     /// Sphere-sphere candidate pairs within the skin (an upper estimate
-    /// from the densest packing of the smallest sphere around each one).
+    /// from the densest packing of the smallest sphere around each one), or
+    /// the touching pairs of an overlapping lattice if they are more.
     pub candidate_pairs: f64,
     /// Bonds.
     pub bonds: f64,
@@ -79,16 +80,32 @@ pub fn estimate(s: &Scene) -> Estimate {
             r_max = r_max.max(p.radius);
         }
     }
+    let mut probe = 0.0f64;
     for l in &s.lattice {
         let per_cell = if l.kind == LatticeKind::FaceCentredCubic {
             4.0
         } else {
             1.0
         };
-        n += l.count.iter().map(|&c| c as f64).product::<f64>() * per_cell;
+        let sites = l.count.iter().map(|&c| c as f64).product::<f64>() * per_cell;
+        n += sites;
         if good(l.radius) {
             r_min = r_min.min(l.radius * (1.0 - l.radius_spread.clamp(0.0, 0.999)));
             r_max = r_max.max(l.radius);
+            // The overlap check of generated spheres lists every touching
+            // pair first: a lattice spaced far below its diameter touches
+            // many. Sites per volume (sc 1/s^3; fcc and hcp sqrt(2)/s^3) in
+            // the ball of radius 2R around a site.
+            let spacing = l.spacing.unwrap_or(2.0 * l.radius);
+            if spacing.is_finite() && spacing >= 0.0 {
+                let per_volume = if l.kind == LatticeKind::SimpleCubic {
+                    1.0
+                } else {
+                    2f64.sqrt()
+                } / spacing.powi(3);
+                let ball = 4.0 / 3.0 * std::f64::consts::PI * (2.0 * l.radius).powi(3);
+                probe += 0.5 * sites * (per_volume * ball).min(sites - 1.0);
+            }
         }
     }
     let (pairs, bonds) = if r_max > 0.0 {
@@ -109,6 +126,7 @@ pub fn estimate(s: &Scene) -> Estimate {
     let contact = std::mem::size_of::<ContactPair>() as f64;
     let bond = std::mem::size_of::<Bond>() as f64;
     // A gap bond is found as a candidate pair of a probe list first.
+    let pairs = pairs.max(probe);
     let memory = n * PER_PARTICLE + pairs * (contact + PER_LOAD) + bonds * (bond + contact + PER_LOAD);
     Estimate {
         particles: n,

@@ -17,6 +17,11 @@ pub const DENSITY: (f64, f64) = (1e-3, 1e6);
 pub const MODULUS: (f64, f64) = (1e3, 1e13);
 /// LAMMPS stiffnesses accepted, in their own units (N/m, N/m^2, N m/rad).
 pub const STIFFNESS: (f64, f64) = (1e-9, 1e13);
+/// A lattice's origin components and its extent (spacing times the largest
+/// count, times two for the cells of fcc) must stay within this, m: beyond
+/// it its sites overflow to infinity (and the grid of the overlap check
+/// degenerates).
+pub const LATTICE_EXTENT: f64 = 1e9;
 /// Listed particles may start overlapping (a contact test does), but not
 /// by more than this fraction of the smaller radius: two coincident or
 /// deeply interpenetrating spheres fly apart at the first step.
@@ -62,6 +67,23 @@ pub(super) fn scene(s: &Scene) -> R<()> {
             RADIUS,
             "m (the smallest radius of the spread)",
         )?;
+        let spacing = l.spacing.unwrap_or(2.0 * l.radius);
+        let extent = 2.0 * spacing * l.count.iter().copied().max().unwrap_or(0) as f64;
+        if spacing.is_finite() && spacing > 0.0 && (extent > LATTICE_EXTENT || extent.is_infinite()) {
+            return Err(SceneError::new(
+                format!("lattice[{i}].spacing"),
+                format!(
+                    "the lattice would span {extent:.3e} m, more than {LATTICE_EXTENT:e} m: its sites would not be \
+                     finite numbers; lower the spacing or the count"
+                ),
+            ));
+        }
+        if let Some(k) = (0..3).find(|&k| l.origin[k].is_finite() && l.origin[k].abs() > LATTICE_EXTENT) {
+            return Err(SceneError::new(
+                format!("lattice[{i}].origin[{k}]"),
+                format!("{:e} m is beyond +-{LATTICE_EXTENT:e} m", l.origin[k]),
+            ));
+        }
     }
     for (i, c) in s.contact_law.iter().enumerate() {
         let f = |k: &str| format!("contact_law[{i}].{k}");
