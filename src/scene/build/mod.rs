@@ -38,10 +38,11 @@ pub struct Built {
 }
 
 impl Scene {
-    /// Validates the scene and builds the simulation at step 0. With
-    /// `force_time_step`, a fixed time step above the critical estimate is
-    /// accepted (as `simulation.allow_supercritical` does).
-    pub fn build(&self, force_time_step: bool) -> R<Built> {
+    /// Validates the scene and builds the simulation at step 0, without the
+    /// checks of `validate.rs` and `budget.rs` ([`Scene::build`] makes them).
+    /// With `force_time_step`, a fixed time step above the critical estimate
+    /// is accepted (as `simulation.allow_supercritical` does).
+    pub(in crate::scene) fn build_unchecked(&self, force_time_step: bool) -> R<Built> {
         let run = simulation::run_settings(&self.simulation)?;
         let (materials, mats) = materials::materials(&self.material)?;
         let (mut particles, mut cell) = particles::particles(self, &materials, &mats, run.overlap_limit)?;

@@ -88,7 +88,9 @@ pub(super) fn time_step(sim_spec: &SimulationSpec, safety: f64, critical: f64, f
             if !critical.is_finite() {
                 return Err(SceneError::new(
                     "simulation.time_step",
-                    "\"auto\" needs something with stiffness (a contact law or a bond): give a time step in seconds",
+                    "\"auto\" found no finite critical time step: no free particle has a stiffness (a contact law or a \
+                     bond), or its mass is too large for its stiffness (check the densities and moduli); give a \
+                     time step in seconds",
                 ));
             }
             safety * critical
