@@ -197,7 +197,7 @@ fn case_target(name: &str, text: &str, dir: &Path) {
     if let Ok(case) = Case::load(&path) {
         for peer in case.peers.clone() {
             if let Ok(r) = crosscheck::scene_for(&case, &peer) {
-                scene_target(&r.scene);
+                let _ = r.scene.build_with(&options());
             }
         }
     }
