@@ -133,7 +133,8 @@ pub fn kick_lammps(particles: &mut Particles, dt: f64, which: KickArithmetic) {
 
 /// v += a * fraction * dt for every free degree of freedom. The damping's
 /// velocity estimate is v + a * estimate_offset * dt (the velocity at the time
-/// the force was computed).
+/// the force was computed), with a the damped acceleration: without
+/// `damp_gravity`, that of the force less gravity (YADE's NewtonIntegrator).
 pub fn kick(
     particles: &mut Particles,
     gravity: Vec3,
@@ -171,13 +172,18 @@ pub fn kick(
                     continue;
                 }
                 let mut fk = f[k];
+                if alpha > 0.0 && !damping.damp_gravity {
+                    // YADE (dampGravity = false) damps the acceleration of
+                    // the force without gravity, its velocity estimate
+                    // built from that acceleration too, and adds g after.
+                    let a = (fk - gravity_force[k]) / m;
+                    let v_est = v[k] + a * estimate_offset * dt;
+                    v[k] += (damp(a, v_est, alpha) + gravity[k]) * fraction * dt;
+                    continue;
+                }
                 if alpha > 0.0 {
                     let v_est = v[k] + fk / m * estimate_offset * dt;
-                    fk = if damping.damp_gravity {
-                        damp(fk, v_est, alpha)
-                    } else {
-                        damp(fk - gravity_force[k], v_est, alpha) + gravity_force[k]
-                    };
+                    fk = damp(fk, v_est, alpha);
                 }
                 v[k] += fk / m * fraction * dt;
             }

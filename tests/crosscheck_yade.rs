@@ -55,6 +55,13 @@ fn frict_free_sphere_impact_with_gravity_and_local_damping_matches_yade() {
     assert_agrees("yade_frict_impact");
 }
 
+/// Local damping without dampGravity: the damping's velocity estimate is
+/// built from the bond's force alone, as YADE's NewtonIntegrator does.
+#[test]
+fn cohfrict_free_sphere_damped_without_damping_gravity_matches_yade() {
+    assert_agrees("yade_cohfrict_free_nodampgrav");
+}
+
 #[test]
 fn cohfrict_bond_pulled_and_pushed_matches_yade() {
     assert_agrees("yade_cohfrict_normal");
