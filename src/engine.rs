@@ -8,7 +8,7 @@ use crate::error::RunError;
 use crate::geometry::{self, BodyState, IncrementGeometry, PairBodies, PairKinematics};
 use crate::integrate::{self, Integrator, LocalDamping, OrientationUpdate};
 use crate::laws::{BondModel, ContactModel, Failure, FailureMode, Response};
-use crate::model::{DofMask, Material, Particles, Schedule, Wall};
+use crate::model::{DofMask, Material, Particles, Placement, Schedule, Wall};
 use rayon::prelude::*;
 
 /// Settings of the time integration.
@@ -151,6 +151,10 @@ pub struct Simulation {
     contact_loads: Vec<Vec<PairLoad>>,
     /// What each bond adds at the current step, likewise.
     bond_loads: Vec<BondChunk>,
+    /// Per particle, the position and step its segment started from, for
+    /// the schedules that place from there ([`Schedule::placement`]); empty
+    /// otherwise.
+    anchors: Vec<(Vec3, u64)>,
 }
 
 #[inline]
@@ -502,6 +506,7 @@ impl Simulation {
             ready: false,
             contact_loads: Vec::new(),
             bond_loads: Vec::new(),
+            anchors: Vec::new(),
         }
     }
 
@@ -589,7 +594,22 @@ impl Simulation {
         // 2. prescribed motion, at the middle of the interval
         integrate::prescribe(&mut self.particles, &self.schedules, t_mid);
         // 3. drift
+        let anchored = self.schedules.iter().any(|s| s.placement != Placement::Integrated);
+        if anchored {
+            self.anchors.resize(self.particles.len(), (Vec3::zeros(), 0));
+            integrate::anchor_at_segment_starts(
+                &self.particles,
+                &self.schedules,
+                &mut self.anchors,
+                self.step,
+                t_mid,
+                dt,
+            );
+        }
         let bad = integrate::drift(&mut self.particles, dt, self.settings.orientation_update);
+        if anchored {
+            integrate::place_from_anchors(&mut self.particles, &self.schedules, &self.anchors, self.step + 1, dt);
+        }
         for wall in &mut self.walls {
             wall.velocity = wall.schedule.at(t_mid).0;
             wall.point += wall.velocity * dt;

@@ -2,7 +2,7 @@
 //! velocity Verlet (as LIGGGHTS and LAMMPS), local non-viscous damping in the
 //! PFC/YADE form, and prescribed motion.
 
-use crate::model::{Particles, Schedule};
+use crate::model::{Particles, Placement, Schedule};
 use crate::{Quat, Vec3};
 use rayon::prelude::*;
 
@@ -216,6 +216,58 @@ pub fn set_at_segment_starts(particles: &mut Particles, schedules: &[Schedule], 
         let (v, w) = s.at(t);
         particles.velocity[i] = v;
         particles.angular_velocity[i] = w;
+    }
+}
+
+/// Where a segment of a schedule placed [`Placement::FromSegmentStart`]
+/// starts in the interval from `step` (whose middle is `t`), and at step 0
+/// for [`Placement::Frozen`], its particles' positions and that step become
+/// their anchors.
+pub fn anchor_at_segment_starts(
+    particles: &Particles,
+    schedules: &[Schedule],
+    anchors: &mut [(Vec3, u64)],
+    step: u64,
+    t: f64,
+    dt: f64,
+) {
+    for (i, anchor) in anchors.iter_mut().enumerate() {
+        let Some(s) = particles.schedule[i] else { continue };
+        let s = &schedules[s as usize];
+        let starts = step == 0 || s.segment_index(t) != s.segment_index(t - dt);
+        if s.placement == Placement::FromSegmentStart && starts || s.placement == Placement::Frozen && step == 0 {
+            *anchor = (particles.position[i], step);
+        }
+    }
+}
+
+/// x = x0 + v ((n - n0) dt) for the driven translations of the particles
+/// placed [`Placement::FromSegmentStart`], at the new step `step`, in `fix
+/// move linear`'s arithmetic (the drift's x + v dt differs from it by ulps
+/// that add up); x = x0 for those placed [`Placement::Frozen`].
+pub fn place_from_anchors(
+    particles: &mut Particles,
+    schedules: &[Schedule],
+    anchors: &[(Vec3, u64)],
+    step: u64,
+    dt: f64,
+) {
+    for (i, &(x0, n0)) in anchors.iter().enumerate() {
+        let Some(s) = particles.schedule[i] else { continue };
+        let placement = schedules[s as usize].placement;
+        if placement == Placement::Integrated {
+            continue;
+        }
+        let delta = (step - n0) as f64 * dt;
+        for k in 0..3 {
+            if particles.fixed[i].translation(k) {
+                particles.position[i][k] = if placement == Placement::Frozen {
+                    x0[k]
+                } else {
+                    x0[k] + particles.velocity[i][k] * delta
+                };
+            }
+        }
     }
 }
 

@@ -82,6 +82,33 @@ pub struct Schedule {
     /// when it starts (a peer's `set` of the velocity on a very massive
     /// particle, as LAMMPS's cases drive their atoms).
     pub set_at_segment_start: bool,
+    /// How the driven translations are placed.
+    pub placement: Placement,
+}
+
+/// How a schedule places the translations it drives.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Placement {
+    /// x += v dt each step (the drift).
+    #[default]
+    Integrated,
+    /// x(n) = x(n0) + v ((n - n0) dt), n0 the segment's first step:
+    /// LIGGGHTS's and LAMMPS's `fix move linear`, made afresh for each run.
+    FromSegmentStart,
+    /// x stays where it started while the laws see the velocity and spin:
+    /// a LIGGGHTS atom given a velocity but in no integrating fix.
+    Frozen,
+}
+
+impl Placement {
+    /// Name used in scenes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Placement::Integrated => "integrated",
+            Placement::FromSegmentStart => "from_segment_start",
+            Placement::Frozen => "frozen",
+        }
+    }
 }
 
 impl Schedule {

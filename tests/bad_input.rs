@@ -845,3 +845,29 @@ friction = 0.5
     assert_eq!(err.field, "contact_law");
     assert!(err.reason.contains("\"steel\" and \"steel\""), "{}", err.reason);
 }
+
+#[test]
+fn a_motion_placement_is_named_and_places_held_particles_only() {
+    let with = |extra: &str| {
+        good_with(
+            "[output]",
+            &format!("[[motion]]\nparticles = [0]\n{extra}segments = [{{ velocity = [0.0, 0.0, 0.0] }}]\n\n[output]"),
+        )
+    };
+    assert_refused(
+        &with("positions = \"linear\"\n"),
+        &[
+            "`motion[0].positions`",
+            "\"integrated\", \"from_segment_start\" or \"frozen\"",
+        ],
+    );
+    assert_refused(
+        &with("positions = \"from_segment_start\"\nmass = 1.0e23\n"),
+        &["`motion[0].positions`", "held on every degree of freedom"],
+    );
+    assert_refused(
+        &with("positions = \"frozen\"\ndofs = [\"x\"]\n"),
+        &["`motion[0].positions`", "remove `mass` and `dofs`"],
+    );
+    assert_accepted(&with("positions = \"frozen\"\n"));
+}

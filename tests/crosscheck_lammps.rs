@@ -37,6 +37,14 @@ fn hooke_linear_history_normal_load_and_separation_matches_lammps() {
     assert_agrees("lammps_hooke_normal");
 }
 
+/// The driven atom under `fix move linear` (x = x0 + v (n - n0) dt), placed
+/// the same way: the contact starts on LAMMPS's step (step by step, bondlab's
+/// x += v dt misses the exact touch at step 60 by a step).
+#[test]
+fn hooke_normal_load_with_the_atom_driven_by_fix_move_linear_matches_lammps() {
+    assert_agrees("lammps_hooke_normal_move_linear");
+}
+
 #[test]
 fn hooke_linear_history_shear_to_coulomb_slip_and_reverse_matches_lammps() {
     assert_agrees("lammps_hooke_slip");

@@ -30,6 +30,12 @@ fn hooke_normal_load_unload_with_sjkr_cohesion_matches_liggghts() {
     assert_agrees("liggghts_hooke_normal");
 }
 
+/// The driven atom under `fix move linear`, placed the same way.
+#[test]
+fn hooke_normal_load_with_the_atom_driven_by_fix_move_linear_matches_liggghts() {
+    assert_agrees("liggghts_hooke_normal_move_linear");
+}
+
 #[test]
 fn hertz_shear_to_coulomb_slip_and_back_matches_liggghts() {
     assert_agrees("liggghts_hertz_slip");

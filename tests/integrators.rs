@@ -1036,3 +1036,70 @@ fn damped_gravity_slows_free_fall_by_one_minus_alpha_and_undamped_gravity_does_n
         }
     }
 }
+
+// ---------------------------------------------------------------------------
+// Placement of driven particles
+// ---------------------------------------------------------------------------
+
+/// One held sphere driven through two segments of 37 and 23 steps, placed as
+/// `positions` says.
+fn placed_scene(positions: &str) -> String {
+    format!(
+        r#"
+[simulation]
+steps = 60
+time_step = 1e-6
+
+[[material]]
+name = "rock"
+density = {DENSITY:?}
+
+[[particle]]
+position = [0.0060006, 0.0090009, 0.0180018]
+radius = {RADIUS:?}
+material = "rock"
+
+[[contact_law]]
+law = "none"
+materials = ["rock", "rock"]
+
+[[motion]]
+particles = [0]
+positions = "{positions}"
+segments = [{{ duration = 3.7e-5, velocity = [0.01, 0.015, 0.03], angular_velocity = [0.0, 0.0, 5.0] }},
+            {{ duration = 2.3e-5, velocity = [-0.03, 0.02, -0.001] }}]
+"#
+    )
+}
+
+/// `from_segment_start` places a driven sphere at x0 + v ((n - n0) dt) to
+/// the bit (fix move linear's arithmetic, anchored afresh at each segment),
+/// where the step-by-step drift wanders off by ulps; `frozen` keeps it where
+/// it started while its velocity stays the prescribed one.
+#[test]
+fn driven_positions_from_segment_start_are_fix_move_linear_bit_for_bit_and_frozen_ones_stay() {
+    let v = [Vec3::new(0.01, 0.015, 0.03), Vec3::new(-0.03, 0.02, -0.001)];
+    let dt = 1e-6;
+    let x0 = Vec3::new(0.0060006, 0.0090009, 0.0180018);
+    let (mut sim, steps) = build(&placed_scene("from_segment_start"));
+    let (mut drift, _) = build(&placed_scene("integrated"));
+    let (mut frozen, _) = build(&placed_scene("frozen"));
+    let mut anchor = (x0, 0u64);
+    let mut drifted_off = false;
+    for n in 1..=steps {
+        if n == 38 {
+            anchor = (sim.particles.position[0], 37);
+        }
+        advance(&mut sim);
+        advance(&mut drift);
+        advance(&mut frozen);
+        let vel = if n <= 37 { v[0] } else { v[1] };
+        let delta = (n - anchor.1) as f64 * dt;
+        let want = Vec3::from_fn(|k, _| anchor.0[k] + vel[k] * delta);
+        assert_eq!(sim.particles.position[0], want, "step {n}");
+        drifted_off |= drift.particles.position[0] != want;
+        assert_eq!(frozen.particles.position[0], x0, "frozen, step {n}");
+        assert_eq!(frozen.particles.velocity[0], vel, "frozen velocity, step {n}");
+    }
+    assert!(drifted_off, "the drift should differ from fix move linear by some ulps");
+}

@@ -106,6 +106,12 @@ BREAK_MODES = {
 }
 
 
+# [simulation] drive: how LIGGGHTS and LAMMPS drive the driven atoms. "velocity": LIGGGHTS fix move variable,
+# LAMMPS set velocities on atoms of mass 1e23 (x += v dt); "move_linear": fix move linear, made for each run
+# (x = x0 + v (n - n0) dt).
+DRIVES = ("velocity", "move_linear")
+
+
 class CaseError(Exception):
     pass
 
@@ -242,13 +248,16 @@ def load(path):
         c.peers.append(p)
 
     sim = doc["simulation"]
-    _table(path, sim, "simulation", {"dt", "gravity", "local_damping", "damp_gravity"})
+    _table(path, sim, "simulation", {"dt", "gravity", "local_damping", "damp_gravity", "drive"})
     if "dt" not in sim:
         _err(path, "simulation.dt", "required")
     c.dt = _num(path, "simulation.dt", sim["dt"], lo=0.0, lo_open=True)
     c.gravity = _vec(path, "simulation.gravity", sim.get("gravity", [0.0, 0.0, 0.0]))
     c.local_damping = _num(path, "simulation.local_damping", sim.get("local_damping", 0.0), lo=0.0, hi=0.999)
     c.damp_gravity = _kind(path, "simulation.damp_gravity", BOOL, sim.get("damp_gravity", True))
+    c.drive = _kind(path, "simulation.drive", STR, sim.get("drive", "velocity"))
+    if c.drive not in DRIVES:
+        _err(path, "simulation.drive", "one of %s, not %r" % (", ".join(DRIVES), c.drive))
 
     parts = doc["particle"]
     if not isinstance(parts, list) or not 2 <= len(parts) <= MAX_PARTICLES:
@@ -343,6 +352,13 @@ def load(path):
             _err(path, w + ".continue_run", "a phase that continues a run cannot change angular velocities "
                                              "(LIGGGHTS sets spins only between runs)")
     c.nsteps = sum(ph["steps"] for ph in c.phases)
+    if c.drive == "move_linear":
+        if c.law not in ("liggghts_hooke", "liggghts_hertz", "lammps_granular") or c.assembly:
+            _err(path, "simulation.drive", "\"move_linear\" is LIGGGHTS's and LAMMPS's fix move linear, for two-particle "
+                                           "liggghts_* and lammps_granular cases (bpm/rotational atoms need their "
+                                           "orientation integrated)")
+        if any(ph["continue_run"] for ph in c.phases):
+            _err(path, "simulation.drive", "\"move_linear\" takes one velocity per run: no phase may continue_run")
 
     out = doc.get("output", {})
     _table(path, out, "output", {"every", "particles", "pairs", "curve"})

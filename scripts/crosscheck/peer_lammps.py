@@ -39,6 +39,7 @@ def translate(case):
             masses.append(q["density"] * (4.0 / 3.0) * math.pi * q["radius"] ** 3)
     a.mass, a.mass2 = masses
     a.dt = case.dt
+    a.move_linear = case.drive == "move_linear"
     a.phase = []
     for k, ph in enumerate(case.phases):
         d = {"n": ph["steps"]}

@@ -50,7 +50,7 @@ def translate(case):
             sg["continue"] = True
     return {"name": case.name, "model": model, "mat": mat, "atoms": atoms, "segments": segs,
             "skin": p["neighbor_skin"], "tangential": "history", "cohesion": p["cohesion"], "rolling": p["rolling"],
-            "options": options, "dt": case.dt}
+            "options": options, "dt": case.dt, "drive": case.drive}
 
 
 def check_supported(case):

@@ -18,7 +18,9 @@
 //!   bond holds and at the step it breaks (`overlay_pair = false`).
 
 use super::case::Reader;
-use super::{Case, Replay, Tolerance, material_pairs, materials_by_density, motion_blocks, particle_blocks};
+use super::{
+    Case, Replay, Tolerance, drive_placement, material_pairs, materials_by_density, motion_blocks, particle_blocks,
+};
 
 /// 1e-9 is the tolerance for single-contact histories. Here it is
 /// met with room: both laws are ported from LAMMPS's own arithmetic in
@@ -163,8 +165,12 @@ fn frame(case: &Case, orientation_update: &str) -> Result<Frame, String> {
     head += &particle_blocks(&r, &material_of, |i| {
         Ok(([0.0; 3], r.phase_vector(0, &phases[0], "angular_velocity", i)?))
     })?;
-    // LAMMPS's driven atoms: mass 1e23, velocities set at each run.
-    let motions = motion_blocks(&r, dt, &format!("mass = {DRIVEN_MASS:e}\n"))?;
+    // LAMMPS's driven atoms: mass 1e23, velocities set at each run; or
+    // placed by fix move linear (held, neither kicked nor spun up).
+    let motions = match drive_placement(&r)? {
+        "" => motion_blocks(&r, dt, &format!("mass = {DRIVEN_MASS:e}\n"))?,
+        placement => motion_blocks(&r, dt, placement)?,
+    };
     Ok(Frame {
         head,
         motions,

@@ -2,14 +2,17 @@
 //!
 //! What is mirrored, and how: the particles as given; each phase a motion
 //! segment of its steps x dt for every driven particle (LIGGGHTS drives
-//! them with `fix move`, x += v dt, as bondlab's prescribed motion does);
+//! them with `fix move variable`, x += v dt, as bondlab's prescribed motion
+//! does, or with `fix move linear` for each run, x = x0 + v (n - n0) dt,
+//! placed so: `[simulation] drive`);
 //! velocity Verlet as `nve/sphere`; LIGGGHTS's neighbour skin; a neighbour
 //! rebuild at the start of every phase that is a new LIGGGHTS `run` (its
 //! set-up drops the history of pairs that are apart then); the law's
 //! parameters and switches one to one.
 
 use super::{
-    Case, Replay, Tolerance, material_pairs, materials_by_density, motion_blocks, particle_blocks, run_starts, v3,
+    Case, Replay, Tolerance, drive_placement, material_pairs, materials_by_density, motion_blocks, particle_blocks,
+    run_starts, v3,
 };
 
 /// 1e-9 is the tolerance for single-contact histories. LIGGGHTS's
@@ -104,7 +107,7 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
     for (a, b) in material_pairs(densities.len()) {
         s += &format!("\n[[contact_law]]\nmaterials = [\"m{a}\", \"m{b}\"]\n{law}");
     }
-    s += &motion_blocks(&r, dt, "")?;
+    s += &motion_blocks(&r, dt, drive_placement(&r)?)?;
     Ok(Replay {
         scene: s,
         steps,

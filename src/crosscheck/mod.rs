@@ -277,6 +277,19 @@ fn motion_blocks(r: &Reader, dt: f64, extra: &str) -> Result<String, String> {
     Ok(s)
 }
 
+/// The `[[motion]]` line that places the driven particles as the case's
+/// `[simulation] drive` says: `"velocity"` (the default: LIGGGHTS's `fix
+/// move variable`, LAMMPS's velocities set on massive atoms, both x += v dt)
+/// adds nothing; `"move_linear"` (`fix move linear` made for each run,
+/// x = x0 + v (n - n0) dt) places them from each phase's start.
+fn drive_placement(r: &Reader) -> Result<&'static str, String> {
+    match r.opt_str(&["simulation", "drive"])? {
+        None | Some("velocity") => Ok(""),
+        Some("move_linear") => Ok("positions = \"from_segment_start\"\n"),
+        Some(_) => Err(r.bad("simulation.drive", "\"velocity\" or \"move_linear\"")),
+    }
+}
+
 /// The steps at which a phase that starts a new peer `run` begins (its
 /// set-up rebuilds the neighbour list there), i.e. every phase but the
 /// first that is not `continue_run = true`.

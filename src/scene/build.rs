@@ -15,7 +15,7 @@ use crate::laws::{
     NormalStressForShear, NormalUpdate, ParallelBond, YadeCohFrict, YadeFrict, YadeJcfpm, YadeJcfpmBond, yade_cohfrict,
     yade_frict, yade_jcfpm,
 };
-use crate::model::{DofMask, Material, MotionSegment, Particles, Schedule, Wall};
+use crate::model::{DofMask, Material, MotionSegment, Particles, Placement, Schedule, Wall};
 use rand::{RngExt, SeedableRng};
 use rand_distr::Distribution;
 use std::collections::HashMap;
@@ -562,6 +562,7 @@ fn schedule(field: &str, segments: &[SegmentSpec]) -> R<Schedule> {
     Ok(Schedule {
         segments: out,
         set_at_segment_start: false,
+        placement: Placement::Integrated,
     })
 }
 
@@ -1503,6 +1504,26 @@ impl Scene {
                     particles.inertia[j] = 0.4 * mass * particles.radius[j] * particles.radius[j];
                 }
             }
+            sched.placement = match m.positions.as_deref() {
+                None | Some("integrated") => Placement::Integrated,
+                Some(name @ ("from_segment_start" | "frozen")) if m.mass.is_some() || m.dofs.is_some() => {
+                    return Err(SceneError::new(
+                        format!("{f}.positions"),
+                        format!(
+                            "\"{name}\" places particles held on every degree of freedom; \
+                             remove `mass` and `dofs`, or this key"
+                        ),
+                    ));
+                }
+                Some("from_segment_start") => Placement::FromSegmentStart,
+                Some("frozen") => Placement::Frozen,
+                Some(other) => {
+                    return Err(SceneError::new(
+                        format!("{f}.positions"),
+                        format!("must be \"integrated\", \"from_segment_start\" or \"frozen\", not \"{other}\""),
+                    ));
+                }
+            };
             let sid = schedules.len() as u32;
             schedules.push(sched);
             for j in ids {

@@ -758,6 +758,12 @@ pub struct MotionSpec {
     /// to each segment's when it starts (LAMMPS's `set atom ... vx ...
     /// omega ...` on atoms of mass 1e23).
     pub mass: Option<f64>,
+    /// How the driven translations are placed: "integrated" (default,
+    /// x += v dt each step), "from_segment_start" (x = x0 + v (n - n0) dt
+    /// from the segment's first step n0, as `fix move linear` made for each
+    /// LIGGGHTS or LAMMPS run) or "frozen" (x stays; the laws still see the
+    /// velocity and spin).
+    pub positions: Option<String>,
 }
 
 /// Pairs to record: "all", "bonds", "none" or a list.

@@ -53,15 +53,26 @@ def _atoms(a):
     return "".join(L)
 
 
+def _driven(a):
+    """The atoms whose vectors every phase sets (the rest are free)."""
+    return [i for i in (1, 2) if all(ph["v%d" % i] is not None for ph in a.phase)]
+
+
 def _phases(a):
     L = []
+    linear = getattr(a, "move_linear", False)
     for ph in a.phase:
         for i in (1, 2):
             v, w = ph["v%d" % i], ph["w%d" % i]
             if v is None and w is None:
                 continue                     # free atom: keeps its integrated state
             L.append("set atom %d vx %s vy %s vz %s omega %s %s %s\n" % ((i,) + tuple(_g(c) for c in list(v) + list(w))))
+        if linear:                           # fix move linear for this run: x = xoriginal + v (n - n0) dt
+            for i in _driven(a):
+                L.append("fix mv%d a%d move linear %s %s %s\n" % ((i, i) + tuple(_g(c) for c in ph["v%d" % i])))
         L.append("run %d\n" % ph["n"])
+        if linear:
+            L.extend("unfix mv%d\n" % i for i in _driven(a))
     return "".join(L)
 
 
@@ -129,7 +140,15 @@ def generate_granular(a):
         L.append("pair_style gran/hooke/history %s\npair_coeff * *\n" % " ".join(a.classic.split(",")))
     else:
         L.append("pair_style granular\npair_coeff * * %s\n" % coeff_string(a))
-    L.append("fix 1 all nve/sphere\ntimestep %.17g\nthermo 0\n" % a.dt)
+    if getattr(a, "move_linear", False):    # driven atoms under fix move only
+        for i in (1, 2):
+            L.append("group a%d id %d\n" % (i, i))
+        free = [i for i in (1, 2) if i not in _driven(a)]
+        if free:
+            L.append("group free id %s\nfix 1 free nve/sphere\n" % " ".join(map(str, free)))
+        L.append("timestep %.17g\nthermo 0\n" % a.dt)
+    else:
+        L.append("fix 1 all nve/sphere\ntimestep %.17g\nthermo 0\n" % a.dt)
     L.append(dump_block())
     L.append(_phases(a))
     return "".join(L)

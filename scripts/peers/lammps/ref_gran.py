@@ -364,26 +364,39 @@ def simulate(a, init):
                         for i in (1, 2)}
 
     first = True
+    # fix move linear (a.move_linear): the driven atoms are placed from each run's start, x = x0 + v (n - n0) dt,
+    # with v as set and w untouched; fix nve/sphere integrates the free ones only
+    linear = getattr(a, "move_linear", False)
+    moved = [i for i in (1, 2) if linear and all(ph["v%d" % i] is not None for ph in a.phase)]
     for ph in a.phase:
         for i in (1, 2):                    # None: a free atom keeps its integrated v and w
             if ph["v%d" % i] is not None:
                 st[i]["v"] = list(ph["v%d" % i])
             if ph["w%d" % i] is not None:
                 st[i]["w"] = list(ph["w%d" % i])
+        origin = step[0]
+        for i in moved:
+            st[i]["x0"] = st[i]["x"][:]
         forces(False)                       # setup: history is not advanced
         if first:
             record()
             first = False
         for _ in range(ph["n"]):
             step[0] += 1
-            for s in st.values():
+            for i, s in st.items():
+                if i in moved:
+                    delta = (step[0] - origin) * dt
+                    s["x"] = [s["x0"][k] + s["v"][k] * delta for k in range(3)]
+                    continue
                 dtfm = dtf / s["m"]
                 s["v"] = [s["v"][k] + dtfm * s["f"][k] for k in range(3)]
                 s["x"] = [s["x"][k] + dt * s["v"][k] for k in range(3)]
                 dtir = dtfrot / (s["R"] * s["R"] * s["m"])
                 s["w"] = [s["w"][k] + dtir * s["t"][k] for k in range(3)]
             forces(True)
-            for s in st.values():
+            for i, s in st.items():
+                if i in moved:
+                    continue
                 dtfm = dtf / s["m"]
                 s["v"] = [s["v"][k] + dtfm * s["f"][k] for k in range(3)]
                 dtir = dtfrot / (s["R"] * s["R"] * s["m"])

@@ -221,7 +221,11 @@ class Mirror:
                 t.v = [float(c) for c in seg["vel"][k]]
                 if "flip" in seg and n_in_seg > seg["flip"]:
                     t.v = [c * (1 - 2 * 1) for c in t.v]
-                t.x = [t.x[d] + dt * t.v[d] for d in range(3)]
+                if self.c.get("drive") == "move_linear":   # fix move linear: x = xoriginal + v delta
+                    delta = n_in_seg * dt
+                    t.x = [t.x0[d] + t.v[d] * delta for d in range(3)]
+                else:
+                    t.x = [t.x[d] + dt * t.v[d] for d in range(3)]
 
     def final_integrate(self):
         dtf = 0.5 * self.dt * 1.0
@@ -257,6 +261,7 @@ class Mirror:
                 for k, t in enumerate(self.at):
                     if t.mode in ("move", "static"):
                         t.w = [float(c) for c in seg["omega"][k]]
+                    t.x0 = t.x[:]   # fix move linear's xoriginal, made at this run
                 # Verlet::setup: neighbour build, forces without history update
                 self.build()
                 self.pair(update=False)

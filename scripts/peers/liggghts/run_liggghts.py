@@ -66,8 +66,9 @@ def make_input(c):
             a("set atom %d vx %s vy %s vz %s omegax %s omegay %s omegaz %s" % ((k + 1,) + tuple(g(x) for x in v + w)))
             a("fix nve%d a%d nve/sphere" % (k + 1, k + 1))
     segs = c["segments"]
+    linear = c.get("drive") == "move_linear"   # fix move linear, made for each run: x = x0 + v (n - n0) dt
     for k, at in enumerate(c["atoms"]):
-        if at["mode"] == "move":
+        if at["mode"] == "move" and not linear:
             for d, comp in enumerate("xyz"):
                 a("variable v%s%d equal %s" % (comp, k + 1, g(segs[0]["vel"][k][d])))
             a("fix mv%d a%d move variable NULL NULL NULL v_vx%d v_vy%d v_vz%d" % ((k + 1,) * 5))
@@ -93,7 +94,11 @@ def make_input(c):
     for run in runs:
         s = run[0]
         for k, at in enumerate(c["atoms"]):
-            if at["mode"] == "move":
+            if at["mode"] == "move" and linear:
+                if len(run) > 1 or "flip" in s:
+                    raise ValueError("fix move linear takes one velocity per run")
+                a("fix mv%d a%d move linear %s %s %s" % ((k + 1, k + 1) + tuple(g(x) for x in s["vel"][k])))
+            elif at["mode"] == "move":
                 for d, comp in enumerate("xyz"):
                     if "flip" in s:  # v at step n (evaluated by fix move at the new step number)
                         a('variable v%s%d equal "%s*(1-2*(step>%d))"' % (comp, k + 1, g(s["vel"][k][d]), start + s["flip"]))
@@ -115,6 +120,10 @@ def make_input(c):
                 a("set atom %d omegax %s omegay %s omegaz %s" % ((k + 1,) + tuple(g(x) for x in s["omega"][k])))
         n = sum(sj["steps"] for sj in run)
         a("run %d" % n)
+        if linear:
+            for k, at in enumerate(c["atoms"]):
+                if at["mode"] == "move":
+                    a("unfix mv%d" % (k + 1))
         start += n
     return "\n".join(L) + "\n"
 
