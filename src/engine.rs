@@ -45,6 +45,11 @@ pub struct Settings {
     /// without advancing any history (step 0: the initial forces see the
     /// first interval's velocities).
     pub setup_at_steps: Vec<u64>,
+    /// Steps (sorted, > 0) at which a YADE stage starts (new velocities
+    /// set before an `O.run`): the forces of the step take their increments
+    /// with the coming interval's prescribed velocities, before anything has
+    /// moved with them, as `increment_at_setup` does at step 0.
+    pub stage_at_steps: Vec<u64>,
     /// How orientations are advanced.
     pub orientation_update: OrientationUpdate,
     /// The arithmetic of the velocity-Verlet kicks.
@@ -627,7 +632,12 @@ impl Simulation {
         if self.neighbors.needs_rebuild(&self.particles, &self.walls) {
             self.neighbors.rebuild(&self.particles, &self.walls, &self.pairs);
         }
-        // 5. forces
+        // 5. forces (at a YADE stage start, with the coming interval's
+        // velocities already set: its Ig2 counts them at once)
+        if self.settings.stage_at_steps.binary_search(&self.step).is_ok() {
+            let t_next = self.time + 0.5 * dt;
+            integrate::prescribe(&mut self.particles, &self.schedules, t_next);
+        }
         self.compute_forces(true);
         // 6. second half kick
         if lammps_kick {

@@ -62,6 +62,14 @@ fn cohfrict_free_sphere_damped_without_damping_gravity_matches_yade() {
     assert_agrees("yade_cohfrict_free_nodampgrav");
 }
 
+/// A second YADE stage (its own O.run, new velocities set before it): its
+/// first iteration counts the new velocity at once (without mirroring it,
+/// the shear is off by k_s v dt = 1.1e-2 N from step 100 on).
+#[test]
+fn cohfrict_two_stages_normal_load_then_shear_matches_yade() {
+    assert_agrees("yade_cohfrict_stages");
+}
+
 #[test]
 fn cohfrict_bond_pulled_and_pushed_matches_yade() {
     assert_agrees("yade_cohfrict_normal");

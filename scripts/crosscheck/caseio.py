@@ -330,7 +330,7 @@ def load(path):
     c.phases = []
     for k, ph in enumerate(phases):
         w = "phase[%d]" % k
-        _table(path, ph, w, {"steps", "velocity", "angular_velocity", "continue_run"})
+        _table(path, ph, w, {"steps", "velocity", "angular_velocity", "continue_run", "stage"})
         if "steps" not in ph:
             _err(path, w + ".steps", "required")
         steps = _kind(path, w + ".steps", INT, ph["steps"])
@@ -342,10 +342,14 @@ def load(path):
             if c.particles[i]["motion"] != "driven":
                 _err(path, w, "particle %d is free: its motion cannot be prescribed" % i)
         cont = _kind(path, w + ".continue_run", BOOL, ph.get("continue_run", False))
+        stage = _kind(path, w + ".stage", BOOL, ph.get("stage", False))
+        if stage and (k == 0 or not c.law.startswith("yade_") or c.assembly):
+            _err(path, w + ".stage", "a YADE stage (its own O.run, the velocities set before it) starts a later "
+                                     "phase of a two-particle yade_* case (LIGGGHTS and LAMMPS phases are runs already)")
         c.phases.append({"steps": steps,
                          "velocity": [v.get(i, [0.0, 0.0, 0.0]) for i in range(n)],
                          "angular_velocity": [om.get(i, [0.0, 0.0, 0.0]) for i in range(n)],
-                         "continue_run": cont})
+                         "continue_run": cont, "stage": stage})
         if cont and k == 0:
             _err(path, w + ".continue_run", "the first phase starts the first run")
         if cont and c.phases[-1]["angular_velocity"] != c.phases[-2]["angular_velocity"]:

@@ -48,10 +48,13 @@ def translate(case):
         bodies.append(b)
     segs = [{"steps": ph["steps"], "vel": ph["velocity"], "angVel": ph["angular_velocity"]} for ph in case.phases]
     segs.append(dict(segs[-1], steps=1))
+    stages = [s for s, ph in zip(case.phase_starts(), case.phases) if ph["stage"]]
     out = {"name": case.name, "law": LAW[case.law], "mat": mat, "bodies": bodies, "segments": segs,
            "dt": case.dt, "bond": bool(case.bonds),
            "newton": {"damping": case.local_damping, "gravity": case.gravity, "dampGravity": case.damp_gravity},
            "ig2": {"avoidGranularRatcheting": p["avoid_granular_ratcheting"]}, "ip2": {}, "law2": {}}
+    if stages:   # iterations at which a new O.run starts, the fixed spheres' velocities set before it
+        out["stages"] = stages
     if mat2:
         out["mat2"] = mat2
     if case.law == "yade_cohfrict":

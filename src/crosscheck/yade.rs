@@ -226,11 +226,22 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
         }
     };
 
+    // The phases that start a YADE stage (their own O.run): its first
+    // iteration counts the new velocities at once, as iteration 0 does.
+    let mut stages = Vec::new();
+    let mut start = 0;
+    for (k, ph) in r.phases()?.iter().enumerate() {
+        if ph.get("stage").and_then(|c| c.as_bool()).unwrap_or(false) {
+            stages.push(start.to_string());
+        }
+        start += r.phase_steps(k, ph)?;
+    }
     let mut s = format!(
         "[simulation]\nsteps = {steps}\ntime_step = {dt:e}\nallow_supercritical = true\n\
          integrator = \"leapfrog\"\nincrement_geometry = \"{geometry}\"\nincrement_at_setup = true\n\
-         gravity_on_fixed_dofs = false\n\
+         stage_at_steps = [{}]\ngravity_on_fixed_dofs = false\n\
          gravity = {}\nlocal_damping = {damping:e}\ndamp_gravity = {damp_gravity}\n",
+        stages.join(", "),
         v3(gravity)
     );
     for (k, rho) in densities.iter().enumerate().take(if own { 2 } else { 1 }) {

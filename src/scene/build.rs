@@ -1612,6 +1612,18 @@ impl Scene {
                 steps.dedup();
                 steps
             },
+            stage_at_steps: {
+                if sim_spec.stage_at_steps.contains(&0) {
+                    return Err(SceneError::new(
+                        "simulation.stage_at_steps",
+                        "lists step 0: the first stage's start is `increment_at_setup`",
+                    ));
+                }
+                let mut steps = sim_spec.stage_at_steps.clone();
+                steps.sort_unstable();
+                steps.dedup();
+                steps
+            },
             orientation_update: match sim_spec.orientation_update {
                 OrientationUpdateSpec::Exact => crate::integrate::OrientationUpdate::Exact,
                 OrientationUpdateSpec::Richardson => crate::integrate::OrientationUpdate::Richardson,

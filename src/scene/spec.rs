@@ -87,6 +87,10 @@ pub struct SimulationSpec {
     /// set, forces recomputed without advancing histories).
     #[serde(default)]
     pub setup_at_steps: Vec<u64>,
+    /// Steps at which a YADE stage starts: the step's forces see the coming
+    /// interval's prescribed velocities.
+    #[serde(default)]
+    pub stage_at_steps: Vec<u64>,
     /// How orientations follow the spin: "exact" (default) or "richardson".
     #[serde(default)]
     pub orientation_update: OrientationUpdateSpec,

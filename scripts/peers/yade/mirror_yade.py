@@ -506,7 +506,14 @@ class Mirror:
     def run(self):
         if self.c.get("bond", False):
             self.create_bond()
+        stages = set(self.c.get("stages", []))
         for _ in range(self.nsteps):
+            if self.iter in stages:   # velocities set before this stage's O.run: seen by its first Ig2
+                seg = self.segment(self.iter)
+                for k, b in enumerate(self.b):
+                    if b.fixed:
+                        b.vel = list(map(float, seg["vel"][k]))
+                        b.angVel = list(map(float, seg["angVel"][k]))
             self.step()
         return self.rows
 

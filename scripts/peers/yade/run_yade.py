@@ -151,7 +151,12 @@ def run_case_dict(case, csv_path):
         utils.createInteraction(0, 1)
         if "unpMax" in case:  # a CohFrictPhys attribute, default 0: set on the bond itself
             O.interactions[0, 1].phys.unpMax = case["unpMax"]
-    O.run(REC.nsteps, True)
+    done = 0
+    for start in case.get("stages", []):   # a new stage: velocities set, then O.run (its Ig2 counts them at once)
+        O.run(start - done, True)
+        REC.set_velocities(start)
+        done = start
+    O.run(REC.nsteps - done, True)
     name = csv_path
     with open(name, "w") as fh:
         fh.write(",".join(REC.header()) + "\n")
