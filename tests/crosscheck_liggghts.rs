@@ -30,6 +30,13 @@ fn hooke_normal_load_unload_with_sjkr_cohesion_matches_liggghts() {
     assert_agrees("liggghts_hooke_normal");
 }
 
+/// An atom with a velocity and a spin but in no integrating fix: it stays
+/// where it is while the contact sees its motion (the shear grows).
+#[test]
+fn hooke_normal_load_against_a_frozen_atom_with_a_velocity_matches_liggghts() {
+    assert_agrees("liggghts_hooke_frozen");
+}
+
 /// The driven atom under `fix move linear`, placed the same way.
 #[test]
 fn hooke_normal_load_with_the_atom_driven_by_fix_move_linear_matches_liggghts() {

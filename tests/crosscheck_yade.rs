@@ -50,6 +50,13 @@ fn frict_without_ratcheting_correction_matches_yade() {
     assert_agrees("yade_frict_noratchet");
 }
 
+/// Spheres exactly touching: YADE's interaction exists at zero overlap (zero
+/// force), and bondlab reports the pair in contact too.
+#[test]
+fn frict_interaction_at_exactly_zero_overlap_is_a_contact_as_in_yade() {
+    assert_agrees("yade_frict_touch");
+}
+
 #[test]
 fn frict_free_sphere_impact_with_gravity_and_local_damping_matches_yade() {
     assert_agrees("yade_frict_impact");

@@ -276,8 +276,11 @@ def load(path):
              "position": _vec(path, w + ".position", p["position"]),
              "density": _num(path, w + ".density", p["density"], lo=0.0, lo_open=True),
              "motion": p.get("motion", "driven")}
-        if q["motion"] not in ("driven", "free"):
-            _err(path, w + ".motion", "must be \"driven\" or \"free\"")
+        if q["motion"] not in ("driven", "free", "frozen"):
+            _err(path, w + ".motion", "must be \"driven\", \"free\" or \"frozen\"")
+        if q["motion"] == "frozen" and (not c.law.startswith("liggghts_") or n != 2):
+            _err(path, w + ".motion", "\"frozen\" (a LIGGGHTS atom with a velocity, in no integrating fix) is for "
+                                      "two-particle liggghts_* cases")
         if q["motion"] == "driven" and ("velocity" in p or "angular_velocity" in p):
             _err(path, w, "a driven particle takes its velocities from the [[phase]] tables, not velocity/angular_velocity")
         q["velocity"] = _vec(path, w + ".velocity", p.get("velocity", [0.0, 0.0, 0.0]))
@@ -340,7 +343,7 @@ def load(path):
         om = _per_particle(path, w + ".angular_velocity", ph.get("angular_velocity", {}), n)
         for i in list(v) + list(om):
             if c.particles[i]["motion"] != "driven":
-                _err(path, w, "particle %d is free: its motion cannot be prescribed" % i)
+                _err(path, w, "particle %d is %s: its motion cannot be prescribed" % (i, c.particles[i]["motion"]))
         cont = _kind(path, w + ".continue_run", BOOL, ph.get("continue_run", False))
         stage = _kind(path, w + ".stage", BOOL, ph.get("stage", False))
         if stage and (k == 0 or not c.law.startswith("yade_") or c.assembly):

@@ -40,11 +40,14 @@ def translate(case):
     atoms = []
     for q in case.particles:
         a = {"pos": q["position"], "r": q["radius"], "density": q["density"],
-             "mode": "move" if q["motion"] == "driven" else "nve"}
-        if q["motion"] == "free":
+             "mode": {"driven": "move", "free": "nve", "frozen": "static"}[q["motion"]]}
+        if q["motion"] != "driven":
             a["vel"], a["omega"] = q["velocity"], q["angular_velocity"]
         atoms.append(a)
-    segs = [{"steps": ph["steps"], "vel": ph["velocity"], "omega": ph["angular_velocity"]} for ph in case.phases]
+    # a frozen (static) atom's spin is set before each run like a driven one's, to its own
+    omega = lambda ph: [q["angular_velocity"] if q["motion"] == "frozen" else w
+                        for q, w in zip(case.particles, ph["angular_velocity"])]
+    segs = [{"steps": ph["steps"], "vel": ph["velocity"], "omega": omega(ph)} for ph in case.phases]
     for sg, ph in zip(segs, case.phases):
         if ph["continue_run"]:
             sg["continue"] = True

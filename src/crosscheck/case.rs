@@ -230,6 +230,13 @@ impl<'a> Reader<'a> {
         p.get("motion").and_then(|m| m.as_str()) == Some("free")
     }
 
+    /// Whether particle table `p` is `motion = "frozen"`: its own velocity
+    /// and spin, seen by the laws, and no motion (a LIGGGHTS atom in no
+    /// integrating fix).
+    pub(crate) fn is_frozen(&self, p: &toml::Value) -> bool {
+        p.get("motion").and_then(|m| m.as_str()) == Some("frozen")
+    }
+
     /// The velocity or spin a phase prescribes for particle `i` (zero when
     /// it names none).
     pub(crate) fn phase_vector(

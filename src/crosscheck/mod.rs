@@ -229,12 +229,8 @@ fn particle_blocks(
             .get("radius")
             .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
             .ok_or_else(|| r.bad(&format!("particle[{i}].radius"), "a number"))?;
-        let (v, w) = if r.is_free(p) {
-            let get = |k: &str| match p.get(k) {
-                None => Ok([0.0; 3]),
-                Some(x) => r.vec3(&format!("particle[{i}].{k}"), x),
-            };
-            (get("velocity")?, get("angular_velocity")?)
+        let (v, w) = if r.is_free(p) || r.is_frozen(p) {
+            own_motion(r, p, i)?
         } else {
             initial_motion(i)?
         };
@@ -249,9 +245,19 @@ fn particle_blocks(
     Ok(s)
 }
 
+/// The velocity and spin particle table `p` (id `i`) gives itself.
+fn own_motion(r: &Reader, p: &toml::Value, i: usize) -> Result<([f64; 3], [f64; 3]), String> {
+    let get = |k: &str| match p.get(k) {
+        None => Ok([0.0; 3]),
+        Some(x) => r.vec3(&format!("particle[{i}].{k}"), x),
+    };
+    Ok((get("velocity")?, get("angular_velocity")?))
+}
+
 /// One `[[motion]]` per driven particle: a segment per phase, of the
 /// phase's steps x dt, at the velocity and spin the phase prescribes.
-/// `extra` is added to each block (a driving option).
+/// `extra` is added to each block (a driving option). A frozen particle
+/// keeps its own velocity and spin through every phase, and its place.
 fn motion_blocks(r: &Reader, dt: f64, extra: &str) -> Result<String, String> {
     let phases = r.phases()?;
     let mut s = String::new();
@@ -259,16 +265,27 @@ fn motion_blocks(r: &Reader, dt: f64, extra: &str) -> Result<String, String> {
         if r.is_free(p) {
             continue;
         }
+        let frozen = r.is_frozen(p);
+        let own = own_motion(r, p, i)?;
         let mut segments = Vec::new();
         for (k, ph) in phases.iter().enumerate() {
             let steps = r.phase_steps(k, ph)?;
+            let (v, w) = if frozen {
+                own
+            } else {
+                (
+                    r.phase_vector(k, ph, "velocity", i)?,
+                    r.phase_vector(k, ph, "angular_velocity", i)?,
+                )
+            };
             segments.push(format!(
                 "{{ duration = {:e}, velocity = {}, angular_velocity = {} }}",
                 steps as f64 * dt,
-                v3(r.phase_vector(k, ph, "velocity", i)?),
-                v3(r.phase_vector(k, ph, "angular_velocity", i)?)
+                v3(v),
+                v3(w)
             ));
         }
+        let extra = if frozen { "positions = \"frozen\"\n" } else { extra };
         s += &format!(
             "\n[[motion]]\nparticles = [{i}]\n{extra}segments = [{}]\n",
             segments.join(", ")

@@ -260,6 +260,9 @@ impl ContactModel {
     pub fn is_active(&self, kin: &PairKinematics, state: &ContactHistory) -> bool {
         match self {
             ContactModel::YadeJcfpm(_) => YadeJcfpm::contact_active(state),
+            // YADE's interaction exists down to an overlap of exactly zero
+            // (Ig2 refuses only a negative one; Law2 erases only then).
+            ContactModel::YadeFrict(_) => kin.overlap >= 0.0,
             _ => kin.touching(),
         }
     }

@@ -25,7 +25,7 @@ class Atom:
         self.mode = a["mode"]
         self.v = [0.0, 0.0, 0.0]
         self.w = [0.0, 0.0, 0.0]
-        if self.mode == "nve":
+        if self.mode in ("nve", "static"):
             self.v = [float(c) for c in a.get("vel", [0, 0, 0])]
             self.w = [float(c) for c in a.get("omega", [0, 0, 0])]
         self.f = [0.0, 0.0, 0.0]

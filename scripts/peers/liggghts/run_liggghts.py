@@ -61,9 +61,10 @@ def make_input(c):
     for k, at in enumerate(c["atoms"]):
         a("set atom %d diameter %s density %s" % (k + 1, g(2 * at["r"]), g(at["density"])))
         a("group a%d id %d" % (k + 1, k + 1))
-        if at["mode"] == "nve":
+        if at["mode"] in ("nve", "static"):   # static: a velocity the contact sees, in no integrating fix
             v, w = at.get("vel", [0, 0, 0]), at.get("omega", [0, 0, 0])
             a("set atom %d vx %s vy %s vz %s omegax %s omegay %s omegaz %s" % ((k + 1,) + tuple(g(x) for x in v + w)))
+        if at["mode"] == "nve":
             a("fix nve%d a%d nve/sphere" % (k + 1, k + 1))
     segs = c["segments"]
     linear = c.get("drive") == "move_linear"   # fix move linear, made for each run: x = x0 + v (n - n0) dt
