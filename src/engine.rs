@@ -523,6 +523,10 @@ impl Simulation {
         }
         self.ready = true;
         self.ensure_neighbors();
+        // Allocated here, not in the step loop.
+        if self.schedules.iter().any(|s| s.placement != Placement::Integrated) {
+            self.anchors = vec![(Vec3::zeros(), 0); self.particles.len()];
+        }
         if self.step == 0 {
             let dt = self.settings.dt;
             integrate::set_at_segment_starts(&mut self.particles, &self.schedules, 0.5 * dt, dt, true);
@@ -599,9 +603,8 @@ impl Simulation {
         // 2. prescribed motion, at the middle of the interval
         integrate::prescribe(&mut self.particles, &self.schedules, t_mid);
         // 3. drift
-        let anchored = self.schedules.iter().any(|s| s.placement != Placement::Integrated);
+        let anchored = !self.anchors.is_empty();
         if anchored {
-            self.anchors.resize(self.particles.len(), (Vec3::zeros(), 0));
             integrate::anchor_at_segment_starts(
                 &self.particles,
                 &self.schedules,
