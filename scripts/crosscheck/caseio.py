@@ -93,11 +93,11 @@ LAW_KEYS = {
     },
 }
 # Defaults of the other tables: key -> value.
-SIMULATION_DEFAULTS = {"gravity": [0.0, 0.0, 0.0], "local_damping": 0.0, "damp_gravity": True}
+SIMULATION_DEFAULTS = {"gravity": [0.0, 0.0, 0.0], "local_damping": 0.0, "damp_gravity": True, "drive": "velocity"}
 PARTICLE_DEFAULTS = {"motion": "driven", "velocity": [0.0, 0.0, 0.0], "angular_velocity": [0.0, 0.0, 0.0]}
 # A phase's velocity and angular_velocity tables name the particles they drive; a driven particle not named gets
 # PHASE_UNNAMED_PARTICLE.
-PHASE_DEFAULTS = {"velocity": {}, "angular_velocity": {}, "continue_run": False}
+PHASE_DEFAULTS = {"velocity": {}, "angular_velocity": {}, "continue_run": False, "stage": False}
 PHASE_UNNAMED_PARTICLE = [0.0, 0.0, 0.0]
 OUTPUT_DEFAULTS = {"every": 1, "particles": "all", "pairs": "all"}
 
@@ -121,6 +121,12 @@ BREAK_MODES = {
     "yade_jcfpm": ("tension", "shear"),
     "lammps_bpm_rotational": ("tension", "shear", "bending", "twisting"),
 }
+
+
+# [simulation] drive: how LIGGGHTS and LAMMPS drive the driven atoms. "velocity": LIGGGHTS fix move variable,
+# LAMMPS set velocities on atoms of mass 1e23 (x += v dt); "move_linear": fix move linear, made for each run
+# (x = x0 + v (n - n0) dt).
+DRIVES = ("velocity", "move_linear")
 
 
 class CaseError(Exception):
@@ -259,13 +265,16 @@ def load(path):
         c.peers.append(p)
 
     sim = doc["simulation"]
-    _table(path, sim, "simulation", {"dt", "gravity", "local_damping", "damp_gravity"})
+    _table(path, sim, "simulation", {"dt", "gravity", "local_damping", "damp_gravity", "drive"})
     if "dt" not in sim:
         _err(path, "simulation.dt", "required")
     c.dt = _num(path, "simulation.dt", sim["dt"], lo=0.0, lo_open=True)
     c.gravity = _vec(path, "simulation.gravity", sim.get("gravity", SIMULATION_DEFAULTS["gravity"]))
     c.local_damping = _num(path, "simulation.local_damping", sim.get("local_damping", SIMULATION_DEFAULTS["local_damping"]), lo=0.0, hi=0.999)
     c.damp_gravity = _kind(path, "simulation.damp_gravity", BOOL, sim.get("damp_gravity", SIMULATION_DEFAULTS["damp_gravity"]))
+    c.drive = _kind(path, "simulation.drive", STR, sim.get("drive", SIMULATION_DEFAULTS["drive"]))
+    if c.drive not in DRIVES:
+        _err(path, "simulation.drive", "one of %s, not %r" % (", ".join(DRIVES), c.drive))
 
     c.periodic = None
     if "periodic" in doc:
@@ -296,8 +305,11 @@ def load(path):
              "position": _vec(path, w + ".position", p["position"]),
              "density": _num(path, w + ".density", p["density"], lo=0.0, lo_open=True),
              "motion": p.get("motion", PARTICLE_DEFAULTS["motion"])}
-        if q["motion"] not in ("driven", "free"):
-            _err(path, w + ".motion", "must be \"driven\" or \"free\"")
+        if q["motion"] not in ("driven", "free", "frozen"):
+            _err(path, w + ".motion", "must be \"driven\", \"free\" or \"frozen\"")
+        if q["motion"] == "frozen" and (not c.law.startswith("liggghts_") or n != 2):
+            _err(path, w + ".motion", "\"frozen\" (a LIGGGHTS atom with a velocity, in no integrating fix) is for "
+                                      "two-particle liggghts_* cases")
         if q["motion"] == "driven" and ("velocity" in p or "angular_velocity" in p):
             _err(path, w, "a driven particle takes its velocities from the [[phase]] tables, not velocity/angular_velocity")
         q["velocity"] = _vec(path, w + ".velocity", p.get("velocity", PARTICLE_DEFAULTS["velocity"]))
@@ -350,7 +362,7 @@ def load(path):
     c.phases = []
     for k, ph in enumerate(phases):
         w = "phase[%d]" % k
-        _table(path, ph, w, {"steps", "velocity", "angular_velocity", "continue_run"})
+        _table(path, ph, w, {"steps", "velocity", "angular_velocity", "continue_run", "stage"})
         if "steps" not in ph:
             _err(path, w + ".steps", "required")
         steps = _kind(path, w + ".steps", INT, ph["steps"])
@@ -360,18 +372,29 @@ def load(path):
         om = _per_particle(path, w + ".angular_velocity", ph.get("angular_velocity", PHASE_DEFAULTS["angular_velocity"]), n)
         for i in list(v) + list(om):
             if c.particles[i]["motion"] != "driven":
-                _err(path, w, "particle %d is free: its motion cannot be prescribed" % i)
+                _err(path, w, "particle %d is %s: its motion cannot be prescribed" % (i, c.particles[i]["motion"]))
         cont = _kind(path, w + ".continue_run", BOOL, ph.get("continue_run", PHASE_DEFAULTS["continue_run"]))
+        stage = _kind(path, w + ".stage", BOOL, ph.get("stage", PHASE_DEFAULTS["stage"]))
+        if stage and (k == 0 or not c.law.startswith("yade_") or c.assembly):
+            _err(path, w + ".stage", "a YADE stage (its own O.run, the velocities set before it) starts a later "
+                                     "phase of a two-particle yade_* case (LIGGGHTS and LAMMPS phases are runs already)")
         c.phases.append({"steps": steps,
                          "velocity": [v.get(i, PHASE_UNNAMED_PARTICLE) for i in range(n)],
                          "angular_velocity": [om.get(i, PHASE_UNNAMED_PARTICLE) for i in range(n)],
-                         "continue_run": cont})
+                         "continue_run": cont, "stage": stage})
         if cont and k == 0:
             _err(path, w + ".continue_run", "the first phase starts the first run")
         if cont and c.phases[-1]["angular_velocity"] != c.phases[-2]["angular_velocity"]:
             _err(path, w + ".continue_run", "a phase that continues a run cannot change angular velocities "
                                              "(LIGGGHTS sets spins only between runs)")
     c.nsteps = sum(ph["steps"] for ph in c.phases)
+    if c.drive == "move_linear":
+        if c.law not in ("liggghts_hooke", "liggghts_hertz", "lammps_granular") or c.assembly:
+            _err(path, "simulation.drive", "\"move_linear\" is LIGGGHTS's and LAMMPS's fix move linear, for two-particle "
+                                           "liggghts_* and lammps_granular cases (bpm/rotational atoms need their "
+                                           "orientation integrated)")
+        if any(ph["continue_run"] for ph in c.phases):
+            _err(path, "simulation.drive", "\"move_linear\" takes one velocity per run: no phase may continue_run")
 
     out = doc.get("output", {})
     _table(path, out, "output", {"every", "particles", "pairs", "curve"})

@@ -4,7 +4,7 @@
 
 use super::checks::{R, particle_id, positive, vec3};
 use crate::error::SceneError;
-use crate::model::{DofMask, MotionSegment, Particles, Schedule};
+use crate::model::{DofMask, MotionSegment, Particles, Placement, Schedule};
 use crate::scene::spec::*;
 
 /// Builds the `[[motion]]` schedules and marks each driven particle with
@@ -59,6 +59,26 @@ pub(super) fn motions(specs: &[MotionSpec], particles: &mut Particles) -> R<Vec<
                 particles.inertia[j] = 0.4 * mass * particles.radius[j] * particles.radius[j];
             }
         }
+        sched.placement = match m.positions.as_deref() {
+            None | Some("integrated") => Placement::Integrated,
+            Some(name @ ("from_segment_start" | "frozen")) if m.mass.is_some() || m.dofs.is_some() => {
+                return Err(SceneError::new(
+                    format!("{f}.positions"),
+                    format!(
+                        "\"{name}\" places particles held on every degree of freedom; \
+                         remove `mass` and `dofs`, or this key"
+                    ),
+                ));
+            }
+            Some("from_segment_start") => Placement::FromSegmentStart,
+            Some("frozen") => Placement::Frozen,
+            Some(other) => {
+                return Err(SceneError::new(
+                    format!("{f}.positions"),
+                    format!("must be \"integrated\", \"from_segment_start\" or \"frozen\", not \"{other}\""),
+                ));
+            }
+        };
         let sid = schedules.len() as u32;
         schedules.push(sched);
         for j in ids {
@@ -122,5 +142,6 @@ pub(super) fn schedule(field: &str, segments: &[SegmentSpec]) -> R<Schedule> {
     Ok(Schedule {
         segments: out,
         set_at_segment_start: false,
+        placement: Placement::Integrated,
     })
 }

@@ -43,6 +43,12 @@ pub(super) struct RunSettings {
 /// Checks the run's values in `[simulation]` (the time step and skin are
 /// checked once the particles and laws are known).
 pub(super) fn run_settings(sim_spec: &SimulationSpec) -> R<RunSettings> {
+    if sim_spec.stage_at_steps.contains(&0) {
+        return Err(SceneError::new(
+            "simulation.stage_at_steps",
+            "lists step 0: the first stage's start is `increment_at_setup`",
+        ));
+    }
     // Run length.
     let length = match (sim_spec.steps, sim_spec.duration) {
         (Some(_), Some(_)) => {
