@@ -8,7 +8,7 @@ use crate::error::RunError;
 use crate::geometry::{self, BodyState, IncrementGeometry, PairBodies, PairKinematics};
 use crate::integrate::{self, Integrator, LocalDamping, OrientationUpdate};
 use crate::laws::{BondModel, ContactModel, Failure, FailureMode, Response};
-use crate::model::{DofMask, Material, Particles, Schedule, Wall};
+use crate::model::{DofMask, Material, Particles, Placement, Schedule, Wall};
 use crate::periodic::{self, PeriodicCell};
 use rayon::prelude::*;
 
@@ -46,6 +46,11 @@ pub struct Settings {
     /// without advancing any history (step 0: the initial forces see the
     /// first interval's velocities).
     pub setup_at_steps: Vec<u64>,
+    /// Steps (sorted, > 0) at which a YADE stage starts (new velocities
+    /// set before an `O.run`): the forces of the step take their increments
+    /// with the coming interval's prescribed velocities, before anything has
+    /// moved with them, as `increment_at_setup` does at step 0.
+    pub stage_at_steps: Vec<u64>,
     /// How orientations are advanced.
     pub orientation_update: OrientationUpdate,
     /// The arithmetic of the velocity-Verlet kicks.
@@ -154,6 +159,10 @@ pub struct Simulation {
     contact_loads: Vec<Vec<PairLoad>>,
     /// What each bond adds at the current step, likewise.
     bond_loads: Vec<BondChunk>,
+    /// Per particle, the position and step its segment started from, for
+    /// the schedules that place from there ([`Schedule::placement`]); empty
+    /// otherwise.
+    anchors: Vec<(Vec3, u64)>,
 }
 
 #[inline]
@@ -511,6 +520,7 @@ impl Simulation {
             ready: false,
             contact_loads: Vec::new(),
             bond_loads: Vec::new(),
+            anchors: Vec::new(),
         }
     }
 
@@ -522,6 +532,10 @@ impl Simulation {
         }
         self.ready = true;
         self.ensure_neighbors();
+        // Allocated here, not in the step loop.
+        if self.schedules.iter().any(|s| s.placement != Placement::Integrated) {
+            self.anchors = vec![(Vec3::zeros(), 0); self.particles.len()];
+        }
         if self.step == 0 {
             let dt = self.settings.dt;
             integrate::set_at_segment_starts(&mut self.particles, &self.schedules, 0.5 * dt, dt, true);
@@ -603,7 +617,21 @@ impl Simulation {
         // 2. prescribed motion, at the middle of the interval
         integrate::prescribe(&mut self.particles, &self.schedules, t_mid);
         // 3. drift
+        let anchored = !self.anchors.is_empty();
+        if anchored {
+            integrate::anchor_at_segment_starts(
+                &self.particles,
+                &self.schedules,
+                &mut self.anchors,
+                self.step,
+                t_mid,
+                dt,
+            );
+        }
         let bad = integrate::drift(&mut self.particles, dt, self.settings.orientation_update);
+        if anchored {
+            integrate::place_from_anchors(&mut self.particles, &self.schedules, &self.anchors, self.step + 1, dt);
+        }
         for wall in &mut self.walls {
             wall.velocity = wall.schedule.at(t_mid).0;
             wall.point += wall.velocity * dt;
@@ -631,7 +659,12 @@ impl Simulation {
             self.neighbors
                 .rebuild_in(&self.particles, &self.walls, &self.pairs, self.periodic.as_ref());
         }
-        // 5. forces
+        // 5. forces (at a YADE stage start, with the coming interval's
+        // velocities already set: its Ig2 counts them at once)
+        if self.settings.stage_at_steps.binary_search(&self.step).is_ok() {
+            let t_next = self.time + 0.5 * dt;
+            integrate::prescribe(&mut self.particles, &self.schedules, t_next);
+        }
         self.compute_forces(true);
         // 6. second half kick
         if lammps_kick {

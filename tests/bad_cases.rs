@@ -94,10 +94,11 @@ fn the_scene_builders_refuse_an_unchecked_case_without_a_panic() {
         let peer = name.split('_').next().unwrap();
         let good = load(name, &fixture(name)).unwrap();
         for text in [one_particle(&fixture(name)), no_phases(&fixture(name))] {
-            let case = Case {
-                doc: toml::from_str(&text).unwrap(),
-                ..good.clone()
-            };
+            // Resolved as `Case::load` resolves, so the builders reach the
+            // particles and phases.
+            let mut doc = toml::from_str(&text).unwrap();
+            crosscheck::resolve_case_defaults(&mut doc, &good.law);
+            let case = Case { doc, ..good.clone() };
             let e = crosscheck::scene_for(&case, peer).unwrap_err();
             assert!(e.contains("particle") || e.contains("phase"), "{name}: {e}");
         }

@@ -106,10 +106,11 @@ out = {}
 for p in sys.argv[1:]:
     c = caseio.load(p)
     out[c.name] = {
-        "simulation": {"gravity": c.gravity, "local_damping": c.local_damping, "damp_gravity": c.damp_gravity},
+        "simulation": {"gravity": c.gravity, "local_damping": c.local_damping, "damp_gravity": c.damp_gravity,
+                       "drive": c.drive},
         "law": {k: c.params[k] for k, v in d["law"][c.law].items() if v is not None},
         "particle": [{k: q[k] for k in d["particle"]} for q in c.particles],
-        "phase": [{"continue_run": ph["continue_run"]} for ph in c.phases],
+        "phase": [{"continue_run": ph["continue_run"], "stage": ph["stage"]} for ph in c.phases],
         "output": {"every": c.every, "pairs": c.output_pairs,
                    "particles": "all" if c.output_particles is None else c.output_particles},
     }
@@ -148,7 +149,7 @@ print(json.dumps(out))
             "simulation": pick(&case.doc["simulation"], &defaults["simulation"]),
             "law": pick(&case.doc["law"], &defaults["law"][&case.law]),
             "particle": array("particle", &defaults["particle"]),
-            "phase": array("phase", &serde_json::json!({"continue_run": false})),
+            "phase": array("phase", &serde_json::json!({"continue_run": false, "stage": false})),
             "output": pick(&case.doc["output"], &defaults["output"]),
         });
         assert_eq!(rust, normalise(python[&case.name].clone()), "{}", case.name);

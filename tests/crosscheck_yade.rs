@@ -50,9 +50,31 @@ fn frict_without_ratcheting_correction_matches_yade() {
     assert_agrees("yade_frict_noratchet");
 }
 
+/// Spheres exactly touching: YADE's interaction exists at zero overlap (zero
+/// force), and bondlab reports the pair in contact too.
+#[test]
+fn frict_interaction_at_exactly_zero_overlap_is_a_contact_as_in_yade() {
+    assert_agrees("yade_frict_touch");
+}
+
 #[test]
 fn frict_free_sphere_impact_with_gravity_and_local_damping_matches_yade() {
     assert_agrees("yade_frict_impact");
+}
+
+/// Local damping without dampGravity: the damping's velocity estimate is
+/// built from the bond's force alone, as YADE's NewtonIntegrator does.
+#[test]
+fn cohfrict_free_sphere_damped_without_damping_gravity_matches_yade() {
+    assert_agrees("yade_cohfrict_free_nodampgrav");
+}
+
+/// A second YADE stage (its own O.run, new velocities set before it): its
+/// first iteration counts the new velocity at once (without mirroring it,
+/// the shear is off by k_s v dt = 1.1e-2 N from step 100 on).
+#[test]
+fn cohfrict_two_stages_normal_load_then_shear_matches_yade() {
+    assert_agrees("yade_cohfrict_stages");
 }
 
 #[test]

@@ -61,7 +61,7 @@ fn fill(table: &mut toml::Value, defaults: &serde_json::Value) {
 /// family `law`: `[simulation]`, each `[[particle]]` and `[[phase]]`,
 /// `[output]` and `[law]`. A missing required table stays missing (the
 /// reader names it).
-fn resolve(doc: &mut toml::Value, law: &str) {
+pub fn resolve(doc: &mut toml::Value, law: &str) {
     let d = defaults();
     if let Some(t) = doc.as_table_mut()
         && !t.contains_key("output")
@@ -134,10 +134,12 @@ impl Case {
                     .ok_or_else(|| r.bad("case.peers", "a list of names"))
             })
             .collect::<Result<Vec<_>, _>>()?;
-        resolve(&mut case.doc, &law);
         case.law = law;
         case.peers = peers;
+        // The checks read the case as written (a default filled in would
+        // look like a key given where the format forbids it).
         super::validate::check(&case)?;
+        resolve(&mut case.doc, &case.law);
         Ok(case)
     }
 
@@ -214,6 +216,16 @@ impl<'a> Reader<'a> {
     }
 
     /// An optional number, `None` when absent.
+    pub(crate) fn opt_str(&self, keys: &[&str]) -> Result<Option<&'a str>, String> {
+        match self.get(keys) {
+            None => Ok(None),
+            Some(v) => v
+                .as_str()
+                .map(Some)
+                .ok_or_else(|| self.bad(&keys.join("."), "a string")),
+        }
+    }
+
     pub(crate) fn opt_num(&self, keys: &[&str]) -> Result<Option<f64>, String> {
         match self.get(keys) {
             None => Ok(None),
@@ -316,6 +328,13 @@ impl<'a> Reader<'a> {
     /// rather than driven by the phases.
     pub(crate) fn is_free(&self, p: &toml::Value) -> bool {
         p.get("motion").and_then(|m| m.as_str()) == Some("free")
+    }
+
+    /// Whether particle table `p` is `motion = "frozen"`: its own velocity
+    /// and spin, seen by the laws, and no motion (a LIGGGHTS atom in no
+    /// integrating fix).
+    pub(crate) fn is_frozen(&self, p: &toml::Value) -> bool {
+        p.get("motion").and_then(|m| m.as_str()) == Some("frozen")
     }
 
     /// The velocity or spin a phase prescribes for particle `i` (the case

@@ -19,7 +19,7 @@
 
 use super::case::Reader;
 use super::{
-    Case, Replay, Tolerance, empty_scene, listed_bonds, material_pair, material_pairs, material_specs,
+    Case, Replay, Tolerance, drive_placement, empty_scene, listed_bonds, material_pair, material_pairs, material_specs,
     materials_by_density, motion_specs, particle_specs,
 };
 use crate::scene::{
@@ -165,8 +165,12 @@ fn frame(case: &Case, orientation_update: OrientationUpdateSpec) -> Result<Frame
     scene.particle = particle_specs(&r, &material_of, |i| {
         Ok(([0.0; 3], r.phase_vector(0, &phases[0], "angular_velocity", i)?))
     })?;
-    // LAMMPS's driven atoms: mass 1e23, velocities set at each run.
-    scene.motion = motion_specs(&r, dt, Some(DRIVEN_MASS))?;
+    // LAMMPS's driven atoms: mass 1e23, velocities set at each run; or
+    // placed by fix move linear (held, neither kicked nor spun up).
+    scene.motion = match drive_placement(&r)? {
+        None => motion_specs(&r, dt, Some(DRIVEN_MASS), None)?,
+        placement => motion_specs(&r, dt, None, placement)?,
+    };
     Ok(Frame {
         scene,
         pairs: material_pairs(densities.len()),

@@ -2,15 +2,17 @@
 //!
 //! What is mirrored, and how: the particles as given; each phase a motion
 //! segment of its steps x dt for every driven particle (LIGGGHTS drives
-//! them with `fix move`, x += v dt, as bondlab's prescribed motion does);
+//! them with `fix move variable`, x += v dt, as bondlab's prescribed motion
+//! does, or with `fix move linear` for each run, x = x0 + v (n - n0) dt,
+//! placed so: `[simulation] drive`);
 //! velocity Verlet as `nve/sphere`; LIGGGHTS's neighbour skin; a neighbour
 //! rebuild at the start of every phase that is a new LIGGGHTS `run` (its
 //! set-up drops the history of pairs that are apart then); the law's
 //! parameters and switches one to one.
 
 use super::{
-    Case, Replay, Tolerance, empty_scene, material_pair, material_pairs, material_specs, materials_by_density,
-    motion_specs, particle_specs, run_starts,
+    Case, Replay, Tolerance, drive_placement, empty_scene, material_pair, material_pairs, material_specs,
+    materials_by_density, motion_specs, particle_specs, run_starts,
 };
 use crate::scene::{ContactLawSpec, IntegratorSpec, RollingSpec, SimulationSpec, TimeStepSpec};
 
@@ -138,7 +140,7 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
     for (a, b) in material_pairs(densities.len()) {
         scene.contact_law.push(law(material_pair(a, b))?);
     }
-    scene.motion = motion_specs(&r, dt, None)?;
+    scene.motion = motion_specs(&r, dt, None, drive_placement(&r)?)?;
     scene.periodic = super::periodic_spec(&r)?;
     Ok(Replay {
         scene,

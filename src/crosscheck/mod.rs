@@ -16,7 +16,7 @@ pub mod report;
 mod validate;
 mod yade;
 
-pub use case::{Case, defaults as case_defaults};
+pub use case::{Case, defaults as case_defaults, resolve as resolve_case_defaults};
 pub use compare::{CurveAgreement, CurvePoint, FamilyError, Outcome, Sample, curve_agreement, replay, replay_scene};
 pub use lammps::BpmFit;
 
@@ -286,12 +286,8 @@ fn particle_specs(
             .get("radius")
             .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
             .ok_or_else(|| r.bad(&format!("particle[{i}].radius"), "a number"))?;
-        let (velocity, angular_velocity) = if r.is_free(p) {
-            let get = |k: &str| {
-                let key = format!("particle[{i}].{k}");
-                r.vec3(&key, p.get(k).ok_or_else(|| r.bad(&key, "given"))?)
-            };
-            (get("velocity")?, get("angular_velocity")?)
+        let (velocity, angular_velocity) = if r.is_free(p) || r.is_frozen(p) {
+            own_motion(r, p, i)?
         } else {
             initial_motion(i)?
         };
@@ -307,23 +303,46 @@ fn particle_specs(
     Ok(out)
 }
 
+/// The velocity and spin particle table `p` (id `i`) gives itself.
+fn own_motion(r: &Reader, p: &toml::Value, i: usize) -> Result<([f64; 3], [f64; 3]), String> {
+    let get = |k: &str| {
+        let key = format!("particle[{i}].{k}");
+        r.vec3(&key, p.get(k).ok_or_else(|| r.bad(&key, "given"))?)
+    };
+    Ok((get("velocity")?, get("angular_velocity")?))
+}
+
 /// One motion per driven particle: a segment per phase, of the phase's
 /// steps x dt, at the velocity and spin the phase prescribes; driven by
-/// `mass` when given (LAMMPS's heavy atoms).
-fn motion_specs(r: &Reader, dt: f64, mass: Option<f64>) -> Result<Vec<MotionSpec>, String> {
+/// `mass` when given (LAMMPS's heavy atoms), placed as `positions` says
+/// when given. A frozen particle keeps its own velocity and spin through
+/// every phase, and its place.
+fn motion_specs(r: &Reader, dt: f64, mass: Option<f64>, positions: Option<&str>) -> Result<Vec<MotionSpec>, String> {
     let phases = r.phases()?;
     let mut out = Vec::new();
     for (i, p) in r.particles()?.iter().enumerate() {
         if r.is_free(p) {
             continue;
         }
+        let own = if r.is_frozen(p) {
+            Some(own_motion(r, p, i)?)
+        } else {
+            None
+        };
         let mut segments = Vec::new();
         for (k, ph) in phases.iter().enumerate() {
             let steps = r.phase_steps(k, ph)?;
+            let (velocity, angular_velocity) = match own {
+                Some(o) => o,
+                None => (
+                    r.phase_vector(k, ph, "velocity", i)?,
+                    r.phase_vector(k, ph, "angular_velocity", i)?,
+                ),
+            };
             segments.push(SegmentSpec {
                 duration: Some(steps as f64 * dt),
-                velocity: r.phase_vector(k, ph, "velocity", i)?,
-                angular_velocity: r.phase_vector(k, ph, "angular_velocity", i)?,
+                velocity,
+                angular_velocity,
             });
         }
         out.push(MotionSpec {
@@ -331,10 +350,28 @@ fn motion_specs(r: &Reader, dt: f64, mass: Option<f64>) -> Result<Vec<MotionSpec
             select: None,
             dofs: None,
             segments,
-            mass,
+            mass: if own.is_some() { None } else { mass },
+            positions: if own.is_some() {
+                Some("frozen".into())
+            } else {
+                positions.map(String::from)
+            },
         });
     }
     Ok(out)
+}
+
+/// The `positions` of the driven particles' motions as the case's
+/// `[simulation] drive` says: `"velocity"` (the default: LIGGGHTS's `fix
+/// move variable`, LAMMPS's velocities set on massive atoms, both x += v dt)
+/// gives none; `"move_linear"` (`fix move linear` made for each run,
+/// x = x0 + v (n - n0) dt) places them from each phase's start.
+fn drive_placement(r: &Reader) -> Result<Option<&'static str>, String> {
+    match r.opt_str(&["simulation", "drive"])? {
+        None | Some("velocity") => Ok(None),
+        Some("move_linear") => Ok(Some("from_segment_start")),
+        Some(_) => Err(r.bad("simulation.drive", "\"velocity\" or \"move_linear\"")),
+    }
 }
 
 /// The steps at which a phase that starts a new peer `run` begins (its

@@ -352,6 +352,7 @@ pub(crate) fn check(case: &Case) -> R<()> {
             "phase",
             "output",
             "expect",
+            "periodic",
         ],
     )?;
     for t in ["case", "simulation", "particle", "law", "phase"] {
@@ -402,7 +403,7 @@ pub(crate) fn check(case: &Case) -> R<()> {
     let sim = c.table(
         &doc["simulation"],
         "simulation",
-        &["dt", "gravity", "local_damping", "damp_gravity"],
+        &["dt", "gravity", "local_damping", "damp_gravity", "drive"],
     )?;
     match sim.get("dt") {
         None => return c.err("simulation.dt", "required"),
@@ -417,6 +418,21 @@ pub(crate) fn check(case: &Case) -> R<()> {
     if let Some(d) = sim.get("damp_gravity") {
         c.kind("simulation.damp_gravity", Bool, d)?;
     }
+    let drive = match sim.get("drive") {
+        None => "velocity",
+        Some(d) => {
+            c.kind("simulation.drive", Str, d)?;
+            match d.as_str() {
+                Some(name @ ("velocity" | "move_linear")) => name,
+                other => {
+                    return c.err(
+                        "simulation.drive",
+                        format!("one of velocity, move_linear, not {other:?}"),
+                    );
+                }
+            }
+        }
+    };
 
     // [[particle]]
     let parts = doc["particle"].as_array();
@@ -431,7 +447,9 @@ pub(crate) fn check(case: &Case) -> R<()> {
         );
     };
     let assembly = n > 2;
-    let mut free = vec![false; n];
+    // The motion of each particle: "driven" (the phases set it), "free" or
+    // "frozen" (its own velocity, seen by the laws, and no integration).
+    let mut motion = vec!["driven"; n];
     for (i, p) in parts.iter().enumerate() {
         let w = format!("particle[{i}]");
         let t = c.table(
@@ -456,10 +474,18 @@ pub(crate) fn check(case: &Case) -> R<()> {
         c.num_range(&format!("{w}.density"), &t["density"], 0.0, true, None)?;
         match t.get("motion").map(|m| m.as_str()) {
             None | Some(Some("driven")) => {}
-            Some(Some("free")) => free[i] = true,
-            Some(_) => return c.err(&format!("{w}.motion"), "must be \"driven\" or \"free\""),
+            Some(Some("free")) => motion[i] = "free",
+            Some(Some("frozen")) => motion[i] = "frozen",
+            Some(_) => return c.err(&format!("{w}.motion"), "must be \"driven\", \"free\" or \"frozen\""),
         }
-        if !free[i] && (t.contains_key("velocity") || t.contains_key("angular_velocity")) {
+        if motion[i] == "frozen" && (!law.starts_with("liggghts_") || n != 2) {
+            return c.err(
+                &format!("{w}.motion"),
+                "\"frozen\" (a LIGGGHTS atom with a velocity, in no integrating fix) is for two-particle liggghts_* \
+                 cases",
+            );
+        }
+        if motion[i] == "driven" && (t.contains_key("velocity") || t.contains_key("angular_velocity")) {
             return c.err(
                 &w,
                 "a driven particle takes its velocities from the [[phase]] tables, not velocity/angular_velocity",
@@ -534,9 +560,14 @@ pub(crate) fn check(case: &Case) -> R<()> {
     };
     let mut previous_spin: Option<Vec<(usize, String)>> = None;
     let mut total: u64 = 0;
+    let mut any_continues = false;
     for (k, ph) in phases.iter().enumerate() {
         let w = format!("phase[{k}]");
-        let t = c.table(ph, &w, &["steps", "velocity", "angular_velocity", "continue_run"])?;
+        let t = c.table(
+            ph,
+            &w,
+            &["steps", "velocity", "angular_velocity", "continue_run", "stage"],
+        )?;
         let Some(steps) = t.get("steps") else {
             return c.err(&format!("{w}.steps"), "required");
         };
@@ -551,8 +582,11 @@ pub(crate) fn check(case: &Case) -> R<()> {
         };
         let v = c.per_particle(&format!("{w}.velocity"), t.get("velocity"), n)?;
         let om = c.per_particle(&format!("{w}.angular_velocity"), t.get("angular_velocity"), n)?;
-        if let Some(&i) = v.iter().chain(&om).find(|&&i| free[i]) {
-            return c.err(&w, format!("particle {i} is free: its motion cannot be prescribed"));
+        if let Some(&i) = v.iter().chain(&om).find(|&&i| motion[i] != "driven") {
+            return c.err(
+                &w,
+                format!("particle {i} is {}: its motion cannot be prescribed", motion[i]),
+            );
         }
         let cont = match t.get("continue_run") {
             None => false,
@@ -582,6 +616,36 @@ pub(crate) fn check(case: &Case) -> R<()> {
             );
         }
         previous_spin = Some(spin);
+        let stage = match t.get("stage") {
+            None => false,
+            Some(x) => {
+                c.kind(&format!("{w}.stage"), Bool, x)?;
+                x.as_bool() == Some(true)
+            }
+        };
+        if stage && (k == 0 || !law.starts_with("yade_") || assembly) {
+            return c.err(
+                &format!("{w}.stage"),
+                "a YADE stage (its own O.run, the velocities set before it) starts a later phase of a two-particle \
+                 yade_* case (LIGGGHTS and LAMMPS phases are runs already)",
+            );
+        }
+        any_continues |= cont;
+    }
+    if drive == "move_linear" {
+        if !matches!(law, "liggghts_hooke" | "liggghts_hertz" | "lammps_granular") || assembly {
+            return c.err(
+                "simulation.drive",
+                "\"move_linear\" is LIGGGHTS's and LAMMPS's fix move linear, for two-particle liggghts_* and \
+                 lammps_granular cases (bpm/rotational atoms need their orientation integrated)",
+            );
+        }
+        if any_continues {
+            return c.err(
+                "simulation.drive",
+                "\"move_linear\" takes one velocity per run: no phase may continue_run",
+            );
+        }
     }
 
     // [output]
@@ -617,6 +681,22 @@ pub(crate) fn check(case: &Case) -> R<()> {
     }
     if selective && !assembly {
         return c.err("output", "particles, pairs and curve are for assemblies");
+    }
+
+    // [periodic]: a cell [0, size) periodic on all three axes.
+    if let Some(p) = doc.get("periodic") {
+        let t = c.table(p, "periodic", &["size"])?;
+        let Some(size) = t.get("size") else {
+            return c.err("periodic.size", "required");
+        };
+        c.vec3("periodic.size", size)?;
+        let edge = |x: &Value| x.as_float().or(x.as_integer().map(|i| i as f64));
+        if size
+            .as_array()
+            .is_some_and(|a| a.iter().any(|x| edge(x).is_none_or(|e| e.is_nan() || e <= 0.0)))
+        {
+            return c.err("periodic.size", "every edge must be > 0 m");
+        }
     }
 
     // [expect]

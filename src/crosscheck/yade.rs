@@ -238,6 +238,16 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
         }
     };
 
+    // The phases that start a YADE stage (their own O.run): its first
+    // iteration counts the new velocities at once, as iteration 0 does.
+    let mut stages = Vec::new();
+    let mut start = 0;
+    for (k, ph) in r.phases()?.iter().enumerate() {
+        if ph.get("stage").and_then(|c| c.as_bool()).unwrap_or(false) {
+            stages.push(start);
+        }
+        start += r.phase_steps(k, ph)?;
+    }
     let mut scene = empty_scene(SimulationSpec {
         steps: Some(steps),
         time_step: TimeStepSpec::Fixed(dt),
@@ -249,6 +259,7 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
         gravity,
         local_damping: damping,
         damp_gravity,
+        stage_at_steps: stages,
         ..SimulationSpec::default()
     });
     scene.material = material_specs(&densities[..if own { 2 } else { 1 }]);
@@ -356,7 +367,7 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
             _ => return Err(r.bad("case.law", "yade_jcfpm or yade_cohfrict for a native mapping")),
         }
         scene.bonds = listed_bonds(vec![[0, 1]]);
-        scene.motion = motion_specs(&r, dt, None)?;
+        scene.motion = motion_specs(&r, dt, None, None)?;
         return Ok(Replay {
             scene,
             steps,
@@ -475,7 +486,7 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
             }
         }
     }
-    scene.motion = motion_specs(&r, dt, None)?;
+    scene.motion = motion_specs(&r, dt, None, None)?;
     scene.periodic = super::periodic_spec(&r)?;
     Ok(Replay {
         scene,

@@ -99,6 +99,10 @@ pub struct SimulationSpec {
     /// Steps at which a peer's `run` set-up is mirrored (LAMMPS: velocities
     /// set, forces recomputed without advancing histories).
     pub setup_at_steps: Vec<u64>,
+    /// Steps at which a YADE stage starts: the step's forces see the coming
+    /// interval's prescribed velocities.
+    #[serde(default)]
+    pub stage_at_steps: Vec<u64>,
     /// How orientations follow the spin: "exact" (default) or "richardson".
     pub orientation_update: OrientationUpdateSpec,
     /// The arithmetic of the velocity-Verlet kicks: "bondlab" (default),
@@ -128,6 +132,7 @@ impl Default for SimulationSpec {
             gravity_on_fixed_dofs: true,
             rebuild_at_steps: Vec::new(),
             setup_at_steps: Vec::new(),
+            stage_at_steps: Vec::new(),
             orientation_update: OrientationUpdateSpec::default(),
             kick_arithmetic: KickArithmeticSpec::default(),
             skin: None,
@@ -793,6 +798,12 @@ pub struct MotionSpec {
     /// to each segment's when it starts (LAMMPS's `set atom ... vx ...
     /// omega ...` on atoms of mass 1e23).
     pub mass: Option<f64>,
+    /// How the driven translations are placed: "integrated" (default,
+    /// x += v dt each step), "from_segment_start" (x = x0 + v (n - n0) dt
+    /// from the segment's first step n0, as `fix move linear` made for each
+    /// LIGGGHTS or LAMMPS run) or "frozen" (x stays; the laws still see the
+    /// velocity and spin).
+    pub positions: Option<String>,
 }
 
 /// Pairs to record: "all", "bonds", "none" or a list.

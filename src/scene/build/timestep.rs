@@ -47,6 +47,12 @@ pub(super) fn settings(sim_spec: &SimulationSpec, run: &RunSettings) -> Settings
             steps.dedup();
             steps
         },
+        stage_at_steps: {
+            let mut steps = sim_spec.stage_at_steps.clone();
+            steps.sort_unstable();
+            steps.dedup();
+            steps
+        },
         orientation_update: match sim_spec.orientation_update {
             OrientationUpdateSpec::Exact => crate::integrate::OrientationUpdate::Exact,
             OrientationUpdateSpec::Richardson => crate::integrate::OrientationUpdate::Richardson,
