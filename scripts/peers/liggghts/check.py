@@ -1,6 +1,6 @@
 """Run the two-particle LIGGGHTS cases in LIGGGHTS and in the mirror, compare.
 
-    python3 scripts/peers/liggghts/check.py [NAME ...] [--dt 2e-6] [--speed 1] [--work /tmp/liggghts_check]
+    python3 scripts/peers/liggghts/check.py [NAME ...] [--dt 2e-6] [--speed 1] [--work target/peer_checks/liggghts]
 
 Prints, per case, the largest relative difference (see compare_csv.py) of
 the per-atom forces and torques, of the kinematics (x, v, omega) and of the
@@ -29,7 +29,7 @@ def main():
     ap.add_argument("names", nargs="*")
     ap.add_argument("--dt", default="2e-6")
     ap.add_argument("--speed", default="1")
-    ap.add_argument("--work", default="/tmp/liggghts_check")
+    ap.add_argument("--work", default=os.path.join(HERE, "..", "..", "..", "target", "peer_checks", "liggghts"))
     a = ap.parse_args()
     cdir = os.path.join(a.work, "cases")
     out = subprocess.run([sys.executable, os.path.join(HERE, "cases.py"), cdir, *a.names, "--dt", a.dt, "--speed", a.speed],

@@ -1,6 +1,6 @@
 """Run the two-particle YADE cases in YADE and in the mirror, compare.
 
-    python3 scripts/peers/yade/check.py [NAME ...] [--dt 1e-6] [--speed 1] [--work /tmp/yade_check]
+    python3 scripts/peers/yade/check.py [NAME ...] [--dt 1e-6] [--speed 1] [--work target/peer_checks/yade]
 
 Prints, per case, the largest relative difference (see compare_csv.py) of
 the forces and torques on both spheres, of the kinematics (positions,
@@ -30,7 +30,7 @@ def main():
     ap.add_argument("names", nargs="*")
     ap.add_argument("--dt", default="1e-6")
     ap.add_argument("--speed", default="1")
-    ap.add_argument("--work", default="/tmp/yade_check")
+    ap.add_argument("--work", default=os.path.join(HERE, "..", "..", "..", "target", "peer_checks", "yade"))
     a = ap.parse_args()
     cdir = os.path.join(a.work, "cases")
     out = subprocess.run([sys.executable, os.path.join(HERE, "cases.py"), cdir, *a.names, "--dt", a.dt, "--speed", a.speed],
