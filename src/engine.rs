@@ -11,8 +11,9 @@ use crate::groups::{
 };
 use crate::integrate::{self, Integrator, LocalDamping, OrientationUpdate};
 use crate::laws::{BondModel, ContactModel, Failure, FailureMode, Response, StoredForces};
-use crate::model::{DofMask, Material, Particles, Schedule, Wall};
+use crate::model::{DofMask, Material, Particles, Placement, Schedule, Wall};
 use crate::peers::{self, HookState, Hooks};
+use crate::periodic::{self, PeriodicCell};
 
 /// Settings of the time integration.
 #[derive(Clone, Debug)]
@@ -48,6 +49,11 @@ pub struct Settings {
     /// without advancing any history (step 0: the initial forces see the
     /// first interval's velocities).
     pub setup_at_steps: Vec<u64>,
+    /// Steps (sorted, > 0) at which a YADE stage starts (new velocities
+    /// set before an `O.run`): the forces of the step take their increments
+    /// with the coming interval's prescribed velocities, before anything has
+    /// moved with them, as `increment_at_setup` does at step 0.
+    pub stage_at_steps: Vec<u64>,
     /// How orientations are advanced.
     pub orientation_update: OrientationUpdate,
     /// The arithmetic of the velocity-Verlet kicks.
@@ -179,6 +185,8 @@ pub struct Simulation {
     pub breaks: Vec<BreakEvent>,
     /// Total number of breaks.
     pub broken_bonds: usize,
+    /// The periodic cell, if any axis repeats (`src/periodic.rs`).
+    pub periodic: Option<PeriodicCell>,
     ready: bool,
     /// The peers' hooks the settings ask for (none for a native scene),
     /// made once when the simulation is assembled.
@@ -187,6 +195,10 @@ pub struct Simulation {
     cursors: Vec<(usize, usize)>,
     /// Scratch for the failures of one computation: (bond index, group, failure).
     failures: Vec<(u32, u32, Failure)>,
+    /// Per particle, the position and step its segment started from, for
+    /// the schedules that place from there ([`Schedule::placement`]); empty
+    /// otherwise.
+    anchors: Vec<(Vec3, u64)>,
 }
 
 /// The contact candidates in list order, each with its group and index there.
@@ -276,10 +288,12 @@ impl Simulation {
             time: 0.0,
             breaks: Vec::new(),
             broken_bonds: 0,
+            periodic: None,
             ready: false,
             hooks,
             cursors: Vec::new(),
             failures: Vec::new(),
+            anchors: Vec::new(),
         }
     }
 
@@ -292,12 +306,17 @@ impl Simulation {
         }
         self.ready = true;
         self.ensure_neighbors();
+        // Allocated here, not in the step loop.
+        if self.schedules.iter().any(|s| s.placement != Placement::Integrated) {
+            self.anchors = vec![(Vec3::zeros(), 0); self.particles.len()];
+        }
         let mut state = HookState {
             step: self.step,
             t_mid: self.time + 0.5 * self.settings.dt,
             dt: self.settings.dt,
             particles: &mut self.particles,
             schedules: &self.schedules,
+            anchors: &mut self.anchors,
         };
         let advance = self.hooks.at_setup(&mut state);
         self.compute_forces(advance);
@@ -305,20 +324,25 @@ impl Simulation {
 
     /// Builds the neighbour list if it does not match the particles yet.
     fn ensure_neighbors(&mut self) {
-        if self.neighbors.needs_rebuild(&self.particles, &self.walls) {
+        if self
+            .neighbors
+            .needs_rebuild_in(&self.particles, &self.walls, self.periodic.as_ref())
+        {
             self.rebuild_neighbors();
         }
     }
 
     /// Rebuilds the candidate lists and hands each law's group its pairs.
     fn rebuild_neighbors(&mut self) {
-        self.neighbors.rebuild(&self.particles, &self.walls, &self.pairs);
+        self.neighbors
+            .rebuild_in(&self.particles, &self.walls, &self.pairs, self.periodic.as_ref());
         for g in &mut self.contact_groups {
             g.rebuild(
                 &self.neighbors.pairs,
                 &self.neighbors.wall_pairs,
                 &self.particles,
                 &self.walls,
+                self.periodic.as_ref(),
             );
         }
     }
@@ -368,11 +392,27 @@ impl Simulation {
                 quantity: "position or angular velocity",
             });
         }
+        if let Some(e) = self.periodic_too_short() {
+            return Err(e);
+        }
         // 4. broad phase
-        if self.neighbors.needs_rebuild(&self.particles, &self.walls) {
+        if self
+            .neighbors
+            .needs_rebuild_in(&self.particles, &self.walls, self.periodic.as_ref())
+        {
             self.rebuild_neighbors();
         }
-        // 5. forces
+        // 5. forces (after the hooks that set the coming interval's motion
+        // first, as a YADE stage start does)
+        let mut state = HookState {
+            step: self.step,
+            t_mid: self.time + 0.5 * dt,
+            dt,
+            particles: &mut self.particles,
+            schedules: &self.schedules,
+            anchors: &mut self.anchors,
+        };
+        self.hooks.before_forces(&mut state);
         self.compute_forces(true);
         // 6. second half kick
         self.second_kick();
@@ -387,6 +427,7 @@ impl Simulation {
             dt: self.settings.dt,
             particles: &mut self.particles,
             schedules: &self.schedules,
+            anchors: &mut self.anchors,
         };
         let actions = self.hooks.at_step_start(&mut state);
         if actions.rebuild_neighbors {
@@ -410,18 +451,39 @@ impl Simulation {
         }
     }
 
-    /// Stage 3: particles and walls move through the interval whose middle
-    /// is `t_mid`; the step count advances. Returns the first particle gone
-    /// non-finite, if any.
+    /// Stage 3: particles, walls and the periodic cell move through the
+    /// interval whose middle is `t_mid`; the step count advances. Returns
+    /// the first particle gone non-finite, if any.
     fn drift(&mut self, t_mid: f64) -> Option<usize> {
         let dt = self.settings.dt;
+        let mut state = HookState {
+            step: self.step,
+            t_mid,
+            dt,
+            particles: &mut self.particles,
+            schedules: &self.schedules,
+            anchors: &mut self.anchors,
+        };
+        self.hooks.before_drift(&mut state);
         let bad = self
             .hooks
             .drift(&mut self.particles, dt)
             .unwrap_or_else(|| integrate::drift(&mut self.particles, dt));
+        let mut state = HookState {
+            step: self.step,
+            t_mid,
+            dt,
+            particles: &mut self.particles,
+            schedules: &self.schedules,
+            anchors: &mut self.anchors,
+        };
+        self.hooks.after_drift(&mut state);
         for wall in &mut self.walls {
             wall.velocity = wall.schedule.at(t_mid).0;
             wall.point += wall.velocity * dt;
+        }
+        if let Some(cell) = &mut self.periodic {
+            cell.advance(dt);
         }
         self.step += 1;
         self.time = self.step as f64 * dt;
@@ -459,6 +521,7 @@ impl Simulation {
             scheme: self.settings.increments,
             dt: self.settings.dt,
             advance,
+            cell: self.periodic.as_ref(),
         };
         for group in &mut self.contact_groups {
             group.compute(&ctx);
@@ -518,7 +581,7 @@ impl Simulation {
     /// Kinematics of particles `a`, `b` now, with their relative velocity at
     /// the contact but without increments.
     pub fn pair_kinematics(&self, a: usize, b: usize) -> PairKinematics<'static> {
-        let (body_a, body_b) = (body(&self.particles, a), body(&self.particles, b));
+        let (body_a, body_b) = self.pair_states(a, b);
         let mut k = geometry::sphere_sphere_at_rest(&body_a, &body_b, self.settings.dt);
         // Damped laws report forces that depend on the relative velocity.
         geometry::with_relative_velocity(&mut k, &body_a, &body_b);
@@ -539,8 +602,18 @@ impl Simulation {
     /// The raw states of particles `a` and `b`, which the laws that mirror a
     /// peer read ([`PairKinematics::bodies`]).
     pub fn pair_bodies(&self, a: usize, b: usize) -> PairBodies {
-        let (body_a, body_b) = (body(&self.particles, a), body(&self.particles, b));
+        let (body_a, body_b) = self.pair_states(a, b);
         bodies(&self.particles, a, b, &body_a, &body_b)
+    }
+
+    /// The states of particles `a` and `b`, B at its image nearest to A in a
+    /// periodic cell.
+    pub fn pair_states(&self, a: usize, b: usize) -> (BodyState, BodyState) {
+        periodic::pair_states(
+            self.periodic.as_ref(),
+            body(&self.particles, a),
+            body(&self.particles, b),
+        )
     }
 
     /// The contact candidates in list order, each with its law's group and

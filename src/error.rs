@@ -51,6 +51,36 @@ pub enum RunError {
     },
     /// Writing results failed.
     Io(std::io::Error),
+    /// A periodic edge became shorter than twice the longest pair reach.
+    CellTooShort {
+        /// Step at which it was detected.
+        step: u64,
+        /// The axis (0, 1, 2 for x, y, z).
+        axis: usize,
+        /// Its length, m.
+        length: f64,
+        /// The shortest allowed, m.
+        minimum: f64,
+    },
+    /// The output directory could not be prepared: nothing was written.
+    Setup(String),
+    /// A per-step check found the state unstable before the step was
+    /// written (see `crate::stability`).
+    Unstable {
+        /// Step at which it was found.
+        step: u64,
+        /// The check that fired.
+        check: &'static str,
+        /// The particle or pair, as text ("particle 3", "pair (3, 7)").
+        culprit: String,
+        /// The value and the bound it crossed.
+        detail: String,
+    },
+    /// The run was stopped by SIGINT or SIGTERM after a whole recorded step.
+    Interrupted {
+        /// Last step done.
+        step: u64,
+    },
 }
 
 impl fmt::Display for RunError {
@@ -67,6 +97,29 @@ impl fmt::Display for RunError {
                  (the time step is probably too large, or a stiffness is unrealistic)"
             ),
             RunError::Io(e) => write!(f, "could not write results: {e}"),
+            RunError::CellTooShort {
+                step,
+                axis,
+                length,
+                minimum,
+            } => write!(
+                f,
+                "periodic cell: the {} edge is {length:e} m at step {step}, shorter than {minimum:e} m \
+                 (twice the longest pair reach), so a pair no longer has one nearest image",
+                ["x", "y", "z"][*axis]
+            ),
+            RunError::Setup(e) => e.fmt(f),
+            RunError::Unstable {
+                step,
+                check,
+                culprit,
+                detail,
+            } => write!(
+                f,
+                "unstable at step {step}: {culprit}: {check} ({detail}); the step was not written \
+                 (the time step is probably too large for the stiffnesses)"
+            ),
+            RunError::Interrupted { step } => write!(f, "interrupted by a signal after step {step}"),
         }
     }
 }

@@ -16,6 +16,7 @@ use crate::detect::{Candidate, WallCandidate, carry_history};
 use crate::geometry::{self, BodyState, IncrementGeometry, PairBodies, PairKinematics, YadeGeometry};
 use crate::laws::{BondLaw, ContactLaw, ContactModel, ContactVisitor, Failure, Kinematics, Response, StoredForces};
 use crate::model::{Particles, Wall};
+use crate::periodic::{self, PeriodicCell};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::any::Any;
@@ -30,6 +31,13 @@ pub(crate) fn body(p: &Particles, i: usize) -> BodyState {
         radius: p.radius[i],
         mass: p.mass[i],
     }
+}
+
+/// The vector from `a` to `b`, at its minimum image in a periodic cell.
+#[inline]
+fn separation(p: &Particles, cell: Option<&PeriodicCell>, a: usize, b: usize) -> Vec3 {
+    let (xa, xb) = (p.position[a], p.position[b]);
+    cell.map_or(xb - xa, |c| c.separation(xa, xb))
 }
 
 /// The raw states of particles `a` and `b`, for the laws that read them.
@@ -184,6 +192,8 @@ pub struct StepContext<'a> {
     pub dt: f64,
     /// Whether histories advance (false at set-up).
     pub advance: bool,
+    /// The periodic cell, if any: pairs are taken at their minimum image.
+    pub cell: Option<&'a PeriodicCell>,
 }
 
 /// YADE's ScGeom view of the pair (`a`, `b`) at this step: its first-order
@@ -265,7 +275,7 @@ impl<L: ContactLaw> ContactGroup<L> {
     #[inline]
     fn contact_load<const YADE: bool>(law: &L, c: &mut Contact<L::State>, ctx: &StepContext) -> Option<PairLoad> {
         let p = ctx.particles;
-        let (body_a, body_b) = (body(p, c.a as usize), body(p, c.b as usize));
+        let (body_a, body_b) = periodic::pair_states(ctx.cell, body(p, c.a as usize), body(p, c.b as usize));
         // The increments and frame (a sine and cosine per pair) only where
         // the law reads them.
         let mut k = geometry::sphere_sphere_at_rest(&body_a, &body_b, ctx.dt);
@@ -301,7 +311,14 @@ pub trait ContactGroupDyn: std::fmt::Debug + Send + Sync {
     fn name(&self) -> &'static str;
     /// Takes the candidates of this group's law from the new lists, keeping
     /// the history of the pairs that were listed and touch.
-    fn rebuild(&mut self, pairs: &[Candidate], walls: &[WallCandidate], p: &Particles, wall_list: &[Wall]);
+    fn rebuild(
+        &mut self,
+        pairs: &[Candidate],
+        walls: &[WallCandidate],
+        p: &Particles,
+        wall_list: &[Wall],
+        cell: Option<&PeriodicCell>,
+    );
     /// Computes the loads of the sphere-sphere pairs.
     fn compute(&mut self, ctx: &StepContext);
     /// Computes the loads of the sphere-wall pairs.
@@ -342,14 +359,21 @@ impl<L: ContactLaw> ContactGroupDyn for ContactGroup<L> {
         L::NAME
     }
 
-    fn rebuild(&mut self, pairs: &[Candidate], walls: &[WallCandidate], p: &Particles, wall_list: &[Wall]) {
+    fn rebuild(
+        &mut self,
+        pairs: &[Candidate],
+        walls: &[WallCandidate],
+        p: &Particles,
+        wall_list: &[Wall],
+        cell: Option<&PeriodicCell>,
+    ) {
         std::mem::swap(&mut self.pairs, &mut self.spare_pairs);
         self.pairs.clear();
         self.pairs
             .extend(pairs.iter().filter(|c| c.law == self.law_index).map(|c| Contact {
                 a: c.a,
                 b: c.b,
-                normal: (p.position[c.b as usize] - p.position[c.a as usize]).normalize(),
+                normal: separation(p, cell, c.a as usize, c.b as usize).normalize(),
                 state: L::State::default(),
             }));
         carry_history(
@@ -362,7 +386,7 @@ impl<L: ContactLaw> ContactGroupDyn for ContactGroup<L> {
                 // theirs on separation anyway.
                 let (a, b) = (new.a as usize, new.b as usize);
                 let reach = p.radius[a] + p.radius[b];
-                if (p.position[b] - p.position[a]).norm_squared() < reach * reach {
+                if separation(p, cell, a, b).norm_squared() < reach * reach {
                     new.state = old.state;
                 }
                 new.normal = old.normal;
@@ -690,13 +714,14 @@ impl<B: BondLaw, C: ContactLaw> BondGroup<B, C> {
         let p = ctx.particles;
         let (a, b) = (bond.a as usize, bond.b as usize);
         let (scheme, dt, advance) = (ctx.scheme, ctx.dt, ctx.advance);
+        let (body_a, body_b) = periodic::pair_states(ctx.cell, body(p, a), body(p, b));
         let mut k = if YADE {
-            geometry::sphere_sphere_with(scheme, &body(p, a), &body(p, b), Some(bond.normal), dt, advance)
+            geometry::sphere_sphere_with(scheme, &body_a, &body_b, Some(bond.normal), dt, advance)
         } else {
-            geometry::sphere_sphere_native(scheme, &body(p, a), &body(p, b), Some(bond.normal), dt, advance)
+            geometry::sphere_sphere_native(scheme, &body_a, &body_b, Some(bond.normal), dt, advance)
         };
         if !advance && contact.is_some() && C::READS_VELOCITY {
-            geometry::with_relative_velocity(&mut k, &body(p, a), &body(p, b));
+            geometry::with_relative_velocity(&mut k, &body_a, &body_b);
         }
         let mut r = Response::default();
         let mut failure = None;
@@ -753,7 +778,7 @@ impl<B: BondLaw, C: ContactLaw> BondGroup<B, C> {
     ) -> (PairLoad, Option<Failure>) {
         let p = ctx.particles;
         let (a, b) = (bond.a as usize, bond.b as usize);
-        let (body_a, body_b) = (body(p, a), body(p, b));
+        let (body_a, body_b) = periodic::pair_states(ctx.cell, body(p, a), body(p, b));
         let mut k = geometry::sphere_sphere_with(ctx.scheme, &body_a, &body_b, Some(bond.normal), ctx.dt, ctx.advance);
         if !ctx.advance && contact.is_some() && C::READS_VELOCITY {
             geometry::with_relative_velocity(&mut k, &body_a, &body_b);
@@ -776,7 +801,7 @@ impl<B: BondLaw, C: ContactLaw> BondGroup<B, C> {
             }
             // Lever arms at the middle of the centre line.
             let mut km = k;
-            let half = (p.position[a] - p.position[b]) * 0.5;
+            let half = (body_a.position - body_b.position) * 0.5;
             km.branch_a = -half;
             km.branch_b = half;
             load = PairLoad::new(bond.a, bond.b, &km, &r);

@@ -152,6 +152,12 @@ impl ContactLaw for YadeFrict {
     fn strain_energy(&self, kin: &PairKinematics, state: &YadeFrictState) -> f64 {
         YadeFrict::strain_energy(self, kin, state)
     }
+
+    /// YADE's interaction exists down to an overlap of exactly zero (Ig2
+    /// refuses only a negative one; Law2 erases only then).
+    fn is_active(&self, kin: &PairKinematics, _state: &YadeFrictState) -> bool {
+        kin.overlap >= 0.0
+    }
 }
 
 impl YadeFrict {

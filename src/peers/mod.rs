@@ -1,6 +1,7 @@
 //! Peers' quirks, out of the core: each peer's departures from bondlab's own
-//! step (set-up steps, rebuild steps, YADE's increment at set-up, LAMMPS's
-//! kick arithmetic and orientation update, driving by mass) are hooks
+//! step (set-up steps, rebuild steps, YADE's increment at set-up and at
+//! stage starts, LAMMPS's kick arithmetic and orientation update, driving
+//! by mass, `fix move linear` placement and frozen atoms) are hooks
 //! ([`StepHook`]) that the engine calls at named points of the step, in the
 //! way LAMMPS's fixes or rapier's physics hooks are called. A scene's hooks
 //! are made once, from its settings ([`hooks`]); a scene that mirrors no
@@ -14,9 +15,10 @@ pub mod lammps;
 pub mod liggghts;
 pub mod yade;
 
+use crate::Vec3;
 use crate::engine::Settings;
 use crate::integrate::Integrator;
-use crate::model::{Particles, Schedule};
+use crate::model::{Particles, Placement, Schedule};
 
 /// What a hook may read and change at the start of a step or at set-up.
 pub struct HookState<'a> {
@@ -30,6 +32,10 @@ pub struct HookState<'a> {
     pub particles: &'a mut Particles,
     /// The prescribed motions.
     pub schedules: &'a [Schedule],
+    /// Per particle, the position and step its segment started from, for
+    /// the schedules not placed by the drift ([`crate::model::Placement`]);
+    /// empty when there are none.
+    pub anchors: &'a mut [(Vec3, u64)],
 }
 
 /// What the engine must do after the step-start hooks ran.
@@ -63,6 +69,13 @@ pub trait StepHook: std::fmt::Debug + Send + Sync {
     fn at_step_start(&self, _s: &mut HookState) -> StartActions {
         StartActions::default()
     }
+    /// Before the drift of step n (`step` = n).
+    fn before_drift(&self, _s: &mut HookState) {}
+    /// After the drift of step n (`step` still n, positions those of n + 1).
+    fn after_drift(&self, _s: &mut HookState) {}
+    /// Before the forces of step n > 0 (`step` = n, `t_mid` the middle of
+    /// the coming interval).
+    fn before_forces(&self, _s: &mut HookState) {}
     /// After the forces are reset to gravity, before the pairs add theirs.
     fn after_force_reset(&self, _p: &mut Particles) {}
     /// A velocity-Verlet half kick in the peer's arithmetic; true if it did it.
@@ -97,6 +110,24 @@ impl Hooks {
             .iter()
             .fold(StartActions::default(), |acts, h| acts.or(h.at_step_start(s)))
     }
+    /// Runs every hook's [`StepHook::before_drift`].
+    pub fn before_drift(&self, s: &mut HookState) {
+        for h in &self.0 {
+            h.before_drift(s);
+        }
+    }
+    /// Runs every hook's [`StepHook::after_drift`].
+    pub fn after_drift(&self, s: &mut HookState) {
+        for h in &self.0 {
+            h.after_drift(s);
+        }
+    }
+    /// Runs every hook's [`StepHook::before_forces`].
+    pub fn before_forces(&self, s: &mut HookState) {
+        for h in &self.0 {
+            h.before_forces(s);
+        }
+    }
     /// Runs every hook's [`StepHook::after_force_reset`].
     pub fn after_force_reset(&self, p: &mut Particles) {
         for h in &self.0 {
@@ -127,6 +158,14 @@ pub fn hooks(settings: &Settings, schedules: &[Schedule]) -> Hooks {
     if !settings.rebuild_at_steps.is_empty() {
         hooks.push(Box::new(liggghts::RunRebuilds {
             steps: settings.rebuild_at_steps.clone(),
+        }));
+    }
+    if schedules.iter().any(|s| s.placement != Placement::Integrated) {
+        hooks.push(Box::new(liggghts::MoveLinear));
+    }
+    if !settings.stage_at_steps.is_empty() {
+        hooks.push(Box::new(yade::StageStarts {
+            steps: settings.stage_at_steps.clone(),
         }));
     }
     if settings.increment_at_setup {
