@@ -9,27 +9,25 @@ OUTDIR/<CASE>.in for LIGGGHTS (liggghts -in <CASE>.in -log none -screen none
 -nocite) or for LAMMPS (lmp -in <CASE>.in -screen none -log log.lammps
 -nocite), and prints the paths. The generators are the peers' own:
 scripts/peers/yade/gen_yade.py (run_yade.py), scripts/peers/liggghts/
-run_liggghts.py (make_input), scripts/peers/lammps/gen_lammps.py.
+run_liggghts.py (make_input), scripts/peers/lammps/gen_lammps.py, for
+assemblies the adapters in bondlab_xc/peers/.
 """
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import caseio  # noqa: E402
-import common  # noqa: E402
-
-ADAPTERS = {"yade": "peer_yade", "liggghts": "peer_liggghts", "lammps": "peer_lammps"}
+from bondlab_xc import caseio, common, peers  # noqa: E402
 
 
 def main():
-    if len(sys.argv) != 4 or sys.argv[2] not in ADAPTERS:
+    if len(sys.argv) != 4 or sys.argv[2] not in peers.ADAPTERS:
         sys.exit(__doc__)
     name, peer, outdir = sys.argv[1:]
     try:
         case = caseio.load(caseio.find_case(name, common.ROOT))
         if peer not in case.peers:
             common.fail(case, peer, "the case does not list this peer (peers = %s)" % case.peers)
-        for p in __import__(ADAPTERS[peer]).generate(case, outdir):
+        for p in peers.get(peer).generate(case, outdir):
             print(p)
     except (caseio.CaseError, common.PeerFailure) as e:
         sys.exit("generate.py: FAILED: %s" % e)

@@ -33,7 +33,7 @@ jobs_file="$OUT/logs/jobs.txt"
 for c in "${cases[@]}"; do
     peers=$(python3 -c "
 import sys; sys.path.insert(0, 'scripts/crosscheck')
-import caseio
+from bondlab_xc import caseio
 print(' '.join(caseio.load(caseio.find_case('$c', '.')).peers))") || { echo "$c: bad case file" >&2; exit 1; }
     for p in $peers; do echo "$c $p" >> "$jobs_file"; done
 done

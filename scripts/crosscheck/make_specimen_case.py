@@ -3,6 +3,7 @@
 
     python3 scripts/crosscheck/make_specimen_case.py SPECIMEN.json --law yade_jcfpm|lammps_bpm_rotational
         [--name CASE] [--steps N] [--every K] [--velocity V] [--grip 0.1] [--sample 4] [--param KEY=VALUE ...]
+        [--out-dir DIR]
     python3 scripts/crosscheck/make_specimen_case.py --check     # the committed specimen cases, byte for byte
 
 Every grain becomes a [[particle]] (same radius, same position, density 2500), every specimen bond a
@@ -188,6 +189,7 @@ def main():
     ap.add_argument("--grip", type=float, default=0.1)
     ap.add_argument("--sample", type=int, default=4)
     ap.add_argument("--param", action="append", default=[], help="KEY=VALUE: a law parameter")
+    ap.add_argument("--out-dir", default=CASES, help="where the case file goes (default fixtures/cases)")
     ap.add_argument("--check", action="store_true", help="the committed cases, byte for byte")
     ap.add_argument("--write", action="store_true", help="write the committed cases")
     a = ap.parse_args()
@@ -214,10 +216,11 @@ def main():
         over[k] = float(v)
     name = a.name or "%s_specimen" % a.law
     text = make(a.specimen, a.law, name, a.steps, a.every, a.velocity, a.grip, a.sample, over)
-    p = os.path.join(CASES, name + ".toml")
+    os.makedirs(a.out_dir, exist_ok=True)
+    p = os.path.join(a.out_dir, name + ".toml")
     with open(p, "w") as fh:
         fh.write(text)
-    print("wrote", os.path.relpath(p, ROOT))
+    print("wrote", p)
 
 
 if __name__ == "__main__":

@@ -38,7 +38,7 @@ n=0
 for c in "${cases[@]}"; do
     peers=$(python3 -c "
 import sys; sys.path.insert(0, 'scripts/crosscheck')
-import caseio
+from bondlab_xc import caseio
 print(' '.join(caseio.load(caseio.find_case('$c', '$ROOT')).peers))") || { failed+=("$c (case file)"); continue; }
     for p in $peers; do
         n=$((n + 1))

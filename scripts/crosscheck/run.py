@@ -28,29 +28,17 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import caseio  # noqa: E402
-import common  # noqa: E402
-import diagnostics  # noqa: E402
-import schema  # noqa: E402
+from bondlab_xc import assembly, caseio, common, diagnostics, peers, schema  # noqa: E402
 
-ADAPTERS = {"yade": "peer_yade", "liggghts": "peer_liggghts", "lammps": "peer_lammps"}
-MIRRORS = {"yade": "scripts/peers/yade/mirror_yade.py", "liggghts": "scripts/peers/liggghts/mirror_liggghts.py",
-           "lammps": "scripts/peers/lammps/ref_bpm.py | ref_gran.py"}
-# What the peer notes promise for their mirrors (docs/peers/*.md): YADE within 4e-12 (round-off in the overlap,
-# Eigen's summation order), LIGGGHTS and LAMMPS bit for bit. A reference further from its mirror than this is not
-# "what the notes say": run.py then exits with status 3 (after writing the files, for inspection).
-MIRROR_BOUND = {"yade": 1e-11, "liggghts": 0.0, "lammps": 0.0}
+# A reference further from its mirror than what the peer notes promise (docs/peers/*.md; the adapter's
+# mirror_bound) is not "what the notes say": run.py then exits with status 3 (after writing the files, for
+# inspection).
 
 
 class MirrorDisagreement(Exception):
     pass
 
 
-def adapter(peer):
-    return __import__(ADAPTERS[peer])
-
-
-TORQUES = {"yade": "yade_torques", "liggghts": "liggghts_torques", "lammps": "lammps_torques"}
 # The worst relative residual of the per-particle balance (assembly.balance) that an assembly reference may have:
 # the pair forces are the applied ones, so the balance holds to round-off (YADE's contact point and LIGGGHTS'
 # lever-arm ratio are rebuilt from the positions: a few ulps of the distance).
@@ -60,8 +48,7 @@ BALANCE_BOUND = 1e-9
 def run_assembly(case, peer, out_root, work=None, quiet=False):
     """An assembly (more than two particles): run, convert, check the balance of every particle, write the
     reference. The peers' Python mirrors are two-particle (scripts/peers/*): no mirror check."""
-    import assembly
-    ad = adapter(peer)
+    ad = peers.get(peer)
     wd = work or tempfile.mkdtemp(prefix="crosscheck_%s_%s_" % (peer, case.name))
     if work:
         if os.path.exists(wd):
@@ -76,14 +63,13 @@ def run_assembly(case, peer, out_root, work=None, quiet=False):
                     % (case.nsteps, ", selective" if case.selective else ""))
     crow = assembly.contact_rows(case, steps)
     prow = schema.particle_rows(steps, case.dt)
-    peeled = case.law == "lammps_bpm_rotational" and case.output_pairs == "none"
-    if peeled:
-        bal = {"skipped": "bpm/rotational with [output] pairs = \"none\": no per-bond forces (the bonds are not a "
-                          "forest and may break, so they cannot be peeled off the per-atom forces)"}
+    skipped = ad.balance_skipped(case)
+    if skipped:
+        bal = {"skipped": skipped}
     else:
-        bal = assembly.balance(case, steps, getattr(assembly, TORQUES[peer])(case))
+        bal = assembly.balance(case, steps, ad.assembly_torques(case))
     bal["bound"] = BALANCE_BOUND
-    integ = assembly.integration(case, peer, steps)
+    integ = assembly.integration(case, steps, ad.integrator == "leapfrog")
     integ["bound"] = BALANCE_BOUND
     prov = {
         "case": case.name,
@@ -104,7 +90,7 @@ def run_assembly(case, peer, out_root, work=None, quiet=False):
         "steps": case.nsteps,
         "phases": [ph["steps"] for ph in case.phases],
         "record_every": case.every,
-        "columns_notes": assembly.NOTES[peer],
+        "columns_notes": ad.assembly_notes,
         "events": assembly.pair_events(case, crow),
         "balance": bal,
         "integration": integ,
@@ -113,12 +99,7 @@ def run_assembly(case, peer, out_root, work=None, quiet=False):
                           "runs only (one pair, one bond); an assembly is checked instead by the balance of every "
                           "particle's force (and torque) against the sum of its pairs' (key balance)",
     }
-    if case.law == "lammps_bpm_rotational":
-        prov["bpm_angles"] = assembly.bpm_angles(case, steps)
-        prov["bpm_angles_note"] = ("free atoms start from rest, so the angles of the interior bonds grow from 0 "
-                                   "through 1e-6..1e-3 rad, the acos trap of docs/peers/lammps.md section 7, "
-                                   "which an assembly cannot avoid (two-particle cases must); measured here with "
-                                   "atan2 as a diagnostic, not a failure")
+    prov.update(ad.assembly_diagnostics(case, steps))
     problems = []
     if case.expect is not None and not case.expect["breaks"] and prov["events"]["breaks"]:
         problems.append("expected no break, got %s" % prov["events"]["breaks"][:3])
@@ -198,7 +179,7 @@ def run_one(case, peer, out_root, work=None, with_mirror=True, quiet=False):
         if peer not in case.peers:
             common.fail(case, peer, "the case does not list this peer (peers = %s)" % case.peers)
         return run_assembly(case, peer, out_root, work, quiet)
-    ad = adapter(peer)
+    ad = peers.get(peer)
     if peer not in case.peers:
         common.fail(case, peer, "the case does not list this peer (peers = %s)" % case.peers)
     wd = work or tempfile.mkdtemp(prefix="crosscheck_%s_%s_" % (peer, case.name))
@@ -231,28 +212,25 @@ def run_one(case, peer, out_root, work=None, with_mirror=True, quiet=False):
         "steps": case.nsteps,
         "phases": [ph["steps"] for ph in case.phases],
         "record_every": case.every,
-        "columns_notes": ad.NOTES,
+        "columns_notes": ad.notes,
     }
     prov["events"] = diagnostics.events(crow)
     prov["peer_contact_events"] = diagnostics.touch_events(steps)
 
     mirror_out = None
     if with_mirror:
-        mh, mraw = ad.mirror(case, header if peer == "yade" else raw)
+        mh, mraw = ad.mirror(case, header, raw)
         mirror_out = mraw
         msteps = ad.steps(case, mh, mraw)
         mc = schema.contact_rows(msteps, radii, case.dt)
         mp = schema.particle_rows(msteps, case.dt)
         cmp = schema.compare(crow, mc, prow, mp, min(radii))
-        cmp["mirror"] = MIRRORS[peer]
+        cmp["mirror"] = ad.mirror_name
         cmp["bitwise"] = cmp["max"] == 0.0 and cmp["state_mismatch"] == 0 and not cmp.get("row_mismatch")
-        cmp["bound"] = MIRROR_BOUND[peer]
-        cmp["within_bound"] = cmp["max"] <= MIRROR_BOUND[peer] and cmp["state_mismatch"] == 0 and not cmp.get("row_mismatch")
+        cmp["bound"] = ad.mirror_bound
+        cmp["within_bound"] = cmp["max"] <= ad.mirror_bound and cmp["state_mismatch"] == 0 and not cmp.get("row_mismatch")
         prov["mirror_agreement"] = cmp
-        if peer == "lammps" and case.law == "lammps_bpm_rotational":
-            N = diagnostics.first_break(crow)
-            last = (N - 1) if N is not None else case.nsteps
-            prov["bpm_angles"] = diagnostics.bpm_angles(mraw, last)
+        prov.update(ad.mirror_diagnostics(case, crow, mraw))
 
     mirror_B = None
     if mirror_out is not None and case.law == "lammps_bpm_rotational":
@@ -316,7 +294,7 @@ def run_one(case, peer, out_root, work=None, with_mirror=True, quiet=False):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("case")
-    ap.add_argument("peer", choices=sorted(ADAPTERS))
+    ap.add_argument("peer", choices=peers.names())
     ap.add_argument("--out", default=os.path.join(common.ROOT, "reference"))
     ap.add_argument("--work", default=None, help="keep the peer's work directory here (emptied first)")
     ap.add_argument("--no-mirror", action="store_true")

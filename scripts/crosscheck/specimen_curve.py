@@ -19,8 +19,7 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-import caseio  # noqa: E402
-import common  # noqa: E402
+from bondlab_xc import caseio, common  # noqa: E402
 
 
 def read(path):

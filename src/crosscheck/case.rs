@@ -1,5 +1,5 @@
 //! A cross-check case file (`fixtures/cases/<name>.toml`), as the Rust side
-//! reads it. `scripts/crosscheck/caseio.py` is the validator of record (the
+//! reads it. `scripts/crosscheck/bondlab_xc/caseio.py` is the validator of record (the
 //! generators refuse a bad case before any peer runs); this reader only
 //! needs to turn a valid case into a bondlab scene, and names the key when a
 //! case is not what it expects, rather than panicking.

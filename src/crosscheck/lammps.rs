@@ -46,7 +46,7 @@ const SINGLE_CONTACT: Tolerance = Tolerance {
           formulas on the same quaternions and at least 2e-3 rad when recorded (2e-16/angle^2 = 5e-11)",
 };
 
-/// The mass LAMMPS's generator gives a driven atom (scripts/crosscheck/peer_lammps.py).
+/// The mass LAMMPS's generator gives a driven atom (scripts/crosscheck/bondlab_xc/peers/lammps.py).
 const DRIVEN_MASS: f64 = 1e23;
 
 /// The case's `[law]` keys that pass to bondlab's `lammps_granular` as they are.

@@ -5,7 +5,7 @@ classic gran/hooke/history (style "granular").
 generate(a) takes a namespace with the attributes below and returns the
 input text. gen_bpm.py and gen_gran.py build that namespace from their
 command lines (the checks of docs/peers/lammps.md, section 8);
-scripts/crosscheck/peer_lammps.py builds it from a case file. The mirrors
+scripts/crosscheck/bondlab_xc/peers/lammps.py builds it from a case file. The mirrors
 ref_bpm.py and ref_gran.py read the same namespace.
 
 Common attributes:

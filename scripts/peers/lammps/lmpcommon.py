@@ -5,9 +5,13 @@ returns the parsed per-atom dump: {step: {atom_id: {column: float}}}.
 """
 import os
 import subprocess
+import sys
 import tempfile
 
 from gen_lammps import DUMP_COLS, dump_block  # noqa: F401  (one definition, in the generator)
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "crosscheck"))
+from bondlab_xc import dump  # noqa: E402  (the one dump reader)
 
 LMP_PREFIX = os.environ.get("LMP_PREFIX", "/tmp/lmp")
 
@@ -27,34 +31,12 @@ def run_lammps(text, workdir=None, keep=False):
         log = open(os.path.join(wd, "log.lammps")).read() if os.path.exists(
             os.path.join(wd, "log.lammps")) else ""
         raise RuntimeError("lammps failed in %s\n%s\n%s" % (wd, res.stderr[-2000:], log[-3000:]))
-    data = parse_dump(os.path.join(wd, "dump.atoms"))
+    data = dump.by_id(os.path.join(wd, "dump.atoms"))
     if workdir is None and not (keep or os.environ.get("LMP_KEEP")):
         import shutil
         shutil.rmtree(wd, ignore_errors=True)
         wd = "(temporary, removed; set LMP_KEEP=1 or --workdir to keep)"
     return data, wd
-
-
-def parse_dump(path):
-    out = {}
-    with open(path) as fh:
-        lines = fh.read().split("\n")
-    i = 0
-    while i < len(lines):
-        if lines[i].startswith("ITEM: TIMESTEP"):
-            step = int(lines[i + 1])
-            n = int(lines[i + 3])
-            cols = lines[i + 8].split()[2:]
-            atoms = {}
-            for k in range(n):
-                vals = lines[i + 9 + k].split()
-                rec = {c: float(v) for c, v in zip(cols, vals)}
-                atoms[int(rec["id"])] = rec
-            out[step] = atoms
-            i += 9 + n
-        else:
-            i += 1
-    return out
 
 
 def relerr(a, b, floor):

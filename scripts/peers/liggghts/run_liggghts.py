@@ -15,6 +15,9 @@ import os
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "crosscheck"))
+from bondlab_xc import dump  # noqa: E402  (the one dump reader)
+
 FMT = "%.17g"
 
 
@@ -119,28 +122,6 @@ def make_input(c):
     return "\n".join(L) + "\n"
 
 
-def read_dump(path):
-    """{step: [rows]} keeping the first block of each step."""
-    out = {}
-    with open(path) as fh:
-        lines = fh.read().split("\n")
-    i = 0
-    while i < len(lines):
-        if lines[i].startswith("ITEM: TIMESTEP"):
-            step = int(lines[i + 1])
-            n = int(lines[i + 3])
-            j = i + 4
-            while not lines[j].startswith("ITEM: ATOMS") and not lines[j].startswith("ITEM: ENTRIES"):
-                j += 1
-            rows = [[float(x) for x in lines[j + 1 + k].split()] for k in range(n)]
-            if step not in out:
-                out[step] = rows
-            i = j + 1 + n
-        else:
-            i += 1
-    return out
-
-
 def run_case(outdir, path):
     with open(path) as fh:
         c = json.load(fh)
@@ -149,8 +130,8 @@ def run_case(outdir, path):
     with open(os.path.join(wd, "case.in"), "w") as fh:
         fh.write(make_input(c))
     subprocess.run(["liggghts", "-in", "case.in", "-log", "none", "-screen", "none", "-nocite"], cwd=wd, check=True)
-    atoms = read_dump(os.path.join(wd, "atoms.dump"))
-    hist = read_dump(os.path.join(wd, "hist.dump"))
+    atoms = dump.rows(os.path.join(wd, "atoms.dump"))
+    hist = dump.rows(os.path.join(wd, "hist.dump"))
     nh = 6 if c["rolling"] == "epsd2" else 3
     header = ["step"]
     for k in (1, 2):

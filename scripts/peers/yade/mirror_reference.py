@@ -5,7 +5,7 @@
 Writes OUTDIR/yade/<case>.contacts.csv and .particles.csv for every
 fixtures/cases/yade_*.toml: mirror_yade.py's rows (no YADE needed) through
 the same conversion as the committed references (scripts/crosscheck/
-peer_yade.py, schema.py). bondlab's replay of them is the ignored test
+bondlab_xc/peers/yade.py, bondlab_xc/schema.py). bondlab's replay of them is the ignored test
 
     YADE_MIRROR_REF=OUTDIR cargo test --release --test crosscheck_yade -- --ignored
 
@@ -18,9 +18,8 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 sys.path.insert(0, os.path.join(ROOT, "scripts", "crosscheck"))
-import caseio  # noqa: E402
-import peer_yade  # noqa: E402
-import schema  # noqa: E402
+from bondlab_xc import caseio, schema  # noqa: E402
+from bondlab_xc.peers import yade as peer_yade  # noqa: E402
 
 
 def raw_header(law):

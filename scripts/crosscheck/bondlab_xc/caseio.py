@@ -386,7 +386,8 @@ def load(path):
     return c
 
 
-MAX_PARTICLES = 1000
+# Specimen-scale cases reach a few thousand grains (the benchmark replays of docs/performance.md: 1,963).
+MAX_PARTICLES = 5000
 
 
 def _ids(path, where, v, n):

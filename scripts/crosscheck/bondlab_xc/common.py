@@ -1,14 +1,15 @@
-"""Shared pieces of the cross-check scripts: paths, running a peer, failing loudly."""
+"""Shared pieces of the cross-check scripts: paths, running a peer, failing loudly (core: imports no adapter)."""
 import hashlib
 import os
 import subprocess
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(os.path.dirname(HERE))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(HERE)))
 PEERS_DIR = os.path.join(ROOT, "scripts", "peers")
 LMP_PREFIX = os.environ.get("LMP_PREFIX", "/tmp/lmp")
 
+# the peers' own generators and mirrors (scripts/peers/<peer>/), which the adapters import by module name
 for sub in ("", "yade", "liggghts", "lammps"):
     p = os.path.join(PEERS_DIR, sub) if sub else PEERS_DIR
     if p not in sys.path:
