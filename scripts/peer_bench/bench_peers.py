@@ -164,6 +164,21 @@ def timing_input(peer, pw, case, tw, rmin, bbox):
                    dict(os.environ, OMP_NUM_THREADS="1"))
 
 
+def without_box(path):
+    """A dump's text without its box-bound lines (the timing input's box is smaller than the harness's)."""
+    lines = open(path).read().split("\n")
+    keep, skip = [], 0
+    for line in lines:
+        if skip:
+            skip -= 1
+            continue
+        if line.startswith("ITEM: BOX BOUNDS"):
+            skip = 3
+            continue
+        keep.append(line)
+    return keep
+
+
 def group_replay(name, work, steps):
     """A specimen case for the peer, its reference (run.py, not timed), then the peer's input (timing_input)
     against bondlab's replay of that reference. The case takes the name of the committed specimen case of
@@ -258,8 +273,9 @@ def main():
                 last = open(os.path.join(p.cwd, "bench.bondlab1.log")).read().strip().splitlines()
                 info["bondlab_crosscheck"] = last[-1] if last else None
             if p.key == "lammps" and name == "replay_lammps":
-                a_, b_ = os.path.join(p.cwd, "curve.intact"), os.path.join(os.path.dirname(p.cwd), "peer", "curve.intact")
-                info["timing_input_same_curve_as_harness"] = open(a_).read() == open(b_).read()
+                info["timing_input_same_curve_as_harness"] = all(
+                    without_box(os.path.join(p.cwd, f)) == without_box(os.path.join(os.path.dirname(p.cwd), "peer", f))
+                    for f in ("curve.intact", "dump.curve"))
         results["groups"][name] = dict(info, programs={p.key: {"label": p.label, "wall_s": p.wall, "cpu_s": p.cpu,
                                                                "notes": p.notes} for p in progs})
     print("\nmachine: %d cores, 1-minute load average %s over the rounds (the machine is shared)"

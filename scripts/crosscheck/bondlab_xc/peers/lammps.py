@@ -312,8 +312,10 @@ def lammps_input(case):
     if bpm:
         a("pair_style zero %s\npair_coeff * *\n" % g17(4 * R))
         a("bond_style zero\nbond_coeff 1\n")
+        # the special list once, by the special_bonds line below, not after each bond (a specimen of 5,000
+        # bonds spent minutes rebuilding it)
         for (i, j) in case.bonds:
-            a("create_bonds single/bond 1 %d %d\n" % (i + 1, j + 1))
+            a("create_bonds single/bond 1 %d %d special no\n" % (i + 1, j + 1))
         a("special_bonds lj 0 1 1 coul 1 1 1\n")
         a("bond_style bpm/rotational smooth no normalize %s\n" % ("yes" if p["normalize"] else "no"))
         a("bond_coeff 1 %s\n" % " ".join(g17(p[k]) for k in ("kr", "ks", "kt", "kb", "fcr", "fcs", "tct", "tcb",
