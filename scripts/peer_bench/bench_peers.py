@@ -164,19 +164,21 @@ def timing_input(peer, pw, case, tw, rmin, bbox):
                    dict(os.environ, OMP_NUM_THREADS="1"))
 
 
-def without_box(path):
-    """A dump's text without its box-bound lines (the timing input's box is smaller than the harness's)."""
-    lines = open(path).read().split("\n")
-    keep, skip = [], 0
-    for line in lines:
-        if skip:
-            skip -= 1
-            continue
-        if line.startswith("ITEM: BOX BOUNDS"):
-            skip = 3
-            continue
-        keep.append(line)
-    return keep
+def curve_agreement(timed, harness):
+    """The timing input's run against the harness's: whether the intact-bond counts agree at every step, and
+    the largest difference of a grip particle's force, relative to the larger of the two and 1e-3 N (the
+    order of the bond sums differs with the neighbour set-up, so forces agree to round-off, not to the bit)."""
+    sys.path.insert(0, XC)
+    from bondlab_xc import dump
+    same_counts = open(os.path.join(timed, "curve.intact")).read() == open(os.path.join(harness, "curve.intact")).read()
+    a, b = dump.read(os.path.join(timed, "dump.curve")), dump.read(os.path.join(harness, "dump.curve"))
+    worst = 0.0
+    for s in a:
+        for ra, rb in zip(a[s].rows, b[s].rows):
+            for x, y in zip(ra[1:], rb[1:]):
+                worst = max(worst, abs(x - y) / max(abs(x), abs(y), 1e-3))
+    return {"bond_counts_identical": same_counts, "grip_force_max_relative_difference": worst,
+            "steps": len(a), "same_steps": sorted(a) == sorted(b)}
 
 
 def group_replay(name, work, steps):
@@ -241,6 +243,7 @@ def main():
     ap.add_argument("--groups", default="dense,bonded,replay_lammps,replay_yade")
     a = ap.parse_args()
     rounds = a.rounds or (2 if a.quick else 3)
+    a.out = os.path.abspath(a.out)      # the programs run in their own directories
     if not os.access(BONDLAB, os.X_OK):
         sys.exit("bench_peers: no %s (cargo build --release)" % BONDLAB)
     groups = {}
@@ -273,9 +276,7 @@ def main():
                 last = open(os.path.join(p.cwd, "bench.bondlab1.log")).read().strip().splitlines()
                 info["bondlab_crosscheck"] = last[-1] if last else None
             if p.key == "lammps" and name == "replay_lammps":
-                info["timing_input_same_curve_as_harness"] = all(
-                    without_box(os.path.join(p.cwd, f)) == without_box(os.path.join(os.path.dirname(p.cwd), "peer", f))
-                    for f in ("curve.intact", "dump.curve"))
+                info["timing_input_vs_harness"] = curve_agreement(p.cwd, os.path.join(os.path.dirname(p.cwd), "peer"))
         results["groups"][name] = dict(info, programs={p.key: {"label": p.label, "wall_s": p.wall, "cpu_s": p.cpu,
                                                                "notes": p.notes} for p in progs})
     print("\nmachine: %d cores, 1-minute load average %s over the rounds (the machine is shared)"
