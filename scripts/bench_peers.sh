@@ -13,5 +13,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
-export LMP_PREFIX=${LMP_PREFIX:-/tmp/lmp}
+export LMP_PREFIX=${LMP_PREFIX:-$PWD/target/peers/lammps}
 exec python3 scripts/peer_bench/bench_peers.py "$@"

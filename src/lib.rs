@@ -21,9 +21,11 @@ pub mod integrate;
 pub mod lab;
 pub mod laws;
 pub mod model;
+pub mod periodic;
 pub mod record;
 pub mod runner;
 pub mod scene;
+pub mod stability;
 
 /// The 3-vector type used everywhere (components in the global frame).
 pub type Vec3 = nalgebra::Vector3<f64>;

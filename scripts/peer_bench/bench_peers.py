@@ -40,7 +40,7 @@ ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 import scenes  # noqa: E402
 
-LMP_PREFIX = os.environ.get("LMP_PREFIX", "/tmp/lmp")
+LMP_PREFIX = os.environ.get("LMP_PREFIX", os.path.join(ROOT, "target", "peers", "lammps"))
 LMP = os.path.join(LMP_PREFIX, "bin", "lmp")
 BONDLAB = os.environ.get("BONDLAB_BIN", os.path.join(ROOT, "target", "release", "bondlab"))
 DENSE = os.path.join(ROOT, "fixtures", "bench_dense_pack_linear.toml")

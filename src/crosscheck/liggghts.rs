@@ -2,15 +2,19 @@
 //!
 //! What is mirrored, and how: the particles as given; each phase a motion
 //! segment of its steps x dt for every driven particle (LIGGGHTS drives
-//! them with `fix move`, x += v dt, as bondlab's prescribed motion does);
+//! them with `fix move variable`, x += v dt, as bondlab's prescribed motion
+//! does, or with `fix move linear` for each run, x = x0 + v (n - n0) dt,
+//! placed so: `[simulation] drive`);
 //! velocity Verlet as `nve/sphere`; LIGGGHTS's neighbour skin; a neighbour
 //! rebuild at the start of every phase that is a new LIGGGHTS `run` (its
 //! set-up drops the history of pairs that are apart then); the law's
 //! parameters and switches one to one.
 
 use super::{
-    Case, Replay, Tolerance, material_pairs, materials_by_density, motion_blocks, particle_blocks, run_starts, v3,
+    Case, Replay, Tolerance, drive_placement, empty_scene, material_pair, material_pairs, material_specs,
+    materials_by_density, motion_specs, particle_specs, run_starts,
 };
+use crate::scene::{ContactLawSpec, IntegratorSpec, RollingSpec, SimulationSpec, TimeStepSpec};
 
 /// 1e-9 is the issue's tolerance for single-contact histories. LIGGGHTS's
 /// arithmetic is mirrored in formula and order but not operation by
@@ -30,83 +34,116 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
     let dt = r.num_at(&["simulation", "dt"])?;
     let steps = r.total_steps()?;
     let every = r.every()?;
-    let cohesion = match r.opt_str(&["law", "cohesion"])? {
-        Some("sjkr") => r.num_at(&["law", "cohesion_energy_density"])?,
-        None => 0.0,
-        Some(other) => {
+    let cohesion_energy_density = match r.str_at(&["law", "cohesion"])? {
+        "sjkr" => r.num_at(&["law", "cohesion_energy_density"])?,
+        "off" => 0.0,
+        other => {
             return Err(r.bad(
                 "law.cohesion",
-                &format!("\"sjkr\" or absent (bondlab does not mirror {other})"),
+                &format!("\"sjkr\" or \"off\" (bondlab does not mirror {other})"),
             ));
         }
     };
-    let mut options = String::new();
-    if let Some(model) = r.opt_str(&["law", "rolling"])? {
-        options += &format!(
-            "rolling = \"{model}\"\nrolling_friction = {:e}\n",
-            r.num_at(&["law", "rolling_friction"])?
-        );
-    }
-    for switch in ["limit_force", "tangential_damping", "kt_to_kn"] {
-        if let Some(on) = r.opt_bool(&["law", switch])? {
-            options += &format!("{switch} = {on}\n");
+    let (rolling, rolling_friction) = match r.str_at(&["law", "rolling"])? {
+        "off" => (RollingSpec::None, 0.0),
+        "epsd2" => (RollingSpec::Epsd2, r.num_at(&["law", "rolling_friction"])?),
+        "cdt" => (RollingSpec::Cdt, r.num_at(&["law", "rolling_friction"])?),
+        other => {
+            return Err(r.bad(
+                "law.rolling",
+                &format!("\"off\", \"epsd2\" or \"cdt\" (bondlab does not mirror {other})"),
+            ));
         }
-    }
-    for unmirrored in ["torsion_torque", "tangential_reduce"] {
-        if r.get(&["law", unmirrored]).is_some() {
-            return Err(r.bad(&format!("law.{unmirrored}"), "absent: bondlab does not mirror it"));
-        }
-    }
-    let gravity = match r.get(&["simulation", "gravity"]) {
-        Some(g) => r.vec3("simulation.gravity", g)?,
-        None => [0.0; 3],
     };
-    if r.opt_num(&["simulation", "local_damping"])?.unwrap_or(0.0) != 0.0 {
+    let switch = |key: &str| r.bool_at(&["law", key]);
+    let (limit_force, tangential_damping, kt_to_kn) = (
+        switch("limit_force")?,
+        switch("tangential_damping")?,
+        if case.law == "liggghts_hooke" {
+            switch("kt_to_kn")?
+        } else {
+            false
+        },
+    );
+    for unmirrored in ["torsion_torque", "tangential_reduce"] {
+        if r.bool_at(&["law", unmirrored])? {
+            return Err(r.bad(&format!("law.{unmirrored}"), "false: bondlab does not mirror it"));
+        }
+    }
+    let gravity = r.vec3_at(&["simulation", "gravity"])?;
+    if r.num_at(&["simulation", "local_damping"])? != 0.0 {
         return Err(r.bad("simulation.local_damping", "0 for LIGGGHTS (it has no local damping)"));
     }
     // The generators apply gravity to the free atoms only (`fix gravity` on
     // the group `free`): a driven atom's recorded force is its contacts'.
-    let rebuilds: Vec<String> = run_starts(&r)?.iter().map(u64::to_string).collect();
-    let mut s = format!(
-        "[simulation]\nsteps = {steps}\ntime_step = {dt:e}\nallow_supercritical = true\n\
-         integrator = \"velocity_verlet\"\nskin = {skin:e}\nrebuild_at_steps = [{}]\ngravity = {}\n\
-         gravity_on_fixed_dofs = false\n",
-        rebuilds.join(", "),
-        v3(gravity),
-        skin = r.num_at(&["law", "neighbor_skin"])?
-    );
+    let mut scene = empty_scene(SimulationSpec {
+        steps: Some(steps),
+        time_step: TimeStepSpec::Fixed(dt),
+        allow_supercritical: true,
+        integrator: IntegratorSpec::VelocityVerlet,
+        skin: Some(r.num_at(&["law", "neighbor_skin"])?),
+        rebuild_at_steps: run_starts(&r)?,
+        gravity,
+        gravity_on_fixed_dofs: false,
+        ..SimulationSpec::default()
+    });
     let (material_of, densities) = materials_by_density(&r)?;
-    for (k, rho) in densities.iter().enumerate() {
-        s += &format!("\n[[material]]\nname = \"m{k}\"\ndensity = {rho:e}\n");
-    }
+    scene.material = material_specs(&densities);
     // LIGGGHTS sets a driven atom's spin before each run, so the set-up
     // forces of step 0 already see the first phase's spin (its velocity
     // comes from `fix move`, only from step 1).
     let phases = r.phases()?;
-    s += &particle_blocks(&r, &material_of, |i| {
+    scene.particle = particle_specs(&r, &material_of, |i| {
         Ok(([0.0; 3], r.phase_vector(0, &phases[0], "angular_velocity", i)?))
     })?;
-    let family = case.law.as_str();
-    let mut law = format!(
-        "law = \"{family}\"\nyoung = {:e}\npoisson = {:e}\nrestitution = {:e}\nfriction = {:e}\n\
-         cohesion_energy_density = {cohesion:e}\n{options}",
+    let (young, poisson, restitution, friction) = (
         r.num_at(&["law", "young"])?,
         r.num_at(&["law", "poisson"])?,
         r.num_at(&["law", "restitution"])?,
         r.num_at(&["law", "friction"])?,
     );
-    if family == "liggghts_hooke" {
-        law += &format!(
-            "characteristic_velocity = {:e}\n",
-            r.num_at(&["law", "characteristic_velocity"])?
-        );
-    }
+    let law = |materials: [String; 2]| -> Result<ContactLawSpec, String> {
+        Ok(match case.law.as_str() {
+            "liggghts_hooke" => ContactLawSpec::LiggghtsHooke {
+                materials,
+                young,
+                poisson,
+                restitution,
+                friction,
+                characteristic_velocity: r.num_at(&["law", "characteristic_velocity"])?,
+                cohesion_energy_density,
+                rolling,
+                rolling_friction,
+                limit_force,
+                tangential_damping,
+                kt_to_kn,
+            },
+            _ => {
+                if r.get(&["law", "kt_to_kn"]).is_some() {
+                    return Err(r.bad("law.kt_to_kn", "absent: it is liggghts_hooke's"));
+                }
+                ContactLawSpec::LiggghtsHertz {
+                    materials,
+                    young,
+                    poisson,
+                    restitution,
+                    friction,
+                    cohesion_energy_density,
+                    rolling,
+                    rolling_friction,
+                    limit_force,
+                    tangential_damping,
+                }
+            }
+        })
+    };
     for (a, b) in material_pairs(densities.len()) {
-        s += &format!("\n[[contact_law]]\nmaterials = [\"m{a}\", \"m{b}\"]\n{law}");
+        scene.contact_law.push(law(material_pair(a, b))?);
     }
-    s += &motion_blocks(&r, dt, "")?;
+    scene.motion = motion_specs(&r, dt, None, drive_placement(&r)?)?;
+    scene.periodic = super::periodic_spec(&r)?;
     Ok(Replay {
-        scene: s,
+        scene,
         steps,
         compare_until: steps,
         every,

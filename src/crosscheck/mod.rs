@@ -13,19 +13,23 @@ mod compare;
 mod lammps;
 mod liggghts;
 pub mod report;
+mod validate;
 mod yade;
 
-pub use case::Case;
+pub use case::{Case, defaults as case_defaults, resolve as resolve_case_defaults};
 pub use compare::{CurveAgreement, CurvePoint, FamilyError, Outcome, Sample, curve_agreement, replay, replay_scene};
 pub use lammps::BpmFit;
 
+use crate::scene::{
+    BondCreation, BondsSpec, MaterialSpec, MotionSpec, OutputSpec, ParticleSpec, Scene, SegmentSpec, SimulationSpec,
+};
 use case::Reader;
 
 /// A case as a bondlab scene, with what the comparison needs to know.
 #[derive(Clone, Debug)]
 pub struct Replay {
-    /// The scene file's text (TOML).
-    pub scene: String,
+    /// The scene, as [`Scene::parse`] would read it from a file.
+    pub scene: Scene,
     /// Steps to run.
     pub steps: u64,
     /// The last step compared (`steps` for the whole history): a mapping of
@@ -135,6 +139,14 @@ pub const ASSEMBLY_WINDOWS: &[(&str, &str, u64)] = &[
     ("yade_cohfrict_chain_bending", "yade", 2000),
     // 13 breaks (steps 366 to 454) on the same steps; at most 2.5e-10.
     ("yade_cohfrict_lattice_break", "yade", 1000),
+    // Bonds across two periodic boundaries: at most 4.7e-10 over the run.
+    ("yade_cohfrict_periodic", "yade", 400),
+    // Contacts across two periodic boundaries: at most 6e-11 over the run.
+    ("yade_frict_periodic", "yade", 300),
+    // Contacts across two periodic boundaries: at most 9.6e-13 over the run.
+    ("liggghts_hooke_periodic", "liggghts", 300),
+    // Contacts across two periodic boundaries: at most 1e-10 over the run.
+    ("lammps_hertz_mindlin_periodic", "lammps", 300),
     // Bit for bit LAMMPS's in every particle and to 1.5e-14 in the pair
     // rows (peeled off the per-atom forces) over the whole run, since the
     // replay takes LAMMPS's own bpm torques and nve/bpm/sphere's kick
@@ -207,18 +219,63 @@ fn materials_by_density(r: &Reader) -> Result<(Vec<usize>, Vec<f64>), String> {
     Ok((of, densities))
 }
 
-fn v3(v: [f64; 3]) -> String {
-    format!("[{:e}, {:e}, {:e}]", v[0], v[1], v[2])
+/// A scene of `simulation` with nothing in it yet (no particle, law or
+/// motion; the default `[output]`, which the replay does not read).
+fn empty_scene(simulation: SimulationSpec) -> Scene {
+    Scene {
+        simulation,
+        material: Vec::new(),
+        particle: Vec::new(),
+        lattice: Vec::new(),
+        wall: Vec::new(),
+        contact_law: Vec::new(),
+        bond_law: Vec::new(),
+        bonds: BondsSpec::default(),
+        motion: Vec::new(),
+        output: OutputSpec::default(),
+        periodic: None,
+    }
 }
 
-/// `[[particle]]` blocks. A free particle starts with its own velocity and
+/// The name of material `k` (`m0`, `m1`, ...).
+fn material_name(k: usize) -> String {
+    format!("m{k}")
+}
+
+/// The names of materials `a` and `b`, for a law between them.
+fn material_pair(a: usize, b: usize) -> [String; 2] {
+    [material_name(a), material_name(b)]
+}
+
+/// One material per density, named by [`material_name`].
+fn material_specs(densities: &[f64]) -> Vec<MaterialSpec> {
+    densities
+        .iter()
+        .enumerate()
+        .map(|(k, &density)| MaterialSpec {
+            name: material_name(k),
+            density,
+        })
+        .collect()
+}
+
+/// `[bonds]` listing `pairs`.
+fn listed_bonds(pairs: Vec<[u32; 2]>) -> BondsSpec {
+    BondsSpec {
+        create: BondCreation::Listed,
+        pairs,
+        ..BondsSpec::default()
+    }
+}
+
+/// The case's particles. A free particle starts with its own velocity and
 /// spin; a driven one with the velocity and spin `initial_motion(i)` gives.
-fn particle_blocks(
+fn particle_specs(
     r: &Reader,
     material_of: &[usize],
     initial_motion: impl Fn(usize) -> Result<([f64; 3], [f64; 3]), String>,
-) -> Result<String, String> {
-    let mut s = String::new();
+) -> Result<Vec<ParticleSpec>, String> {
+    let mut out = Vec::new();
     for (i, p) in r.particles()?.iter().enumerate() {
         let position = r.vec3(
             &format!("particle[{i}].position"),
@@ -229,52 +286,92 @@ fn particle_blocks(
             .get("radius")
             .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
             .ok_or_else(|| r.bad(&format!("particle[{i}].radius"), "a number"))?;
-        let (v, w) = if r.is_free(p) {
-            let get = |k: &str| match p.get(k) {
-                None => Ok([0.0; 3]),
-                Some(x) => r.vec3(&format!("particle[{i}].{k}"), x),
-            };
-            (get("velocity")?, get("angular_velocity")?)
+        let (velocity, angular_velocity) = if r.is_free(p) || r.is_frozen(p) {
+            own_motion(r, p, i)?
         } else {
             initial_motion(i)?
         };
-        s += &format!(
-            "\n[[particle]]\nposition = {}\nradius = {radius:e}\nmaterial = \"m{}\"\nvelocity = {}\nangular_velocity = {}\n",
-            v3(position),
-            material_of[i],
-            v3(v),
-            v3(w)
-        );
+        out.push(ParticleSpec {
+            position,
+            radius,
+            material: material_name(material_of[i]),
+            velocity,
+            angular_velocity,
+            fixed: None,
+        });
     }
-    Ok(s)
+    Ok(out)
 }
 
-/// One `[[motion]]` per driven particle: a segment per phase, of the
-/// phase's steps x dt, at the velocity and spin the phase prescribes.
-/// `extra` is added to each block (a driving option).
-fn motion_blocks(r: &Reader, dt: f64, extra: &str) -> Result<String, String> {
+/// The velocity and spin particle table `p` (id `i`) gives itself.
+fn own_motion(r: &Reader, p: &toml::Value, i: usize) -> Result<([f64; 3], [f64; 3]), String> {
+    let get = |k: &str| {
+        let key = format!("particle[{i}].{k}");
+        r.vec3(&key, p.get(k).ok_or_else(|| r.bad(&key, "given"))?)
+    };
+    Ok((get("velocity")?, get("angular_velocity")?))
+}
+
+/// One motion per driven particle: a segment per phase, of the phase's
+/// steps x dt, at the velocity and spin the phase prescribes; driven by
+/// `mass` when given (LAMMPS's heavy atoms), placed as `positions` says
+/// when given. A frozen particle keeps its own velocity and spin through
+/// every phase, and its place.
+fn motion_specs(r: &Reader, dt: f64, mass: Option<f64>, positions: Option<&str>) -> Result<Vec<MotionSpec>, String> {
     let phases = r.phases()?;
-    let mut s = String::new();
+    let mut out = Vec::new();
     for (i, p) in r.particles()?.iter().enumerate() {
         if r.is_free(p) {
             continue;
         }
+        let own = if r.is_frozen(p) {
+            Some(own_motion(r, p, i)?)
+        } else {
+            None
+        };
         let mut segments = Vec::new();
         for (k, ph) in phases.iter().enumerate() {
             let steps = r.phase_steps(k, ph)?;
-            segments.push(format!(
-                "{{ duration = {:e}, velocity = {}, angular_velocity = {} }}",
-                steps as f64 * dt,
-                v3(r.phase_vector(k, ph, "velocity", i)?),
-                v3(r.phase_vector(k, ph, "angular_velocity", i)?)
-            ));
+            let (velocity, angular_velocity) = match own {
+                Some(o) => o,
+                None => (
+                    r.phase_vector(k, ph, "velocity", i)?,
+                    r.phase_vector(k, ph, "angular_velocity", i)?,
+                ),
+            };
+            segments.push(SegmentSpec {
+                duration: Some(steps as f64 * dt),
+                velocity,
+                angular_velocity,
+            });
         }
-        s += &format!(
-            "\n[[motion]]\nparticles = [{i}]\n{extra}segments = [{}]\n",
-            segments.join(", ")
-        );
+        out.push(MotionSpec {
+            particles: vec![i as u32],
+            select: None,
+            dofs: None,
+            segments,
+            mass: if own.is_some() { None } else { mass },
+            positions: if own.is_some() {
+                Some("frozen".into())
+            } else {
+                positions.map(String::from)
+            },
+        });
     }
-    Ok(s)
+    Ok(out)
+}
+
+/// The `positions` of the driven particles' motions as the case's
+/// `[simulation] drive` says: `"velocity"` (the default: LIGGGHTS's `fix
+/// move variable`, LAMMPS's velocities set on massive atoms, both x += v dt)
+/// gives none; `"move_linear"` (`fix move linear` made for each run,
+/// x = x0 + v (n - n0) dt) places them from each phase's start.
+fn drive_placement(r: &Reader) -> Result<Option<&'static str>, String> {
+    match r.opt_str(&["simulation", "drive"])? {
+        None | Some("velocity") => Ok(None),
+        Some("move_linear") => Ok(Some("from_segment_start")),
+        Some(_) => Err(r.bad("simulation.drive", "\"velocity\" or \"move_linear\"")),
+    }
 }
 
 /// The steps at which a phase that starts a new peer `run` begins (its
@@ -284,8 +381,7 @@ fn run_starts(r: &Reader) -> Result<Vec<u64>, String> {
     let mut out = Vec::new();
     let mut start = 0;
     for (k, ph) in r.phases()?.iter().enumerate() {
-        let continues = ph.get("continue_run").and_then(|c| c.as_bool()).unwrap_or(false);
-        if k > 0 && !continues {
+        if k > 0 && !r.continues_run(k, ph)? {
             out.push(start);
         }
         start += r.phase_steps(k, ph)?;
@@ -303,4 +399,19 @@ fn material_pairs(count: usize) -> Vec<(usize, usize)> {
         }
     }
     out
+}
+
+/// A case's `[periodic]` table (a cell [0, size) periodic on all three
+/// axes, fixed in size), as the scene's `[periodic]`.
+pub(crate) fn periodic_spec(r: &case::Reader) -> Result<Option<crate::scene::PeriodicSpec>, String> {
+    let Some(v) = r.get(&["periodic", "size"]) else {
+        return Ok(None);
+    };
+    Ok(Some(crate::scene::PeriodicSpec {
+        axes: vec!["x".into(), "y".into(), "z".into()],
+        min: [0.0; 3],
+        max: r.vec3("periodic.size", v)?,
+        strain_rate: [0.0; 3],
+        affine: true,
+    }))
 }

@@ -36,78 +36,111 @@ pub struct Scene {
     /// What to record.
     #[serde(default)]
     pub output: OutputSpec,
+    /// A periodic cell (any of the three axes), optionally deforming.
+    #[serde(default)]
+    pub periodic: Option<PeriodicSpec>,
 }
 
-/// `[simulation]`.
+/// The `[periodic]` table.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
+pub struct PeriodicSpec {
+    /// Which axes repeat: any of "x", "y", "z".
+    pub axes: Vec<String>,
+    /// Lower corner of the cell, m (components of non-periodic axes unused).
+    pub min: [f64; 3],
+    /// Upper corner of the cell, m.
+    pub max: [f64; 3],
+    /// Engineering strain rate of each periodic edge, 1/s: dL/dt = rate L0.
+    #[serde(default)]
+    pub strain_rate: [f64; 3],
+    /// Whether the particles are given the homogeneous velocity field of the
+    /// rate at the start, so the specimen follows the cell.
+    #[serde(default = "yes")]
+    pub affine: bool,
+}
+
+/// `[simulation]`. A key left out takes its value from
+/// [`SimulationSpec::default`], the one place the defaults are written.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct SimulationSpec {
     /// Number of steps (give this or `duration`).
     pub steps: Option<u64>,
     /// Simulated time, s (give this or `steps`).
     pub duration: Option<f64>,
     /// Time step, s, or "auto".
-    #[serde(default)]
     pub time_step: TimeStepSpec,
     /// Fraction of the critical estimate used by "auto".
-    #[serde(default = "default_safety")]
     pub safety_factor: f64,
     /// Accept a fixed time step above the critical estimate.
-    #[serde(default)]
     pub allow_supercritical: bool,
     /// "velocity_verlet" (default) or "leapfrog".
-    #[serde(default)]
     pub integrator: IntegratorSpec,
     /// Gravitational acceleration, m/s^2.
-    #[serde(default)]
+    #[serde(deserialize_with = "super::strict::array")]
     pub gravity: [f64; 3],
     /// Local damping coefficient in [0, 1).
-    #[serde(default)]
     pub local_damping: f64,
     /// Whether local damping acts on gravity too.
-    #[serde(default = "yes")]
     pub damp_gravity: bool,
     /// Where the increments of a step are measured: "current" (default),
     /// "midstep", "yade_scgeom" or "yade_scgeom_contact_point".
-    #[serde(default)]
     pub increment_geometry: IncrementGeometrySpec,
     /// The forces of step 0 advance the histories by one increment from the
     /// velocities at step 0 (YADE's iteration 0).
-    #[serde(default)]
     pub increment_at_setup: bool,
     /// Whether gravity enters the force of fixed degrees of freedom (YADE:
     /// no).
-    #[serde(default = "yes")]
     pub gravity_on_fixed_dofs: bool,
     /// Steps at whose positions the neighbour list is rebuilt whatever the
     /// skin says (LIGGGHTS rebuilds at every `run` set-up).
-    #[serde(default)]
     pub rebuild_at_steps: Vec<u64>,
     /// Steps at which a peer's `run` set-up is mirrored (LAMMPS: velocities
     /// set, forces recomputed without advancing histories).
-    #[serde(default)]
     pub setup_at_steps: Vec<u64>,
-    /// How orientations follow the spin: "exact" (default) or "richardson".
+    /// Steps at which a YADE stage starts: the step's forces see the coming
+    /// interval's prescribed velocities.
     #[serde(default)]
+    pub stage_at_steps: Vec<u64>,
+    /// How orientations follow the spin: "exact" (default) or "richardson".
     pub orientation_update: OrientationUpdateSpec,
     /// The arithmetic of the velocity-Verlet kicks: "bondlab" (default),
     /// "lammps_sphere" or "lammps_bpm_sphere".
-    #[serde(default)]
     pub kick_arithmetic: KickArithmeticSpec,
     /// Neighbour-list skin, m (default: 0.2 times the smallest radius).
     pub skin: Option<f64>,
     /// Largest overlap allowed between generated particles, as a fraction of
     /// the smaller radius.
-    #[serde(default = "default_overlap")]
     pub max_initial_overlap: f64,
 }
 
-fn default_safety() -> f64 {
-    0.8
+impl Default for SimulationSpec {
+    fn default() -> Self {
+        SimulationSpec {
+            steps: None,
+            duration: None,
+            time_step: TimeStepSpec::default(),
+            safety_factor: 0.8,
+            allow_supercritical: false,
+            integrator: IntegratorSpec::default(),
+            gravity: [0.0; 3],
+            local_damping: 0.0,
+            damp_gravity: true,
+            increment_geometry: IncrementGeometrySpec::default(),
+            increment_at_setup: false,
+            gravity_on_fixed_dofs: true,
+            rebuild_at_steps: Vec::new(),
+            setup_at_steps: Vec::new(),
+            stage_at_steps: Vec::new(),
+            orientation_update: OrientationUpdateSpec::default(),
+            kick_arithmetic: KickArithmeticSpec::default(),
+            skin: None,
+            max_initial_overlap: 1e-6,
+        }
+    }
 }
-fn default_overlap() -> f64 {
-    1e-6
-}
+
 fn yes() -> bool {
     true
 }
@@ -256,16 +289,17 @@ pub enum DofSpec {
 #[serde(deny_unknown_fields)]
 pub struct ParticleSpec {
     /// Centre, m.
+    #[serde(deserialize_with = "super::strict::array")]
     pub position: [f64; 3],
     /// Radius, m.
     pub radius: f64,
     /// Material name.
     pub material: String,
     /// Initial velocity, m/s.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::strict::array")]
     pub velocity: [f64; 3],
     /// Initial angular velocity, rad/s.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::strict::array")]
     pub angular_velocity: [f64; 3],
     /// Fixed degrees of freedom.
     pub fixed: Option<DofSpec>,
@@ -290,8 +324,10 @@ pub struct LatticeSpec {
     /// Lattice kind.
     pub kind: LatticeKind,
     /// Centre of the first sphere, m.
+    #[serde(deserialize_with = "super::strict::array")]
     pub origin: [f64; 3],
     /// Number of sites along x, y, z (for fcc: of cubic cells).
+    #[serde(deserialize_with = "super::strict::array")]
     pub count: [u32; 3],
     /// Sphere radius, m.
     pub radius: f64,
@@ -314,10 +350,10 @@ pub struct SegmentSpec {
     /// Length of the segment, s (may be left out on the last: it then lasts forever).
     pub duration: Option<f64>,
     /// Velocity, m/s.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::strict::array")]
     pub velocity: [f64; 3],
     /// Angular velocity, rad/s.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::strict::array")]
     pub angular_velocity: [f64; 3],
 }
 
@@ -328,8 +364,10 @@ pub struct WallSpec {
     /// Name, used in `walls.csv`.
     pub name: String,
     /// A point on the plane, m.
+    #[serde(deserialize_with = "super::strict::array")]
     pub point: [f64; 3],
     /// Normal, pointing to the particles' side (normalised on reading).
+    #[serde(deserialize_with = "super::strict::array")]
     pub normal: [f64; 3],
     /// Material name.
     pub material: String,
@@ -723,7 +761,7 @@ pub struct BondsSpec {
     #[serde(default)]
     pub gap_tolerance: f64,
     /// Listed pairs of particle ids.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::strict::arrays")]
     pub pairs: Vec<[u32; 2]>,
     /// Seed of the per-bond strength draws.
     #[serde(default)]
@@ -735,8 +773,10 @@ pub struct BondsSpec {
 #[serde(deny_unknown_fields)]
 pub struct BoxSpec {
     /// Lower corner, m.
+    #[serde(deserialize_with = "super::strict::array")]
     pub min: [f64; 3],
     /// Upper corner, m.
+    #[serde(deserialize_with = "super::strict::array")]
     pub max: [f64; 3],
 }
 
@@ -758,6 +798,12 @@ pub struct MotionSpec {
     /// to each segment's when it starts (LAMMPS's `set atom ... vx ...
     /// omega ...` on atoms of mass 1e23).
     pub mass: Option<f64>,
+    /// How the driven translations are placed: "integrated" (default,
+    /// x += v dt each step), "from_segment_start" (x = x0 + v (n - n0) dt
+    /// from the segment's first step n0, as `fix move linear` made for each
+    /// LIGGGHTS or LAMMPS run) or "frozen" (x stays; the laws still see the
+    /// velocity and spin).
+    pub positions: Option<String>,
 }
 
 /// Pairs to record: "all", "bonds", "none" or a list.

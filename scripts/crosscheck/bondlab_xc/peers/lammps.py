@@ -43,6 +43,7 @@ def translate(case):
             masses.append(q["density"] * (4.0 / 3.0) * math.pi * q["radius"] ** 3)
     a.mass, a.mass2 = masses
     a.dt = case.dt
+    a.move_linear = case.drive == "move_linear"
     a.phase = []
     for k, ph in enumerate(case.phases):
         d = {"n": ph["steps"]}
@@ -282,11 +283,19 @@ def lammps_input(case):
     R = max(q["radius"] for q in case.particles)
     big = max(abs(x) for q in case.particles for x in q["position"]) + 20 * R
     h = 5.0 if big < 4.0 else math.ceil(2 * big)
+    if case.periodic is not None:
+        # a cell [0, size) periodic on all three axes; the dumps write unwrapped positions (image flags)
+        bounds = "p p p"
+        region = "region box block 0 %s 0 %s 0 %s\n" % tuple(g17(x) for x in case.periodic)
+    else:
+        bounds = "f f f"
+        region = "region box block %s %s %s %s %s %s\n" % ((g17(-h), g17(h)) * 3)
     L = []
     a = L.append
     if bpm:
-        a("units lj\natom_style bpm/sphere\nboundary f f f\nnewton on off\ncomm_modify vel yes\natom_modify map array\n")
-        a("region box block %s %s %s %s %s %s\n" % ((g17(-h), g17(h)) * 3))
+        a("units lj\natom_style bpm/sphere\nboundary %s\nnewton on off\ncomm_modify vel yes\natom_modify map array\n"
+          % bounds)
+        a(region)
         deg = {}
         for b in case.bonds:
             for i in b:
@@ -296,8 +305,8 @@ def lammps_input(case):
         a("create_box 1 box bond/types 1 extra/bond/per/atom %d extra/special/per/atom %d\n"
           % ((6, 24) if most <= 6 else (most, 400)))
     else:
-        a("units lj\natom_style sphere\nboundary f f f\nnewton on\ncomm_modify vel yes\natom_modify map array\n")
-        a("region box block %s %s %s %s %s %s\ncreate_box 1 box\n" % ((g17(-h), g17(h)) * 3))
+        a("units lj\natom_style sphere\nboundary %s\nnewton on\ncomm_modify vel yes\natom_modify map array\n" % bounds)
+        a(region + "create_box 1 box\n")
     for q in case.particles:
         a("create_atoms 1 single %s %s %s\n" % tuple(g17(c) for c in q["position"]))
     for i, q in enumerate(case.particles):
@@ -366,7 +375,10 @@ def lammps_input(case):
             if k > 0 or any(v) or any(w) or q["motion"] == "driven":
                 a("set atom %d vx %s vy %s vz %s omega %s %s %s\n" % ((i + 1,) + tuple(g17(c) for c in list(v) + list(w))))
         a("run %d\n" % ph["steps"])
-    return "".join(L)
+    text = "".join(L)
+    if case.periodic is not None:
+        text = text.replace(" id x y z vx ", " id xu yu zu vx ")     # unwrapped, as bondlab writes positions
+    return text
 
 
 def lammps_generate(case, outdir):
@@ -448,7 +460,7 @@ def lammps_steps(case, raw):
             rest_t = [list(q["t"]) for q in p]
             for leaf, other in order:
                 a, b = min(leaf, other), max(leaf, other)
-                r_ab = sub(p[a]["x"], p[b]["x"])               # r = x_a - x_b (from 2 to 1)
+                r_ab = sub(p[a]["x"], assembly.image(case, p[a]["x"], p[b]["x"]))   # r = x_a - x_b (from 2 to 1)
                 if leaf == b:
                     Fb, Tb = rest_f[b], rest_t[b]
                     Ta = sub(cross(r_ab, Fb), Tb)
@@ -464,7 +476,8 @@ def lammps_steps(case, raw):
                 M = sub(Tb, cross(mul(r_ab, 0.5), Fb))          # pure moment on b: tq_b - (r/2) x F_b
                 pairs[(a, b)] = {"F": Fb, "M": M, "intact": True, "touching": True, "Ta": Ta, "Tb": Tb}
             for (a, b), d in pairs.items():
-                xa, xb = p[a]["x"], p[b]["x"]
+                xa = p[a]["x"]
+                xb = assembly.image(case, xa, p[b]["x"])
                 rr = norm(sub(xb, xa))
                 d["touching"] = rr < radii[a] + radii[b]
         else:
@@ -479,7 +492,7 @@ def lammps_steps(case, raw):
             for a in range(n):
                 xa = p[a]["x"]
                 for b in range(a + 1, n):
-                    xb = p[b]["x"]
+                    xb = assembly.image(case, xa, p[b]["x"])
                     dx = [xa[0] - xb[0], xa[1] - xb[1], xa[2] - xb[2]]
                     rs = radii[a] + radii[b]
                     touch = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2] < rs * rs
@@ -515,7 +528,7 @@ def bpm_angles(case, steps):
     stats = {"gamma": [0.0, math.inf, 0, 0], "relative_rotation": [0.0, math.inf, 0, 0]}
     for s in steps:
         for (a, b) in case.bonds:
-            r = sub(s.p[a]["x"], s.p[b]["x"])
+            r = sub(s.p[a]["x"], assembly.image(case, s.p[a]["x"], s.p[b]["x"]))
             if s.step == 0:
                 r0[(a, b)] = r
             rb = _qrot_t(s.p[b]["q"], r)

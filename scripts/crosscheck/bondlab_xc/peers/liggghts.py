@@ -42,17 +42,20 @@ def translate(case):
     atoms = []
     for q in case.particles:
         a = {"pos": q["position"], "r": q["radius"], "density": q["density"],
-             "mode": "move" if q["motion"] == "driven" else "nve"}
-        if q["motion"] == "free":
+             "mode": {"driven": "move", "free": "nve", "frozen": "static"}[q["motion"]]}
+        if q["motion"] != "driven":
             a["vel"], a["omega"] = q["velocity"], q["angular_velocity"]
         atoms.append(a)
-    segs = [{"steps": ph["steps"], "vel": ph["velocity"], "omega": ph["angular_velocity"]} for ph in case.phases]
+    # a frozen (static) atom's spin is set before each run like a driven one's, to its own
+    omega = lambda ph: [q["angular_velocity"] if q["motion"] == "frozen" else w
+                        for q, w in zip(case.particles, ph["angular_velocity"])]
+    segs = [{"steps": ph["steps"], "vel": ph["velocity"], "omega": omega(ph)} for ph in case.phases]
     for sg, ph in zip(segs, case.phases):
         if ph["continue_run"]:
             sg["continue"] = True
     return {"name": case.name, "model": model, "mat": mat, "atoms": atoms, "segments": segs,
             "skin": p["neighbor_skin"], "tangential": "history", "cohesion": p["cohesion"], "rolling": p["rolling"],
-            "options": options, "dt": case.dt}
+            "options": options, "dt": case.dt, "drive": case.drive}
 
 
 def check_supported(case):
@@ -179,11 +182,13 @@ def liggghts_input(case):
     m = c["mat"]
     R = max(q["radius"] for q in case.particles)
     lo, hi = assembly.box(case, 20 * R + 0.05)
+    if case.periodic is not None:
+        lo, hi = [0.0, 0.0, 0.0], list(case.periodic)
     L = []
     a = L.append
     a("atom_style granular")
     a("atom_modify map array")
-    a("boundary f f f")
+    a("boundary p p p" if case.periodic is not None else "boundary f f f")
     a("newton off")
     a("communicate single vel yes")
     a("units si")
@@ -226,7 +231,9 @@ def liggghts_input(case):
             a("variable v%s%d equal %s" % (comp, k + 1, g17(segs[0]["vel"][k][d])))
         a("fix mv%d a%d move variable NULL NULL NULL v_vx%d v_vy%d v_vz%d" % ((k + 1,) * 5))
     a("compute pl all pair/gran/local id force torque")
-    a("dump d1 all custom 1 atoms.dump id x y z vx vy vz fx fy fz omegax omegay omegaz tqx tqy tqz")
+    # Unwrapped positions in a periodic cell (image flags), as bondlab writes them.
+    xyz = "xu yu zu" if case.periodic is not None else "x y z"
+    a("dump d1 all custom 1 atoms.dump id %s vx vy vz fx fy fz omegax omegay omegaz tqx tqy tqz" % xyz)
     a('dump_modify d1 sort id format "%%d%s"' % (" %.17g" * 15))
     a("dump d2 all local 1 pairs.dump c_pl[1] c_pl[2] c_pl[3] c_pl[4] c_pl[5] c_pl[6] c_pl[7] c_pl[8] c_pl[9]")
     a('dump_modify d2 format "%s"' % " ".join(["%.17g"] * 9))
@@ -307,7 +314,7 @@ def liggghts_steps(case, raw):
         for a in range(n):
             xa = p[a]["x"]
             for b in range(a + 1, n):
-                xb = p[b]["x"]
+                xb = assembly.image(case, xa, p[b]["x"])
                 dx, dy, dz = xa[0] - xb[0], xa[1] - xb[1], xa[2] - xb[2]
                 rs = radii[a] + radii[b]
                 touch = dx * dx + dy * dy + dz * dz < rs * rs
@@ -334,7 +341,8 @@ def liggghts_torques(case):
             if ti == i:
                 acc = add(acc, tq)
             else:
-                xa, xb = s.p[a]["x"], s.p[b]["x"]
+                xa = s.p[a]["x"]
+                xb = assembly.image(case, xa, s.p[b]["x"])
                 delta = radii[a] + radii[b] - norm(sub(xb, xa))
                 acc = add(acc, mul(tq, (radii[i] - 0.5 * delta) / (radii[ti] - 0.5 * delta)))
         return acc

@@ -51,10 +51,13 @@ def translate(case):
         bodies.append(b)
     segs = [{"steps": ph["steps"], "vel": ph["velocity"], "angVel": ph["angular_velocity"]} for ph in case.phases]
     segs.append(dict(segs[-1], steps=1))
+    stages = [s for s, ph in zip(case.phase_starts(), case.phases) if ph["stage"]]
     out = {"name": case.name, "law": LAW[case.law], "mat": mat, "bodies": bodies, "segments": segs,
            "dt": case.dt, "bond": bool(case.bonds),
            "newton": {"damping": case.local_damping, "gravity": case.gravity, "dampGravity": case.damp_gravity},
            "ig2": {"avoidGranularRatcheting": p["avoid_granular_ratcheting"]}, "ip2": {}, "law2": {}}
+    if stages:   # iterations at which a new O.run starts, the fixed spheres' velocities set before it
+        out["stages"] = stages
     if mat2:
         out["mat2"] = mat2
     if case.law == "yade_cohfrict":
@@ -257,6 +260,9 @@ def record_step():
 
 O.reset()
 O.dt = CASE["dt"]
+if CASE.get("periodic") is not None:
+    O.periodic = True                  # a cell [0, size) on all three axes; positions stay unwrapped
+    O.cell.setBox(vec(CASE["periodic"]))
 m = dict(CASE["mat"])
 if LAW == "frict":
     mat = FrictMat(**m)
@@ -314,6 +320,8 @@ def yade_translate(case):
     d = translate(case)       # the same material, law and Newton options as a two-particle case
     d["bonds"] = [list(b) for b in case.bonds]
     d.pop("bond", None)
+    if case.periodic is not None:
+        d["periodic"] = case.periodic
     if case.selective:
         d["record_steps"] = case.peer_steps()
         d["curve"] = case.curve
@@ -409,7 +417,8 @@ def yade_torques(case):
         for (a, b), d in s.pairs.items():
             if i not in (a, b):
                 continue
-            xa, xb = s.p[a]["x"], s.p[b]["x"]
+            xa = s.p[a]["x"]
+            xb = assembly.image(case, xa, s.p[b]["x"])
             dd = sub(xb, xa)
             dist = norm(dd)
             nn = mul(dd, 1.0 / dist)
