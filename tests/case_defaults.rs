@@ -1,4 +1,4 @@
-//! The case format's defaults have one source, `scripts/crosscheck/caseio.py`;
+//! The case format's defaults have one source, `scripts/crosscheck/bondlab_xc/caseio.py`;
 //! the Rust reader takes them from `scripts/crosscheck/case_defaults.json`,
 //! which caseio.py writes. These tests run python3 (no peer) and prove that
 //! the two readers agree on every default.
@@ -32,13 +32,13 @@ fn python_json(code: &str, args: &[&Path]) -> Value {
 #[test]
 fn case_defaults_json_is_what_caseio_py_says() {
     let python = python_json(
-        "import sys, json; sys.path.insert(0, 'scripts/crosscheck'); import caseio; print(caseio.defaults_json())",
+        "import sys, json; sys.path.insert(0, 'scripts/crosscheck'); from bondlab_xc import caseio; print(caseio.defaults_json())",
         &[],
     );
     assert_eq!(
         &python,
         case_defaults(),
-        "scripts/crosscheck/case_defaults.json is stale: run `python3 scripts/crosscheck/caseio.py --write-defaults`"
+        "scripts/crosscheck/case_defaults.json is stale: run `python3 scripts/crosscheck/bondlab_xc/caseio.py --write-defaults`"
     );
 }
 
@@ -100,7 +100,7 @@ fn both_readers_resolve_every_left_out_key_alike() {
         r#"
 import sys, json
 sys.path.insert(0, 'scripts/crosscheck')
-import caseio
+from bondlab_xc import caseio
 d = caseio.defaults()
 out = {}
 for p in sys.argv[1:]:

@@ -1,4 +1,4 @@
-//! The checks of a case file, as strict as `scripts/crosscheck/caseio.py`
+//! The checks of a case file, as strict as `scripts/crosscheck/bondlab_xc/caseio.py`
 //! (the validator of record): the same tables and keys (unknown ones
 //! refused), the same required keys, kinds and ranges, the same limits on
 //! the particles, bonds, phases and output. A case that passes here can be
@@ -9,7 +9,7 @@ use super::Case;
 use toml::Value;
 
 /// Largest number of `[[particle]]` tables (caseio.py's MAX_PARTICLES).
-pub const MAX_PARTICLES: usize = 1000;
+pub const MAX_PARTICLES: usize = 5000;
 
 #[derive(Clone, Copy, PartialEq)]
 enum Kind {
