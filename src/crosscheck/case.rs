@@ -1,6 +1,6 @@
 //! A cross-check case file (`fixtures/cases/<name>.toml`), as the Rust side
 //! reads it. `Case::load` checks it as strictly as
-//! `scripts/crosscheck/caseio.py` (the generators' validator) does, in
+//! `scripts/crosscheck/bondlab_xc/caseio.py` (the generators' validator) does, in
 //! `validate.rs`: a malformed case is refused with the file and the key
 //! named, never with a panic in a scene builder.
 //!

@@ -8,7 +8,7 @@ own scene reader does), so a misspelt key never passes silently.
 This file is the one source of the case format's defaults (the tables
 below). The Rust reader (src/crosscheck/case.rs) fills the keys a case
 leaves out from scripts/crosscheck/case_defaults.json, which
-`python3 scripts/crosscheck/caseio.py --write-defaults` writes from them;
+`python3 scripts/crosscheck/bondlab_xc/caseio.py --write-defaults` writes from them;
 `cargo test --test case_defaults` fails when the two differ.
 """
 import hashlib
@@ -438,7 +438,8 @@ def load(path):
     return c
 
 
-MAX_PARTICLES = 1000
+# Specimen-scale cases reach a few thousand grains (the benchmark replays of docs/performance.md: 1,963).
+MAX_PARTICLES = 5000
 
 
 def _ids(path, where, v, n):
@@ -560,7 +561,8 @@ def defaults_json():
     return json.dumps(defaults(), indent=1, sort_keys=True) + "\n"
 
 
-DEFAULTS_FILE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "case_defaults.json")
+# next to the package, in scripts/crosscheck/ (src/crosscheck/case.rs includes it from there)
+DEFAULTS_FILE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "case_defaults.json")
 
 if __name__ == "__main__":
     if sys.argv[1:] == ["--write-defaults"]:
