@@ -60,3 +60,29 @@ fn the_progress_bar_never_reaches_standard_output() {
     // Without a terminal the bar is hidden, so standard error stays clean too.
     assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
 }
+
+/// The rate the bar shows is the stepping loop's: the last rate drawn is
+/// within a factor of three of the run's mean rate in `run.json` (a rate
+/// taken over the wrong interval or count was off by four orders of
+/// magnitude).
+#[test]
+fn the_progress_bar_rate_is_the_stepping_loops_rate() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = long_scene(tmp.path());
+    let out = tmp.path().join("out");
+    let shown = on_terminal(&format!("run {} --out {}", scene.display(), out.display()));
+    let rates: Vec<f64> = shown
+        .split(" steps/s")
+        .filter_map(|before| before.rsplit([',', ' ']).next()?.trim().parse().ok())
+        .collect();
+    let last = *rates.last().unwrap_or_else(|| panic!("no rate on the bar: {shown:?}"));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let mean = report["steps_per_second"]
+        .as_f64()
+        .unwrap_or_else(|| panic!("run.json has no steps_per_second: {report}"));
+    assert!(
+        last > mean / 3.0 && last < mean * 3.0,
+        "the bar showed {last} steps/s, the run averaged {mean}"
+    );
+}
