@@ -1,4 +1,4 @@
-//! The `genesis`, `test` and `demo` subcommands.
+//! The `genesis`, `test`, `study` and `demo` subcommands.
 
 use bondlab::error::SceneError;
 use bondlab::lab::genesis::{self, GenesisSpec, ImportSpec};
@@ -387,4 +387,70 @@ pub fn demo(out: &Path, quiet: bool) -> ExitCode {
     };
     say!("demo: UCS test at a strain rate of 1 1/s (the default of `bondlab test` is 0.5 1/s)");
     run_one(TestKind::Ucs, &specimen, &law, &opts, &dir, quiet, "demo")
+}
+
+/// `bondlab study`.
+pub fn study(path: &Path, out: Option<&Path>, jobs: usize, threads: Option<usize>, quiet: bool) -> ExitCode {
+    use bondlab::lab::study::{self, Study};
+    let label = path.display().to_string();
+    if jobs == 0 {
+        return refuse("--jobs", &"must be at least 1");
+    }
+    let s = match Study::read(path) {
+        Ok(s) => s,
+        Err(e) => return refuse(&label, &e),
+    };
+    let out: PathBuf = out.map(Path::to_path_buf).unwrap_or_else(|| {
+        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned());
+        PathBuf::from("out/study").join(stem.unwrap_or_else(|| "study".into()))
+    });
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let per_job = threads.unwrap_or((cores / jobs).max(1));
+    say!(
+        "study {}: {} points x {} tests, {jobs} at a time with {per_job} thread(s) each, into {}/",
+        s.name,
+        s.points.len(),
+        s.tests.len(),
+        out.display()
+    );
+    let report = |o: &study::JobOutcome, done: usize, total: usize| {
+        if quiet {
+            return;
+        }
+        let what = match (&o.summary, &o.error) {
+            (Some(sm), _) => format!(
+                "peak {:.3} MPa, {} cracks at the peak, {} steps{}",
+                sm.peak_stress / 1e6,
+                sm.cracks_at_peak,
+                sm.steps,
+                if o.reused { " (done before: reused)" } else { "" }
+            ),
+            (None, Some(e)) => format!("failed: {e}"),
+            (None, None) => "not run".into(),
+        };
+        say!("[{done}/{total}] point {} {}: {what}", o.point, o.test.name());
+    };
+    match study::run(&s, &out, jobs, per_job, &report) {
+        Ok(outcomes) => {
+            let failed = outcomes.iter().filter(|o| o.status != "completed").count();
+            say!(
+                "study {}: {} of {} jobs completed ({} reused); results in {}/results.csv",
+                s.name,
+                outcomes.len() - failed,
+                outcomes.len(),
+                outcomes.iter().filter(|o| o.reused).count(),
+                out.display()
+            );
+            if failed > 0 {
+                eprintln!("bondlab: {label}: {failed} job(s) did not complete; see study.json and their summary.json");
+                ExitCode::from(1)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        Err(e) => {
+            eprintln!("bondlab: {label}: study failed: {e}");
+            ExitCode::from(1)
+        }
+    }
 }

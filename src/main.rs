@@ -129,6 +129,25 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Run a parametric study: the lab tests of a study file over a grid
+    /// (or list) of law and test parameters, on specimens made once; each
+    /// (point, test) a job skipped when its completed result with the same
+    /// hash is on disk; writes results.csv, units.csv, study.json and a
+    /// plot of UCS/T.
+    Study {
+        /// The study file (TOML; see docs/lab-tests.md, "Parametric studies").
+        study: PathBuf,
+        /// Output directory (default: out/study/<study file name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Jobs run at once (each with --threads threads; default: every
+        /// core shared among them).
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// No line per finished job.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Replay the cross-check cases through bondlab and compare them with
     /// the peers' references; write a report (table and histories).
     Crosscheck {
@@ -316,6 +335,12 @@ fn main() -> ExitCode {
             seed,
             print_default,
         ),
+        Command::Study {
+            study,
+            out,
+            jobs,
+            quiet,
+        } => lab_cli::study(&study, out.as_deref(), jobs, cli.threads, quiet),
         Command::Test {
             kind,
             specimen,

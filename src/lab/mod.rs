@@ -15,6 +15,7 @@ pub mod law;
 pub mod measure;
 pub mod plot;
 pub mod specimen;
+pub mod study;
 pub mod test;
 pub mod vtk;
 

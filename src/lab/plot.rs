@@ -743,3 +743,88 @@ fn draw_cracks(
     ))?;
     Ok(())
 }
+
+/// Lines through (x, y) points, a dot at each: a parametric study's result
+/// against one of its parameters, one line per value of the others.
+pub struct SeriesPlot<'a> {
+    /// Title.
+    pub title: &'a str,
+    /// Label of the x axis, with its unit.
+    pub x_label: &'a str,
+    /// Label of the y axis, with its unit.
+    pub y_label: &'a str,
+    /// Heading of the legend (what tells the lines apart).
+    pub legend_heading: &'a str,
+    /// (label, points) of each line, drawn as given (non-finite points skipped).
+    pub series: &'a [(String, Vec<(f64, f64)>)],
+}
+
+/// Writes a [`SeriesPlot`] as a PNG at `path`.
+pub fn series_png(path: &Path, plot: &SeriesPlot) -> io::Result<()> {
+    render(path, (1000, 700), |root| draw_series(root, plot))
+}
+
+fn draw_series(root: &DrawingArea<BitMapBackend, Shift>, plot: &SeriesPlot) -> DrawResult {
+    let root = root.margin(p(6), 0, 0, 0).titled(plot.title, font(22))?;
+    let (chart_area, legend_area) = root.split_horizontally(root.dim_in_pixel().0 as i32 - q(215));
+    let lines: Vec<(&str, Vec<(f64, f64)>)> = plot
+        .series
+        .iter()
+        .map(|(label, pts)| {
+            let finite = pts.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite());
+            (label.as_str(), finite.collect())
+        })
+        .collect();
+    let all = || lines.iter().flat_map(|(_, pts)| pts.iter());
+    let (x0, x1) = axis_range(extent(all().map(|p| p.0)), 0.04);
+    let (y0, y1) = axis_range(extent(all().map(|p| p.1)), 0.08);
+    let mut chart = ChartBuilder::on(&chart_area)
+        .margin(p(12))
+        .margin_top(p(6))
+        .x_label_area_size(p(52))
+        .y_label_area_size(p(72))
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc(plot.x_label)
+        .y_desc(plot.y_label)
+        .label_style(font(15))
+        .axis_desc_style(font(17))
+        .bold_line_style(GRID.stroke_width(p(1)))
+        .light_line_style(TRANSPARENT)
+        .axis_style(BLACK.stroke_width(p(1)))
+        .set_all_tick_mark_size(p(5))
+        .x_labels(10)
+        .y_labels(10)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .draw()?;
+    chart
+        .plotting_area()
+        .draw(&Rectangle::new([(x0, y1), (x1, y0)], BLACK.stroke_width(p(1))))?;
+    let palette = [AXIAL, TENSION, SHEAR, LATERAL, VOLUMETRIC, MODULUS]
+        .into_iter()
+        .chain(OTHER_MODES)
+        .collect::<Vec<_>>();
+    let mut entries = Vec::new();
+    for (i, (label, pts)) in lines.iter().enumerate() {
+        let color = palette[i % palette.len()];
+        chart.draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(p(3))))?;
+        chart.draw_series(pts.iter().map(|&xy| Circle::new(xy, p(5), color.filled())))?;
+        entries.push(LegendEntry {
+            label: label.to_string(),
+            color,
+            width: 3,
+            dashed: false,
+        });
+    }
+    if lines.iter().all(|(_, pts)| pts.is_empty()) {
+        chart_area.draw(&Text::new(
+            "no finite point to plot",
+            (q(120), q(120)),
+            font(18).into_font(),
+        ))?;
+    }
+    draw_legend(&legend_area, (q(8), q(40)), plot.legend_heading, &entries)?;
+    Ok(())
+}

@@ -38,7 +38,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// The four tests.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TestKind {
     /// Uniaxial compression between frictionless platens.
@@ -505,7 +505,132 @@ fn law_field(e: SceneError) -> SceneError {
     SceneError::new(f, e.reason)
 }
 
+/// The scene of a test as a table read by the scene format (so all its
+/// checks apply): the law's materials and laws, the grains, the listed
+/// bonds; walls and motion are added by the caller.
+fn scene_root(
+    kind: TestKind,
+    law: &LawFile,
+    opts: &TestOptions,
+    position: &[[f64; 3]],
+    radius: &[f64],
+    bonds: &[[u32; 2]],
+) -> toml::Table {
+    let mut sim_t = law.simulation.clone();
+    sim_t.insert("steps".into(), toml::Value::Integer(1));
+    if !sim_t.contains_key("local_damping") {
+        sim_t.insert("local_damping".into(), toml::Value::Float(0.7));
+    }
+    if !sim_t.contains_key("max_initial_overlap") {
+        sim_t.insert("max_initial_overlap".into(), toml::Value::Float(0.25));
+    }
+    let mut root = toml::Table::new();
+    root.insert("simulation".into(), toml::Value::Table(sim_t));
+    let material = |name: &str, density: f64| {
+        let mut t = toml::Table::new();
+        t.insert("name".into(), name.into());
+        t.insert("density".into(), toml::Value::Float(density));
+        toml::Value::Table(t)
+    };
+    root.insert(
+        "material".into(),
+        toml::Value::Array(vec![
+            material("grain", law.density * opts.density_scale),
+            material("platen", law.density),
+        ]),
+    );
+    let particles: Vec<toml::Value> = (0..position.len())
+        .map(|i| {
+            let mut t = toml::Table::new();
+            t.insert("position".into(), arr3(position[i]));
+            t.insert("radius".into(), toml::Value::Float(radius[i]));
+            t.insert("material".into(), "grain".into());
+            toml::Value::Table(t)
+        })
+        .collect();
+    root.insert("particle".into(), toml::Value::Array(particles));
+    let mut platen = toml::Table::new();
+    platen.insert("law".into(), "linear".into());
+    platen.insert(
+        "materials".into(),
+        toml::Value::Array(vec!["platen".into(), "grain".into()]),
+    );
+    platen.insert("modulus".into(), toml::Value::Float(law.platen_modulus));
+    platen.insert("stiffness_ratio".into(), toml::Value::Float(1.0));
+    platen.insert("friction".into(), toml::Value::Float(opts.platen_friction(kind)));
+    root.insert(
+        "contact_law".into(),
+        toml::Value::Array(vec![law_entry(&law.contact), toml::Value::Table(platen)]),
+    );
+    root.insert("bond_law".into(), toml::Value::Array(vec![law_entry(&law.bond)]));
+    let mut bond_table = toml::Table::new();
+    bond_table.insert("create".into(), "listed".into());
+    bond_table.insert(
+        "pairs".into(),
+        toml::Value::Array(
+            bonds
+                .iter()
+                .map(|b| toml::Value::Array(vec![(b[0] as i64).into(), (b[1] as i64).into()]))
+                .collect(),
+        ),
+    );
+    bond_table.insert("seed".into(), toml::Value::Integer(opts.bond_seed as i64));
+    root.insert("bonds".into(), toml::Value::Table(bond_table));
+    root
+}
+
+/// The law file's field of an "unknown field `x`" error (a table parsed
+/// without its spans cannot say where it is): `bond.x`, `contact.x` or
+/// `simulation.x`; empty if no table of the law has that key.
+fn unknown_key_field(message: &str, law: &LawFile) -> String {
+    let Some(key) = message
+        .strip_prefix("unknown field `")
+        .and_then(|rest| rest.split('`').next())
+    else {
+        return String::new();
+    };
+    [
+        ("bond", &law.bond),
+        ("contact", &law.contact),
+        ("simulation", &law.simulation),
+    ]
+    .iter()
+    .find(|(_, t)| t.contains_key(key))
+    .map(|(name, _)| format!("{name}.{key}"))
+    .unwrap_or_default()
+}
+
 impl LabTest {
+    /// Checks `law` and `opts` as [`LabTest::new`] would, on the two grains
+    /// of the specimen's first bond alone: the same law tables and the same
+    /// checks of the scene format, for a fraction of the cost of setting
+    /// the whole specimen up (a study checks every point this way).
+    pub fn check_law(kind: TestKind, specimen: &Specimen, law: &LawFile, opts: &TestOptions) -> Result<(), RunError> {
+        opts.validate(kind).map_err(scene_error)?;
+        let Some(&[a, b]) = specimen.bonds.first() else {
+            return Err(scene_error(SceneError::new("bonds", "the specimen has no bond")));
+        };
+        let (a, b) = (a as usize, b as usize);
+        let (Some(&ra), Some(&rb), Some(&pa), Some(&pb)) = (
+            specimen.radius.get(a),
+            specimen.radius.get(b),
+            specimen.position.get(a),
+            specimen.position.get(b),
+        ) else {
+            return Err(scene_error(SceneError::new(
+                "bonds",
+                "the first bond names a grain the specimen lacks",
+            )));
+        };
+        let root = scene_root(kind, law, opts, &[pa, pb], &[ra, rb], &[[0, 1]]);
+        let scene: Scene = toml::Value::Table(root).try_into().map_err(|e: toml::de::Error| {
+            let message = e.message().to_string();
+            scene_error(SceneError::new(unknown_key_field(&message, law), message))
+        })?;
+        scene.build(false).map_err(|e| scene_error(law_field(e)))?;
+        Ok(())
+    }
+
     /// Sets a test up: validates everything, builds the simulation and
     /// seats the loading. Nothing is written.
     pub fn new(kind: TestKind, specimen: &Specimen, law: &LawFile, opts: &TestOptions) -> Result<LabTest, RunError> {
@@ -557,67 +682,7 @@ impl LabTest {
         let r_mean = rad.iter().sum::<f64>() / n as f64;
 
         // The scene, as a table read by the scene format (all its checks apply).
-        let mut sim_t = law.simulation.clone();
-        sim_t.insert("steps".into(), toml::Value::Integer(1));
-        if !sim_t.contains_key("local_damping") {
-            sim_t.insert("local_damping".into(), toml::Value::Float(0.7));
-        }
-        if !sim_t.contains_key("max_initial_overlap") {
-            sim_t.insert("max_initial_overlap".into(), toml::Value::Float(0.25));
-        }
-        let mut root = toml::Table::new();
-        root.insert("simulation".into(), toml::Value::Table(sim_t));
-        let material = |name: &str, density: f64| {
-            let mut t = toml::Table::new();
-            t.insert("name".into(), name.into());
-            t.insert("density".into(), toml::Value::Float(density));
-            toml::Value::Table(t)
-        };
-        root.insert(
-            "material".into(),
-            toml::Value::Array(vec![
-                material("grain", law.density * opts.density_scale),
-                material("platen", law.density),
-            ]),
-        );
-        let particles: Vec<toml::Value> = (0..n)
-            .map(|i| {
-                let mut t = toml::Table::new();
-                t.insert("position".into(), arr3(specimen.position[i]));
-                t.insert("radius".into(), toml::Value::Float(rad[i]));
-                t.insert("material".into(), "grain".into());
-                toml::Value::Table(t)
-            })
-            .collect();
-        root.insert("particle".into(), toml::Value::Array(particles));
-        let mut platen = toml::Table::new();
-        platen.insert("law".into(), "linear".into());
-        platen.insert(
-            "materials".into(),
-            toml::Value::Array(vec!["platen".into(), "grain".into()]),
-        );
-        platen.insert("modulus".into(), toml::Value::Float(law.platen_modulus));
-        platen.insert("stiffness_ratio".into(), toml::Value::Float(1.0));
-        platen.insert("friction".into(), toml::Value::Float(opts.platen_friction(kind)));
-        root.insert(
-            "contact_law".into(),
-            toml::Value::Array(vec![law_entry(&law.contact), toml::Value::Table(platen)]),
-        );
-        root.insert("bond_law".into(), toml::Value::Array(vec![law_entry(&law.bond)]));
-        let mut bonds = toml::Table::new();
-        bonds.insert("create".into(), "listed".into());
-        bonds.insert(
-            "pairs".into(),
-            toml::Value::Array(
-                specimen
-                    .bonds
-                    .iter()
-                    .map(|b| toml::Value::Array(vec![(b[0] as i64).into(), (b[1] as i64).into()]))
-                    .collect(),
-            ),
-        );
-        bonds.insert("seed".into(), toml::Value::Integer(opts.bond_seed as i64));
-        root.insert("bonds".into(), toml::Value::Table(bonds));
+        let mut root = scene_root(kind, law, opts, &specimen.position, rad, &specimen.bonds);
 
         // Walls: the platens seated at the extreme grains' surfaces.
         let mut walls = Vec::new();
@@ -676,9 +741,10 @@ impl LabTest {
             }
         }
         root.insert("wall".into(), toml::Value::Array(walls));
-        let scene: Scene = toml::Value::Table(root)
-            .try_into()
-            .map_err(|e: toml::de::Error| scene_error(law_field(SceneError::new("", e.message().to_string()))))?;
+        let scene: Scene = toml::Value::Table(root).try_into().map_err(|e: toml::de::Error| {
+            let message = e.message().to_string();
+            scene_error(SceneError::new(unknown_key_field(&message, law), message))
+        })?;
         let built = scene.build(false).map_err(|e| scene_error(law_field(e)))?;
         let mut sim = built.sim;
 
