@@ -58,6 +58,8 @@ pub struct Settings {
     pub orientation_update: OrientationUpdate,
     /// The arithmetic of the velocity-Verlet kicks.
     pub kick_arithmetic: integrate::KickArithmetic,
+    /// The order in which bond loads are added to the particles.
+    pub bond_sum_order: peers::lammps::BondSumOrder,
 }
 
 /// A bond break, as written to `breaks.csv`.
@@ -199,6 +201,9 @@ pub struct Simulation {
     /// the schedules that place from there ([`Schedule::placement`]); empty
     /// otherwise.
     anchors: Vec<(Vec3, u64)>,
+    /// LAMMPS's bond list, when the bond loads are added in its order
+    /// ([`peers::lammps::BondSumOrder::Lammps`]).
+    lammps_bonds: Option<peers::lammps::BondList>,
 }
 
 /// The contact candidates in list order, each with its group and index there.
@@ -270,6 +275,8 @@ impl Simulation {
             );
         }
         let hooks = peers::hooks(&settings, &schedules);
+        let lammps_bonds = (settings.bond_sum_order == peers::lammps::BondSumOrder::Lammps)
+            .then(|| peers::lammps::BondList::new(particles.len(), &bonded));
         Self {
             particles,
             walls,
@@ -294,6 +301,7 @@ impl Simulation {
             cursors: Vec::new(),
             failures: Vec::new(),
             anchors: Vec::new(),
+            lammps_bonds,
         }
     }
 
@@ -534,7 +542,14 @@ impl Simulation {
         }
         let p = &mut self.particles;
         groups::scatter_contact_loads(&self.contact_groups, &mut self.cursors, p);
-        if self.bond_groups.len() == 1 {
+        if let Some(list) = &self.lammps_bonds {
+            // LAMMPS's order: the pairs (here the contacts of broken bonds)
+            // before the bonds, the intact bonds in its bond list's order.
+            for &id in list.broken().iter().chain(list.order()) {
+                let (g, i) = self.bond_slots[id as usize];
+                self.bond_groups[g as usize].load(i as usize).scatter(p);
+            }
+        } else if self.bond_groups.len() == 1 {
             for load in self.bond_groups[0].loads().iter().flat_map(|c| c.loads()) {
                 load.scatter(p);
             }
@@ -553,6 +568,9 @@ impl Simulation {
         }
         // Breaks in bond-list order.
         self.failures.sort_unstable_by_key(|f| f.0);
+        if let Some(list) = &mut self.lammps_bonds {
+            list.remove(self.failures.iter().map(|f| f.0));
+        }
         for &(id, g, f) in &self.failures {
             let (_, i) = self.bond_slots[id as usize];
             let info = self.bond_groups[g as usize].info(i as usize);

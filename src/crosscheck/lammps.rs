@@ -15,7 +15,10 @@
 //! - the laws' keys one to one; for bpm/rotational after a break, the
 //!   case's `contact_hooke_stiffness` is LAMMPS's `pair granular hooke k 0
 //!   tangential linear_nohistory 0 0 damping velocity`, excluded while the
-//!   bond holds and at the step it breaks (`overlay_pair = false`).
+//!   bond holds and at the step it breaks (`overlay_pair = false`);
+//! - for bpm/rotational, the bond loads added to the atoms in the order of
+//!   LAMMPS's bond list, which its breaks reorder
+//!   (`bond_sum_order = "lammps"`).
 
 use super::case::Reader;
 use super::{
@@ -23,8 +26,8 @@ use super::{
     materials_by_density, motion_specs, particle_specs,
 };
 use crate::scene::{
-    BondLawSpec, ContactLawSpec, IntegratorSpec, KickArithmeticSpec, NormalUpdateSpec, OrientationUpdateSpec, Scene,
-    SimulationSpec, StrengthSpec, TimeStepSpec,
+    BondLawSpec, BondSumOrderSpec, ContactLawSpec, IntegratorSpec, KickArithmeticSpec, NormalUpdateSpec,
+    OrientationUpdateSpec, Scene, SimulationSpec, StrengthSpec, TimeStepSpec,
 };
 
 /// 1e-9 is the tolerance for single-contact histories. Here it is
@@ -249,6 +252,16 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
                 });
         }
         scene.bonds = bonds_spec(&r)?;
+        // bondlab's list is sorted by pair; the generator creates the bonds
+        // in the listed order, which must be the same for the mirror of
+        // LAMMPS's bond arrays to start as LAMMPS's.
+        if scene.bonds.pairs.windows(2).any(|w| w[0] >= w[1]) || scene.bonds.pairs.iter().any(|p| p[0] >= p[1]) {
+            return Err(r.bad(
+                "bonds.pairs",
+                "sorted, each pair [a, b] with a < b (LAMMPS's bond arrays are mirrored in the listed order)",
+            ));
+        }
+        scene.simulation.bond_sum_order = BondSumOrderSpec::Lammps;
     } else {
         for &(a, b) in &pairs {
             scene.contact_law.push(granular_law(&r, material_pair(a, b))?);

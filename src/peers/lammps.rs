@@ -249,3 +249,113 @@ fn drift_richardson(particles: &mut Particles, dt: f64) -> Option<usize> {
         bad
     })
 }
+
+/// The order in which the bonds' loads are added to the particles.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BondSumOrder {
+    /// bondlab's bond list (sorted by pair), whatever broke.
+    #[default]
+    List,
+    /// LAMMPS's bond list ([`BondList`]): the same as [`BondSumOrder::List`]
+    /// for a list created in sorted order, until a bond breaks.
+    Lammps,
+}
+
+/// LAMMPS's bond list with `newton_bond` off (`NTopoBondAll::build`): for
+/// each atom i in order, the bonds of its bond array (`bond_atom[i]`, in
+/// creation order) whose other atom comes after i. A break removes the bond
+/// from both atoms' arrays as `BondBPM::process_broken` does, the array's
+/// last bond taking its slot (`Vec::swap_remove`), so from the next rebuild
+/// on an atom's bonds are no longer in pair order and its bond forces are
+/// summed in another order. The list is rebuilt after every computation
+/// with breaks, as LAMMPS rebuilds it at every step under the generated
+/// inputs' `neigh_modify every 1 delay 0 check no`. Everything is allocated
+/// when it is made; a break only moves entries.
+#[derive(Clone, Debug)]
+pub struct BondList {
+    /// (a, b) of each bond, by its index in bondlab's list.
+    pairs: Vec<(u32, u32)>,
+    /// Each atom's bond array: bond indices, in LAMMPS's slot order.
+    slots: Vec<Vec<u32>>,
+    /// The intact bonds in bond-list order.
+    order: Vec<u32>,
+    /// Each bond's position in `order` (`u32::MAX` once broken).
+    rank: Vec<u32>,
+    /// Broken bonds, in the order they broke.
+    broken: Vec<u32>,
+    /// Scratch: the bonds that break in one computation.
+    breaking: Vec<u32>,
+}
+
+impl BondList {
+    /// The list of `particles` atoms whose bonds were created in the order
+    /// of `pairs` (`create_bonds single/bond a b` for each, which appends
+    /// the bond to both atoms' arrays).
+    pub fn new(particles: usize, pairs: &[(u32, u32)]) -> Self {
+        let mut slots = vec![Vec::new(); particles];
+        for (id, &(a, b)) in pairs.iter().enumerate() {
+            slots[a as usize].push(id as u32);
+            slots[b as usize].push(id as u32);
+        }
+        let mut list = BondList {
+            pairs: pairs.to_vec(),
+            slots,
+            order: Vec::with_capacity(pairs.len()),
+            rank: vec![u32::MAX; pairs.len()],
+            broken: Vec::with_capacity(pairs.len()),
+            breaking: Vec::with_capacity(pairs.len()),
+        };
+        list.rebuild();
+        list
+    }
+
+    /// The intact bonds, in LAMMPS's bond-list order.
+    pub fn order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// The broken bonds, in the order they broke.
+    pub fn broken(&self) -> &[u32] {
+        &self.broken
+    }
+
+    /// `NTopoBondAll::build`.
+    fn rebuild(&mut self) {
+        self.order.clear();
+        for (i, slots) in self.slots.iter().enumerate() {
+            for &id in slots {
+                let (a, b) = self.pairs[id as usize];
+                let other = if a as usize == i { b } else { a };
+                if (i as u32) < other {
+                    self.rank[id as usize] = self.order.len() as u32;
+                    self.order.push(id);
+                }
+            }
+        }
+    }
+
+    /// Removes the bonds `ids` that broke in one computation, in the order
+    /// LAMMPS meets them (its bond-list order), then rebuilds the list.
+    pub fn remove(&mut self, ids: impl IntoIterator<Item = u32>) {
+        self.breaking.clear();
+        self.breaking
+            .extend(ids.into_iter().filter(|&id| self.rank[id as usize] != u32::MAX));
+        if self.breaking.is_empty() {
+            return;
+        }
+        let rank = &self.rank;
+        self.breaking.sort_unstable_by_key(|&id| rank[id as usize]);
+        for &id in &self.breaking {
+            let (a, b) = self.pairs[id as usize];
+            for atom in [a, b] {
+                let s = &mut self.slots[atom as usize];
+                if let Some(m) = s.iter().position(|&x| x == id) {
+                    s.swap_remove(m);
+                }
+            }
+            self.rank[id as usize] = u32::MAX;
+            self.broken.push(id);
+        }
+        self.rebuild();
+    }
+}

@@ -108,6 +108,9 @@ pub struct SimulationSpec {
     /// The arithmetic of the velocity-Verlet kicks: "bondlab" (default),
     /// "lammps_sphere" or "lammps_bpm_sphere".
     pub kick_arithmetic: KickArithmeticSpec,
+    /// The order in which the bond loads are added to the particles:
+    /// "list" (default) or "lammps".
+    pub bond_sum_order: BondSumOrderSpec,
     /// Neighbour-list skin, m (default: 0.2 times the smallest radius).
     pub skin: Option<f64>,
     /// Largest overlap allowed between generated particles, as a fraction of
@@ -135,6 +138,7 @@ impl Default for SimulationSpec {
             stage_at_steps: Vec::new(),
             orientation_update: OrientationUpdateSpec::default(),
             kick_arithmetic: KickArithmeticSpec::default(),
+            bond_sum_order: BondSumOrderSpec::default(),
             skin: None,
             max_initial_overlap: 1e-6,
         }
@@ -213,6 +217,17 @@ pub enum KickArithmeticSpec {
     LammpsSphere,
     /// LAMMPS's fix nve/bpm/sphere order.
     LammpsBpmSphere,
+}
+
+/// Names of [`crate::peers::lammps::BondSumOrder`].
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum BondSumOrderSpec {
+    /// bondlab's bond list.
+    #[default]
+    List,
+    /// LAMMPS's bond list, reordered by its breaks.
+    Lammps,
 }
 
 /// Names of [`crate::geometry::IncrementGeometry`].

@@ -62,6 +62,10 @@ pub(super) fn settings(sim_spec: &SimulationSpec, run: &RunSettings) -> Settings
             KickArithmeticSpec::LammpsSphere => crate::integrate::KickArithmetic::LammpsSphere,
             KickArithmeticSpec::LammpsBpmSphere => crate::integrate::KickArithmetic::LammpsBpmSphere,
         },
+        bond_sum_order: match sim_spec.bond_sum_order {
+            BondSumOrderSpec::List => crate::peers::lammps::BondSumOrder::List,
+            BondSumOrderSpec::Lammps => crate::peers::lammps::BondSumOrder::Lammps,
+        },
         increments: match sim_spec.increment_geometry {
             IncrementGeometrySpec::Current => IncrementGeometry::Current,
             IncrementGeometrySpec::Midstep => IncrementGeometry::Midstep,
