@@ -128,7 +128,11 @@ def run_assembly(case, peer, out_root, work=None, quiet=False):
     else:
         crow_written = crow
     prov["expect"] = {"declared": case.expect, "problems": problems}
-    write_reference(case, peer, out_root, prov, crow_written, prow, wd if work else None, curve)
+    breaks = raw.get("breaks") if isinstance(raw, dict) else None
+    if breaks is not None:
+        prov["breaks"] = {"count": len(breaks), "first": breaks[0] if breaks else None,
+                          "note": "breaks.csv: every break the peer recorded (step, id_a < id_b), sorted"}
+    write_reference(case, peer, out_root, prov, crow_written, prow, wd if work else None, curve, breaks)
     if not work:
         shutil.rmtree(wd, ignore_errors=True)
     if not quiet:
@@ -150,18 +154,21 @@ def run_assembly(case, peer, out_root, work=None, quiet=False):
 
 
 CURVE_COLS = ["step", "time", "fx", "fy", "fz", "bonds_intact"]
+BREAK_COLS = ["step", "id_a", "id_b"]
 
 
-def write_reference(case, peer, out_root, prov, crow, prow, kept_work_dir, curve=None):
+def write_reference(case, peer, out_root, prov, crow, prow, kept_work_dir, curve=None, breaks=None):
     """<out_root>/<peer>/<case>.{contacts,particles}.csv (subsampled to the case's [output].every), the curve
-    (<case>.curve.csv, every step) when the case has one, and .provenance.json, with the outputs' paths and
-    hashes added to prov."""
+    (<case>.curve.csv, every step) when the case has one, the breaks (<case>.breaks.csv) when the peer records
+    them, and .provenance.json, with the outputs' paths and hashes added to prov."""
     d = os.path.join(out_root, peer)
     os.makedirs(d, exist_ok=True)
     files = {}
     tables = [("contacts", schema.CONTACT_COLS, crow, True), ("particles", schema.PARTICLE_COLS, prow, True)]
     if curve is not None:
         tables.append(("curve", CURVE_COLS, curve, False))
+    if breaks is not None:
+        tables.append(("breaks", BREAK_COLS, breaks, False))
     for kind, hdr, rows, sub in tables:
         p = os.path.join(d, "%s.%s.csv" % (case.name, kind))
         schema.write_csv(p, hdr, schema.subsample(rows, case.nsteps, case.every) if sub else rows)

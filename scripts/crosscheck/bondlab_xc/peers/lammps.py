@@ -326,7 +326,10 @@ def lammps_input(case):
         for (i, j) in case.bonds:
             a("create_bonds single/bond 1 %d %d special no\n" % (i + 1, j + 1))
         a("special_bonds lj 0 1 1 coul 1 1 1\n")
-        a("bond_style bpm/rotational smooth no normalize %s\n" % ("yes" if p["normalize"] else "no"))
+        # a specimen stores each break (step, tags) in fix store/local, dumped at every step (dump.breaks)
+        a("bond_style bpm/rotational smooth no normalize %s%s\n" % ("yes" if p["normalize"] else "no",
+                                                                    " store/local brk 1 time id1 id2"
+                                                                    if case.selective else ""))
         a("bond_coeff 1 %s\n" % " ".join(g17(p[k]) for k in ("kr", "ks", "kt", "kb", "fcr", "fcs", "tct", "tcb",
                                                                "gamma_n", "gamma_s", "gamma_r", "gamma_t")))
         a("fix 1 all nve/bpm/sphere\ntimestep %s\n" % g17(case.dt))
@@ -343,6 +346,7 @@ def lammps_input(case):
             a("dump d1 all custom 1 dump.after id x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz c_nb "
               "c_q[1] c_q[2] c_q[3] c_q[4]\n"
               "dump_modify d1 format float %.17g sort id every v_after\n")
+            a("dump db all local 1 dump.breaks f_brk[1] f_brk[2] f_brk[3]\n")
             if case.curve is not None:
                 a("group curve id %s\n" % " ".join(str(i + 1) for i in case.curve))
                 a("dump dc curve custom 1 dump.curve id fx fy fz\ndump_modify dc format float %.17g sort id\n")
@@ -404,6 +408,15 @@ def lammps_run(case, workdir, cmd, env):
             fail(case, "lammps", "[output] particles, pairs and curve are generated for bpm/rotational only")
         for k, v in dump.rows(os.path.join(workdir, "dump.after")).items():
             atoms.setdefault(k, v)
+        # every break: (step, id_a, id_b), ids from 0, a < b, sorted (fix store/local's time id1 id2)
+        breaks = []
+        for k, rows in dump.rows(os.path.join(workdir, "dump.breaks")).items():
+            for r in rows:
+                if int(r[0]) != k:
+                    fail(case, "lammps", "dump.breaks: a break stored at step %d is dumped at step %d" % (r[0], k))
+                a, b = int(r[1]) - 1, int(r[2]) - 1
+                breaks.append([k, min(a, b), max(a, b)])
+        out["breaks"] = sorted(breaks)
         if case.curve is not None:
             grip = dump.rows(os.path.join(workdir, "dump.curve"))
             intact = {}
