@@ -116,6 +116,12 @@ fn assert_specimen_curve_agrees(case_name: &str, peer: &str, to_first_break: f64
         c.peak_theirs,
         c.peak_rel()
     );
+    if let Some(b) = o.breaks {
+        println!(
+            "{case_name} ({peer}): breaks {} in bondlab, {} in the peer, {} on the same bond and step",
+            b.ours, b.theirs, b.same
+        );
+    }
     o.verdict().unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(
         o.curve.len() as u64,
@@ -137,7 +143,21 @@ fn yade_jcfpm_specimen_in_uniaxial_compression_matches_yade_through_its_first_br
     assert_specimen_curve_agrees("yade_jcfpm_specimen_uniaxial", "yade", 1e-6, 1e-6);
 }
 
+/// Bit for bit: every recorded particle and the curve at every step of the
+/// whole run, every break on the same bond at the same step.
 #[test]
-fn lammps_bpm_specimen_in_uniaxial_compression_matches_lammps_through_its_first_break_and_peak() {
-    assert_specimen_curve_agrees("lammps_bpm_specimen_uniaxial", "lammps", 1e-6, 1e-6);
+fn lammps_bpm_specimen_in_uniaxial_compression_matches_lammps_bit_for_bit_break_for_break() {
+    let name = "lammps_bpm_specimen_uniaxial";
+    assert_specimen_curve_agrees(name, "lammps", 0.0, 0.0);
+    let case = Case::find(&root(), name).unwrap();
+    let o = replay(&case, "lammps", &root().join("reference")).unwrap();
+    assert_eq!(o.compared_until, case_steps(&o), "judged over the whole run");
+    assert!(o.max_rel() == 0.0, "{}", o.summary());
+    let b = o.breaks.expect("the reference records LAMMPS's breaks");
+    assert!(b.theirs > 100 && b.same == b.theirs && b.ours == b.theirs, "{b:?}");
+    assert!(o.curve.iter().all(|c| c.ours == c.theirs), "the curve, bit for bit");
+}
+
+fn case_steps(o: &bondlab::crosscheck::Outcome) -> u64 {
+    o.curve.last().map_or(0, |c| c.step)
 }

@@ -160,6 +160,21 @@ pub struct Outcome {
     pub samples: Vec<Sample>,
     /// A specimen's curve at every step (`[output].curve`; else empty).
     pub curve: Vec<CurvePoint>,
+    /// Every break against the peer's, when the reference records them
+    /// (`breaks.csv`); a break not on the same bond and step in both is
+    /// also a mismatch.
+    pub breaks: Option<BreakAgreement>,
+}
+
+/// bondlab's breaks against the peer's, over the whole run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BreakAgreement {
+    /// Breaks in bondlab.
+    pub ours: usize,
+    /// Breaks in the peer.
+    pub theirs: usize,
+    /// Breaks on the same bond at the same step in both.
+    pub same: usize,
 }
 
 impl Outcome {
@@ -534,6 +549,7 @@ pub fn replay_scene(case: &Case, peer: &str, reference_dir: &Path, replay: Repla
         .get("velocity")
         .map_or(0.0, |f| f.scale(last))
         .max(families.get("spin").map_or(0.0, |f| f.scale(last)) * radius);
+    let breaks = compare_breaks(&stem.with_extension("breaks.csv"), &sim, &mut mismatches)?;
     let mut errors = Vec::new();
     // The first step at which something exceeds the tolerance.
     let mut first_bad: Option<u64> = mismatches.first().map(|m| m.0);
@@ -597,7 +613,56 @@ pub fn replay_scene(case: &Case, peer: &str, reference_dir: &Path, replay: Repla
         step_errors: step_errors.into_iter().collect(),
         samples,
         curve,
+        breaks,
     })
+}
+
+/// Every break of the run, bondlab's against the peer's (`breaks.csv`,
+/// `step,id_a,id_b`, when the peer records them): each break that is not
+/// on the same bond at the same step in both is a mismatch (in step order).
+/// None without the file.
+fn compare_breaks(
+    path: &Path,
+    sim: &crate::engine::Simulation,
+    mismatches: &mut Vec<(u64, String)>,
+) -> Result<Option<BreakAgreement>, String> {
+    if !path.exists() {
+        return Ok(None);
+    }
+    let t = Table::read(path)?;
+    let (ka, kb) = (t.column("id_a", path)?, t.column("id_b", path)?);
+    let mut theirs = BTreeSet::new();
+    for (&step, rows) in &t.rows {
+        for row in rows {
+            let (a, b): (u32, u32) = (field(row, ka, path)?, field(row, kb, path)?);
+            theirs.insert((step, a.min(b), a.max(b)));
+        }
+    }
+    let ours: BTreeSet<(u64, u32, u32)> = sim
+        .breaks
+        .iter()
+        .map(|e| (e.step, e.a.min(e.b), e.a.max(e.b)))
+        .collect();
+    let mut bad = Vec::new();
+    for &(step, a, b) in ours.difference(&theirs) {
+        bad.push((
+            step,
+            format!("step {step}: bond ({a}, {b}) breaks in bondlab, not in the peer"),
+        ));
+    }
+    for &(step, a, b) in theirs.difference(&ours) {
+        bad.push((
+            step,
+            format!("step {step}: bond ({a}, {b}) breaks in the peer, not in bondlab"),
+        ));
+    }
+    mismatches.extend(bad);
+    mismatches.sort_by_key(|m| m.0);
+    Ok(Some(BreakAgreement {
+        ours: ours.len(),
+        theirs: theirs.len(),
+        same: ours.intersection(&theirs).count(),
+    }))
 }
 
 /// A reference curve (`step,time,fx,fy,fz,bonds_intact`), by step.

@@ -17,7 +17,9 @@ mod validate;
 mod yade;
 
 pub use case::{Case, defaults as case_defaults, resolve as resolve_case_defaults};
-pub use compare::{CurveAgreement, CurvePoint, FamilyError, Outcome, Sample, curve_agreement, replay, replay_scene};
+pub use compare::{
+    BreakAgreement, CurveAgreement, CurvePoint, FamilyError, Outcome, Sample, curve_agreement, replay, replay_scene,
+};
 pub use lammps::BpmFit;
 
 use crate::scene::{
@@ -161,10 +163,12 @@ pub const ASSEMBLY_WINDOWS: &[(&str, &str, u64)] = &[
     // from step 100 to the end through 343 breaks (the first at 534, on the
     // same steps).
     ("yade_jcfpm_specimen_uniaxial", "yade", 1500),
-    // Bit for bit LAMMPS's (every recorded particle and the curve at every
-    // step) to step 1160, through its first three breaks (757 on); then 7.7e-8 at
-    // 1200, 1.5e-6 at 1500, 4e-8 at 2000 (the floor of this window), not growing.
-    ("lammps_bpm_specimen_uniaxial", "lammps", 1100),
+    // Bit for bit LAMMPS's over the whole run (every recorded particle, the
+    // curve at every step, all 392 breaks on the same bond and step), since
+    // the bond loads are summed in LAMMPS's bond-list order
+    // (`bond_sum_order`). Before, from step 1161 on (after the third break
+    // had reordered an atom's bonds): 7.7e-8 at 1200, 1.5e-6 at 1500.
+    ("lammps_bpm_specimen_uniaxial", "lammps", 2000),
 ];
 
 /// The case with a native bondlab law mapped onto the peer's (issue 3,

@@ -359,3 +359,41 @@ impl BondList {
         self.rebuild();
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::BondList;
+
+    #[test]
+    fn bond_list_in_creation_order_until_a_break_moves_the_atoms_last_bond_into_its_slot() {
+        // bonds 0..4: (0,1) (0,2) (0,3) (0,4) (1,2)
+        let mut l = BondList::new(5, &[(0, 1), (0, 2), (0, 3), (0, 4), (1, 2)]);
+        assert_eq!(l.order(), &[0, 1, 2, 3, 4]);
+        l.remove([1]);
+        // atom 0's array [0 1 2 3] -> [0 3 2]; (1,2) stays listed under atom 1
+        assert_eq!(l.order(), &[0, 3, 2, 4]);
+        assert_eq!(l.broken(), &[1]);
+        l.remove([1]);
+        assert_eq!(l.order(), &[0, 3, 2, 4], "a bond breaks once");
+    }
+
+    #[test]
+    fn bond_list_takes_the_breaks_of_one_step_in_its_own_order_not_by_index() {
+        let pairs: Vec<(u32, u32)> = (1..=6).map(|j| (0, j)).collect();
+        let mut l = BondList::new(7, &pairs);
+        l.remove([1]);
+        assert_eq!(l.order(), &[0, 5, 2, 3, 4]);
+        // 5 comes before 2 in the list: [0 5 2 3 4] -> [0 4 2 3] -> [0 4 3]
+        // (by index it would be [0 5 4 3] -> [0 3 4])
+        l.remove([2, 5]);
+        assert_eq!(l.order(), &[0, 4, 3]);
+        assert_eq!(l.broken(), &[1, 5, 2]);
+    }
+
+    #[test]
+    fn bond_list_lists_a_bond_under_its_first_atom_whatever_the_pair_order() {
+        let l = BondList::new(3, &[(2, 1), (0, 2)]);
+        // atom 0: bond 1; atom 1: bond 0 (to 2)
+        assert_eq!(l.order(), &[1, 0]);
+    }
+}
