@@ -541,21 +541,20 @@ impl Simulation {
             group.compute_walls(&ctx, &self.walls);
         }
         let p = &mut self.particles;
-        groups::scatter_contact_loads(&self.contact_groups, &mut self.cursors, p);
         if let Some(list) = &self.lammps_bonds {
-            // LAMMPS's order: the pairs (here the contacts of broken bonds)
-            // before the bonds, the intact bonds in its bond list's order.
-            for &id in list.broken().iter().chain(list.order()) {
-                let (g, i) = self.bond_slots[id as usize];
-                self.bond_groups[g as usize].load(i as usize).scatter(p);
-            }
-        } else if self.bond_groups.len() == 1 {
-            for load in self.bond_groups[0].loads().iter().flat_map(|c| c.loads()) {
-                load.scatter(p);
-            }
+            // LAMMPS's order (bond_sum_order = "lammps")
+            let (contacts, bonds, slots) = (&self.contact_groups, &self.bond_groups, &self.bond_slots);
+            peers::lammps::scatter_loads(list, contacts, bonds, slots, &mut self.cursors, p);
         } else {
-            for &(g, i) in &self.bond_slots {
-                self.bond_groups[g as usize].load(i as usize).scatter(p);
+            groups::scatter_contact_loads(&self.contact_groups, &mut self.cursors, p);
+            if self.bond_groups.len() == 1 {
+                for load in self.bond_groups[0].loads().iter().flat_map(|c| c.loads()) {
+                    load.scatter(p);
+                }
+            } else {
+                for &(g, i) in &self.bond_slots {
+                    self.bond_groups[g as usize].load(i as usize).scatter(p);
+                }
             }
         }
         self.failures.clear();

@@ -81,6 +81,17 @@ impl PairLoad {
         }
     }
 
+    /// The law's own torques on A and B in place of the lever arms', where
+    /// it gives them.
+    #[inline(always)]
+    fn with_torques(mut self, torques: Option<[Vec3; 2]>) -> Self {
+        if let Some([ta, tb]) = torques {
+            self.torque_a = ta;
+            self.torque_b = tb;
+        }
+        self
+    }
+
     #[inline]
     fn key(&self) -> u64 {
         pair_key(self.a, self.b)
@@ -294,14 +305,14 @@ impl<L: ContactLaw> ContactGroup<L> {
             k.advance = ctx.advance;
             k.bodies = Some(&raw);
         }
-        let r = if YADE && L::KINEMATICS == Kinematics::YadeScGeom {
+        let (r, torques) = if YADE && L::KINEMATICS == Kinematics::YadeScGeom {
             let y = yade_view(&k, p, c.a as usize, c.b as usize, c.normal);
-            law.apply(&k, &y, &mut c.state)
+            (law.apply(&k, &y, &mut c.state), None)
         } else {
-            law.apply(&k, &YadeGeometry::IDENTITY, &mut c.state)
+            law.apply_with_torques(&k, &YadeGeometry::IDENTITY, &mut c.state)
         };
         c.normal = k.normal;
-        (r.force_on_b != Vec3::zeros()).then(|| PairLoad::new(c.a, c.b, &k, &r))
+        (r.force_on_b != Vec3::zeros()).then(|| PairLoad::new(c.a, c.b, &k, &r).with_torques(torques))
     }
 }
 
@@ -804,20 +815,16 @@ impl<B: BondLaw, C: ContactLaw> BondGroup<B, C> {
             let half = (body_a.position - body_b.position) * 0.5;
             km.branch_a = -half;
             km.branch_b = half;
-            load = PairLoad::new(bond.a, bond.b, &km, &r);
             // The peer's own torques, where the law gives them (bpm/rotational:
             // its shear torque is not bit for bit the lever arm's).
-            if let Some([ta, tb]) = torques {
-                load.torque_a = ta;
-                load.torque_b = tb;
-            }
+            load = PairLoad::new(bond.a, bond.b, &km, &r).with_torques(torques);
         }
         bond.contact_excluded = was_intact && !law.overlays_contact();
         if let Some(c) = contact
             && !bond.contact_excluded
         {
-            let rc = c.apply(&k, &YadeGeometry::IDENTITY, &mut bond.contact);
-            let lc = PairLoad::new(bond.a, bond.b, &k, &rc);
+            let (rc, tc) = c.apply_with_torques(&k, &YadeGeometry::IDENTITY, &mut bond.contact);
+            let lc = PairLoad::new(bond.a, bond.b, &k, &rc).with_torques(tc);
             load.force_on_b += lc.force_on_b;
             load.torque_a += lc.torque_a;
             load.torque_b += lc.torque_b;

@@ -144,20 +144,34 @@ fn yade_jcfpm_specimen_in_uniaxial_compression_matches_yade_through_its_first_br
 }
 
 /// Bit for bit: every recorded particle and the curve at every step of the
-/// whole run, every break on the same bond at the same step.
-#[test]
-fn lammps_bpm_specimen_in_uniaxial_compression_matches_lammps_bit_for_bit_break_for_break() {
-    let name = "lammps_bpm_specimen_uniaxial";
+/// whole run, every break on the same bond at the same step (at least
+/// `min_breaks` of them).
+fn assert_bpm_specimen_bit_for_bit(name: &str, min_breaks: usize) {
     assert_specimen_curve_agrees(name, "lammps", 0.0, 0.0);
     let case = Case::find(&root(), name).unwrap();
     let o = replay(&case, "lammps", &root().join("reference")).unwrap();
-    assert_eq!(o.compared_until, case_steps(&o), "judged over the whole run");
+    assert_eq!(
+        Some(o.compared_until),
+        o.curve.last().map(|c| c.step),
+        "judged over the whole run"
+    );
     assert!(o.max_rel() == 0.0, "{}", o.summary());
     let b = o.breaks.expect("the reference records LAMMPS's breaks");
-    assert!(b.theirs > 100 && b.same == b.theirs && b.ours == b.theirs, "{b:?}");
+    assert!(
+        b.theirs >= min_breaks && b.same == b.theirs && b.ours == b.theirs,
+        "{b:?}"
+    );
     assert!(o.curve.iter().all(|c| c.ours == c.theirs), "the curve, bit for bit");
 }
 
-fn case_steps(o: &bondlab::crosscheck::Outcome) -> u64 {
-    o.curve.last().map_or(0, |c| c.step)
+#[test]
+fn lammps_bpm_specimen_in_uniaxial_compression_matches_lammps_bit_for_bit_break_for_break() {
+    assert_bpm_specimen_bit_for_bit("lammps_bpm_specimen_uniaxial", 392);
+}
+
+/// The same with bond damping, smoothing and pair granular contacts between
+/// grains that touch unbonded (after their bond broke, or never bonded).
+#[test]
+fn lammps_bpm_specimen_with_damping_and_contacts_matches_lammps_bit_for_bit_break_for_break() {
+    assert_bpm_specimen_bit_for_bit("lammps_bpm_specimen_contacts", 311);
 }

@@ -54,9 +54,18 @@ LAWS = {
                    ("fcr", 1.0, "N"), ("fcs", 2.0, "N"), ("tct", 0.001, "N m"), ("tcb", 0.001, "N m")],
     },
 }
+# A LAMMPS deck's usual additions: bond damping, smoothing, and a contact force between grains that touch
+# unbonded (after a break, or never bonded): key, value, why (appended to the law's parameters).
+LAMMPS_CONTACTS = [
+    ("gamma_n", 0.5, "N s/m: normal damping (about 0.12 of critical for two mean grains)"),
+    ("gamma_s", 0.5, "N s/m: sliding damping"), ("gamma_r", 5e-6, "N m s: rolling damping"),
+    ("gamma_t", 5e-6, "N m s: twisting damping"), ("smooth", True, "every bond force scaled by 1 - B^4"),
+    ("contact_hooke_stiffness", 1.0e5, "N/m: pair granular hooke between unbonded grains that touch"),
+]
 COMMITTED = {
     "yade_jcfpm_specimen_uniaxial": ("yade_jcfpm", {"steps": 1500}),
     "lammps_bpm_specimen_uniaxial": ("lammps_bpm_rotational", {}),
+    "lammps_bpm_specimen_contacts": ("lammps_bpm_rotational", {"extra_params": LAMMPS_CONTACTS}),
 }
 PEER = {"yade_jcfpm": "yade", "lammps_bpm_rotational": "lammps"}
 
@@ -90,11 +99,11 @@ def touching(radius, position, rel=1e-9):
     return sorted(out)
 
 
-def make(spec_path, law, name, steps=2000, every=100, velocity=0.2, grip=0.1, sample=4, overrides=None):
+def make(spec_path, law, name, steps=2000, every=100, velocity=0.2, grip=0.1, sample=4, overrides=None, extra_params=None):
     radius, position, bonds, vessel, shash = load_specimen(spec_path)
     n = len(radius)
     cfg = LAWS[law]
-    params = [(k, (overrides or {}).get(k, v), why) for k, v, why in cfg["params"]]
+    params = [(k, (overrides or {}).get(k, v), why) for k, v, why in cfg["params"]] + list(extra_params or [])
     z = [x[2] for x in position]
     zlo, zhi = min(z), max(z)
     h = zhi - zlo
@@ -109,7 +118,8 @@ def make(spec_path, law, name, steps=2000, every=100, velocity=0.2, grip=0.1, sa
     rmin, rmax = min(radius), max(radius)
     rel = os.path.relpath(spec_path, ROOT)
     vtxt = json.dumps(vessel, sort_keys=True) if vessel else "?"
-    lawtxt = "\n".join("%s = %s   # %s" % (k, r17(v), why) for k, v, why in params)
+    lawtxt = "\n".join("%s = %s   # %s" % (k, ("true" if v else "false") if isinstance(v, bool) else r17(v), why)
+                       for k, v, why in params)
     p = dict((k, v) for k, v, _ in params)
     if law == "yade_jcfpm":
         what = ("YADE JCFpm (JCFpmMat, Ip2_JCFpmMat_JCFpmMat_JCFpmPhys, Law2_ScGeom_JCFpmPhys_JointedCohesive"
@@ -121,12 +131,22 @@ def make(spec_path, law, name, steps=2000, every=100, velocity=0.2, grip=0.1, sa
                 "NewtonIntegrator damping 0 (set explicitly)."
                 % (p["young"] * (rmin + rmax) / 2, r17(p["poisson"]), p["tensile_strength"] * math.pi * rmin ** 2,
                    p["cohesion"] * math.pi * rmin ** 2))
+    elif extra_params:
+        what = ("LAMMPS bond_style bpm/rotational (smooth yes, normalize no, damping gamma_n %s N s/m, gamma_s %s "
+                "N s/m, gamma_r %s, gamma_t %s N m s), one bond type for every bond whatever its radii: Kr %s N/m, "
+                "Ks %s N/m, Kt %s, Kb %s N m/rad; strengths Fcr %s N, Fcs %s N, Tct %s, Tcb %s N m (B = Fr/Fcr + "
+                "|Fs|/Fcs + |Tb|/Tcb + |Tt|/Tct >= 1 breaks). pair_style granular hooke %s N/m (no damping, no "
+                "tangential force) between grains that touch unbonded: never while bonded (special_bonds lj 0), "
+                "from the step after a break (fix update/special/bonds), and between grains never bonded. "
+                "nve/bpm/sphere (Richardson quaternions); driven atoms have mass 1e23."
+                % tuple(r17(p[k]) for k in ("gamma_n", "gamma_s", "gamma_r", "gamma_t", "kr", "ks", "kt", "kb",
+                                            "fcr", "fcs", "tct", "tcb", "contact_hooke_stiffness")))
     else:
         what = ("LAMMPS bond_style bpm/rotational (smooth no, normalize no, no damping), one bond type for every "
                 "bond whatever its radii: Kr %s N/m, Ks %s N/m, Kt %s, Kb %s N m/rad; strengths Fcr %s N, Fcs %s N, "
                 "Tct %s, Tcb %s N m (B = Fr/Fcr + |Fs|/Fcs + |Tb|/Tcb + |Tt|/Tct >= 1 breaks). pair_style zero: "
-                "grains meet only through their bonds (no contact force, also after a break), which is what the "
-                "harness can compare (the assembly generator refuses contact_hooke_stiffness); the curve "
+                "grains meet only through their bonds (no contact force, also after a break: "
+                "lammps_bpm_specimen_contacts is the same test with contacts, damping and smoothing); the curve "
                 "past the peak is therefore not a rock's. nve/bpm/sphere (Richardson quaternions); driven atoms "
                 "have mass 1e23."
                 % tuple(r17(p[k]) for k in ("kr", "ks", "kt", "kb", "fcr", "fcs", "tct", "tcb")))
@@ -155,7 +175,8 @@ after each (the integration check of the free particles).""" % (
         r17(cfg["dt"]), velocity * steps * cfg["dt"] / h, len(free), what, every, sample, len(recorded))
     header = "\n\n".join(textwrap.fill(" ".join(par.split()), 110) for par in header.split("\n\n"))
     desc = ("%s specimen: %d bonded grains (a bondlab specimen), bottom grip held, top grip driven down at %s m/s: "
-            "uniaxial compression through the first breaks and the peak" % (law, n, r17(velocity)))
+            "uniaxial compression through the first breaks and the peak%s"
+            % (law, n, r17(velocity), "; bond damping, smoothing, contacts after breaks" if extra_params else ""))
     L = [comment(header), "[case]", 'description = "%s"' % desc, 'law = "%s"' % law, 'peers = ["%s"]' % PEER[law],
          "", "[simulation]", "dt = %s" % r17(cfg["dt"])]
     if cfg["local_damping"] is not None:

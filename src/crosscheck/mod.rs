@@ -169,6 +169,14 @@ pub const ASSEMBLY_WINDOWS: &[(&str, &str, u64)] = &[
     // (`bond_sum_order`). Before, from step 1161 on (after the third break
     // had reordered an atom's bonds): 7.7e-8 at 1200, 1.5e-6 at 1500.
     ("lammps_bpm_specimen_uniaxial", "lammps", 2000),
+    // The same with bond damping, smoothing and pair granular hooke contacts
+    // (a never-bonded pair touches from step 565): bit for bit over the
+    // whole run, all 311 breaks on the same bond and step, since the contact
+    // torques are LAMMPS's own and the broken bonds' contacts are summed
+    // among the others in pair order (LAMMPS's half neighbour list in one
+    // bin). With lever-arm contact torques: 1.1e-14 at 600, 2.5e-7 at 700;
+    // with the broken bonds' contacts after the others: 4.3e-9 at 1800.
+    ("lammps_bpm_specimen_contacts", "lammps", 2000),
 ];
 
 /// The case with a native bondlab law mapped onto the peer's (issue 3,

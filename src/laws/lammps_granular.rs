@@ -17,8 +17,10 @@
 //! of A relative to B. The law reads the raw body states
 //! ([`PairKinematics::bodies`]) and computes in LAMMPS's order, so that it
 //! reproduces LAMMPS to the last bit or nearly; it returns the force on B
-//! and the rolling and twisting torques on B. The engine applies the force
-//! at bondlab's contact point, whose lever arms are LAMMPS's R - delta/2.
+//! and the rolling and twisting torques on B, and LAMMPS's own torques on
+//! both atoms (`torquesi`, `torquesj`: the tangential force's with the arms
+//! R - delta/2, plus rolling and twisting), which the engine applies in
+//! place of the lever arms of the force at bondlab's contact point.
 //!
 //! `kin.advance` is LAMMPS's `history_update`: false at set-up, where the
 //! increments are not added and the history is not rotated, but the
@@ -262,6 +264,8 @@ fn rotate_rescale(v: Vec3, n: Vec3) -> Vec3 {
 struct Forces {
     force_on_i: Vec3,
     moment_on_j: Vec3,
+    /// LAMMPS's torques on i and j (`torquesi`, `torquesj`).
+    torques: [Vec3; 2],
 }
 
 impl LammpsGranular {
@@ -406,6 +410,16 @@ impl LammpsGranular {
             }
         };
         let forces = scale(fntot, nx) + fs;
+        // torquesi = -(n x fs) (Ri - delta/2), torquesj the same with Rj: no
+        // torque from the normal force at all, where a lever arm crossed with
+        // the whole force leaves round-off
+        let c = cross(nx, fs);
+        let t = Vec3::new(-c[0], -c[1], -c[2]);
+        let (di, dj) = (radi - 0.5 * delta, radj - 0.5 * delta);
+        let mut torques = [
+            Vec3::new(t[0] * di, t[1] * di, t[2] * di),
+            Vec3::new(t[0] * dj, t[1] * dj, t[2] * dj),
+        ];
         let mut moment_on_j = Vec3::zeros();
         let relrot = wi - wj;
         if let Some(roll) = self.rolling {
@@ -448,6 +462,8 @@ impl LammpsGranular {
             let c = cross(nx, fr);
             let torroll = Vec3::new(c[0] * reff, c[1] * reff, c[2] * reff);
             moment_on_j -= torroll;
+            torques[0] += torroll;
+            torques[1] -= torroll;
         }
         let core = match self.twisting {
             Twisting::None => None,
@@ -476,21 +492,42 @@ impl LammpsGranular {
                 h.twisting = (mtcrit * sign - damp * magtwist) / k;
                 mt = -mtcrit * sign;
             }
-            moment_on_j -= scale(mt, nx);
+            let tortwist = scale(mt, nx);
+            moment_on_j -= tortwist;
+            torques[0] += tortwist;
+            torques[1] -= tortwist;
         }
         Some(Forces {
             force_on_i: forces,
             moment_on_j,
+            torques,
         })
     }
 
     fn force(&self, kin: &PairKinematics, state: &mut LammpsGranularState) -> Response {
+        self.force_and_torques(kin, state).0
+    }
+
+    /// The force and pure moment on B, and LAMMPS's own torques on A and B
+    /// (`torquesi`, `torquesj`; none when apart). The engine applies these
+    /// rather than the lever arms of the force at the contact point: equal
+    /// in exact arithmetic, but LAMMPS's have no part from the normal force,
+    /// which a lever arm along bondlab's normal crossed with a force along
+    /// LAMMPS's leaves as round-off (an ulp of the normal's direction).
+    pub fn force_and_torques(
+        &self,
+        kin: &PairKinematics,
+        state: &mut LammpsGranularState,
+    ) -> (Response, Option<[Vec3; 2]>) {
         let Some(bodies) = kin.bodies else {
             panic!("lammps_granular needs the bodies' states (Kinematics::RawBodies)");
         };
         match self.compute(kin, bodies, state) {
-            None => Response::default(),
-            Some(f) => super::liggghts_gran::response(kin, -f.force_on_i, f.moment_on_j),
+            None => (Response::default(), None),
+            Some(f) => (
+                super::liggghts_gran::response(kin, -f.force_on_i, f.moment_on_j),
+                Some(f.torques),
+            ),
         }
     }
 }
@@ -509,6 +546,16 @@ impl ContactLaw for LammpsGranular {
     #[inline(never)]
     fn apply(&self, kin: &PairKinematics, _yade: &YadeGeometry, state: &mut LammpsGranularState) -> Response {
         self.force(kin, state)
+    }
+
+    #[inline(never)]
+    fn apply_with_torques(
+        &self,
+        kin: &PairKinematics,
+        _yade: &YadeGeometry,
+        state: &mut LammpsGranularState,
+    ) -> (Response, Option<[Vec3; 2]>) {
+        self.force_and_torques(kin, state)
     }
 
     /// The force at the velocities in `kin`, the history untouched. The

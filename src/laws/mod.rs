@@ -90,6 +90,18 @@ pub trait ContactLaw: Clone + std::fmt::Debug + PartialEq + Send + Sync + 'stati
     /// `kin.advance` false) and returns the force and moment on B. `yade` is
     /// ScGeom's view for [`Kinematics::YadeScGeom`] laws, else the identity.
     fn apply(&self, kin: &PairKinematics, yade: &YadeGeometry, state: &mut Self::State) -> Response;
+    /// [`ContactLaw::apply`], with the torques on A and B when the law
+    /// computes them itself rather than from the lever arms (a
+    /// [`Kinematics::RawBodies`] law, for sphere-sphere pairs).
+    #[inline(always)]
+    fn apply_with_torques(
+        &self,
+        kin: &PairKinematics,
+        yade: &YadeGeometry,
+        state: &mut Self::State,
+    ) -> (Response, Option<[Vec3; 2]>) {
+        (self.apply(kin, yade, state), None)
+    }
     /// The force and moment the pair carries now, without advancing anything.
     fn report(&self, kin: &PairKinematics, state: &Self::State) -> Response;
     /// (normal, shear) stiffness at the pair's current overlap, N/m, for the

@@ -283,6 +283,8 @@ pub struct BondList {
     rank: Vec<u32>,
     /// Broken bonds, in the order they broke.
     broken: Vec<u32>,
+    /// Broken bonds, by index (bondlab's list is in pair order).
+    broken_sorted: Vec<u32>,
     /// Scratch: the bonds that break in one computation.
     breaking: Vec<u32>,
 }
@@ -303,6 +305,7 @@ impl BondList {
             order: Vec::with_capacity(pairs.len()),
             rank: vec![u32::MAX; pairs.len()],
             broken: Vec::with_capacity(pairs.len()),
+            broken_sorted: Vec::with_capacity(pairs.len()),
             breaking: Vec::with_capacity(pairs.len()),
         };
         list.rebuild();
@@ -317,6 +320,11 @@ impl BondList {
     /// The broken bonds, in the order they broke.
     pub fn broken(&self) -> &[u32] {
         &self.broken
+    }
+
+    /// The broken bonds, by index in bondlab's list (pair order).
+    pub fn broken_in_pair_order(&self) -> &[u32] {
+        &self.broken_sorted
     }
 
     /// `NTopoBondAll::build`.
@@ -355,8 +363,57 @@ impl BondList {
             }
             self.rank[id as usize] = u32::MAX;
             self.broken.push(id);
+            let at = self.broken_sorted.partition_point(|&x| x < id);
+            self.broken_sorted.insert(at, id);
         }
         self.rebuild();
+    }
+}
+
+/// Adds the pair and bond loads to the particles in LAMMPS's order: the
+/// pair forces first, in the order of its half neighbour list, which for a
+/// specimen in one neighbour bin (every cross-check case: the generated
+/// inputs' skin of 0.5 spans it) is pair order, the contacts of broken
+/// bonds among them; then the intact bonds in its bond list's order. With
+/// unbonded contacts of more than one law, the broken bonds' contacts come
+/// after them (not LAMMPS's order; no case has two).
+pub fn scatter_loads(
+    list: &BondList,
+    contact_groups: &[Box<dyn crate::groups::ContactGroupDyn>],
+    bond_groups: &[Box<dyn crate::groups::BondGroupDyn>],
+    bond_slots: &[(u32, u32)],
+    cursors: &mut Vec<(usize, usize)>,
+    p: &mut Particles,
+) {
+    let bond = |id: u32| {
+        let (g, i) = bond_slots[id as usize];
+        bond_groups[g as usize].load(i as usize)
+    };
+    let mut with_loads = contact_groups
+        .iter()
+        .filter(|g| g.loads().iter().any(|c| !c.is_empty()));
+    let (first, more) = (with_loads.next(), with_loads.next().is_some());
+    let broken = list.broken_in_pair_order();
+    if more || first.is_none() {
+        crate::groups::scatter_contact_loads(contact_groups, cursors, p);
+        for &id in broken {
+            bond(id).scatter(p);
+        }
+    } else {
+        // a merge by pair of the contacts (in pair order) and the broken bonds (bond index order is pair order)
+        let mut broken = broken.iter().map(|&id| bond(id)).peekable();
+        for load in first.into_iter().flat_map(|g| g.loads().iter().flatten()) {
+            while let Some(b) = broken.next_if(|b| (b.a, b.b) < (load.a, load.b)) {
+                b.scatter(p);
+            }
+            load.scatter(p);
+        }
+        for b in broken {
+            b.scatter(p);
+        }
+    }
+    for &id in list.order() {
+        bond(id).scatter(p);
     }
 }
 

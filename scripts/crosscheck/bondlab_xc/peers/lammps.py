@@ -237,7 +237,8 @@ def lammps_check(case):
                        "tangential_damping = 0)")
         if p["rolling"] != "none" or p["twisting"] != "none":
             why.append("rolling/twisting (their torques are not reported per pair)")
-    else:
+    elif case.output_pairs != "none":
+        # what the peeling of per-bond rows off the per-atom forces needs; a specimen (pairs = "none") peels nothing
         if any(p[k] for k in ("gamma_n", "gamma_s", "gamma_r", "gamma_t")):
             why.append("bpm damping (the peeled torques assume the elastic terms only)")
         if p["contact_hooke_stiffness"] is not None:
@@ -245,8 +246,7 @@ def lammps_check(case):
                        "may act)")
         if p["smooth"]:
             why.append("smooth")
-        if case.output_pairs != "none" and _peel_order(case.bonds) is None:
-            # pairs = "none" (a specimen): no per-bond rows, so nothing to peel; any bond graph, breaks allowed
+        if _peel_order(case.bonds) is None:
             why.append("the bonds contain a cycle (only a forest of bonds can be peeled off per-atom forces; "
                        "[output] pairs = \"none\" records none)")
     if why:
@@ -319,7 +319,12 @@ def lammps_input(case):
         a("set atom %d mass %s\n" % (i + 1, g17(mass)))
     a("neighbor 0.5 bin\nneigh_modify every 1 delay 0 check no\n")
     if bpm:
-        a("pair_style zero %s\npair_coeff * *\n" % g17(4 * R))
+        if p["contact_hooke_stiffness"] is None:
+            a("pair_style zero %s\npair_coeff * *\n" % g17(4 * R))
+        else:
+            # a contact between unbonded grains and once a bond broke (special_bonds lj 0: none while bonded)
+            a("pair_style granular\npair_coeff * * hooke %s 0.0 tangential linear_nohistory 0.0 0.0 damping velocity\n"
+              % g17(p["contact_hooke_stiffness"]))
         a("bond_style zero\nbond_coeff 1\n")
         # the special list once, by the special_bonds line below, not after each bond (a specimen of 5,000
         # bonds spent minutes rebuilding it)
@@ -327,7 +332,8 @@ def lammps_input(case):
             a("create_bonds single/bond 1 %d %d special no\n" % (i + 1, j + 1))
         a("special_bonds lj 0 1 1 coul 1 1 1\n")
         # a specimen stores each break (step, tags) in fix store/local, dumped at every step (dump.breaks)
-        a("bond_style bpm/rotational smooth no normalize %s%s\n" % ("yes" if p["normalize"] else "no",
+        a("bond_style bpm/rotational smooth %s normalize %s%s\n" % ("yes" if p["smooth"] else "no",
+                                                                    "yes" if p["normalize"] else "no",
                                                                     " store/local brk 1 time id1 id2"
                                                                     if case.selective else ""))
         a("bond_coeff 1 %s\n" % " ".join(g17(p[k]) for k in ("kr", "ks", "kt", "kb", "fcr", "fcs", "tct", "tcb",
