@@ -206,3 +206,32 @@ fn parallel_bond_matches_lammps_bpm_rotational_for_small_bending() {
         );
     }
 }
+
+/// With LAMMPS's own contact torques (`-(n x fs)(R - delta/2)` plus rolling
+/// and twisting, no part from the normal force) every two-particle granular
+/// case is LAMMPS's to the bit in every per-atom column: force, torque,
+/// position, velocity and spin (the pair columns are derived by the
+/// converter, in its own arithmetic). With the lever arms of the force at
+/// the contact point the torques were 3.8e-15 to 9.4e-14 off.
+#[test]
+fn granular_two_particle_cases_match_lammps_bit_for_bit_in_every_per_atom_column() {
+    let mut checked = 0;
+    for case in Case::all(&root()).unwrap() {
+        if case.law != "lammps_granular" || case.particle_count() != 2 || !case.peers.iter().any(|p| p == "lammps") {
+            continue;
+        }
+        let o = replay(&case, "lammps", &root().join("reference")).unwrap_or_else(|e| panic!("{e}"));
+        for f in o.families.iter().filter(|f| !f.family.starts_with("pair")) {
+            assert!(
+                f.max_rel == 0.0,
+                "{}: {} off by {:e} at step {}",
+                case.name,
+                f.family,
+                f.max_rel,
+                f.at_step
+            );
+        }
+        checked += 1;
+    }
+    assert!(checked >= 10, "{checked} cases");
+}
