@@ -312,6 +312,11 @@ fn unknown_keys_are_refused_by_name_at_every_level() {
         &good_with("law = \"ding_zhang\"", "law = \"ding_zang\""),
         &["unknown variant `ding_zang`", "ding_zhang"],
     );
+    // So is an unknown bond-sum order, with the names it may take.
+    assert_refused(
+        &good_with("steps = 20", "steps = 20\nbond_sum_order = \"lampps\""),
+        &["unknown variant `lampps`", "list", "lammps"],
+    );
 }
 
 #[test]
