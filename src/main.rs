@@ -438,8 +438,15 @@ fn crosscheck(
             }
             match crosscheck::replay(case, peer, reference) {
                 Ok(o) => {
+                    let breaks = o.breaks.map_or(String::new(), |b| {
+                        format!(
+                            ", breaks {} of {} on the same bond and step",
+                            b.same,
+                            b.theirs.max(b.ours)
+                        )
+                    });
                     say!(
-                        "{:<44} {:<9} {} steps, max rel {:.2e} (tolerance {:.0e}){}",
+                        "{:<44} {:<9} {} steps, max rel {:.2e} (tolerance {:.0e}){breaks}{}",
                         o.case,
                         o.peer,
                         o.steps_compared,
