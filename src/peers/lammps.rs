@@ -249,3 +249,208 @@ fn drift_richardson(particles: &mut Particles, dt: f64) -> Option<usize> {
         bad
     })
 }
+
+/// The order in which the bonds' loads are added to the particles.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BondSumOrder {
+    /// bondlab's bond list (sorted by pair), whatever broke.
+    #[default]
+    List,
+    /// LAMMPS's bond list ([`BondList`]): the same as [`BondSumOrder::List`]
+    /// for a list created in sorted order, until a bond breaks.
+    Lammps,
+}
+
+/// LAMMPS's bond list with `newton_bond` off (`NTopoBondAll::build`): for
+/// each atom i in order, the bonds of its bond array (`bond_atom[i]`, in
+/// creation order) whose other atom comes after i. A break removes the bond
+/// from both atoms' arrays as `BondBPM::process_broken` does, the array's
+/// last bond taking its slot (`Vec::swap_remove`), so from the next rebuild
+/// on an atom's bonds are no longer in pair order and its bond forces are
+/// summed in another order. The list is rebuilt after every computation
+/// with breaks, as LAMMPS rebuilds it at every step under the generated
+/// inputs' `neigh_modify every 1 delay 0 check no`. Everything is allocated
+/// when it is made; a break only moves entries.
+#[derive(Clone, Debug)]
+pub struct BondList {
+    /// (a, b) of each bond, by its index in bondlab's list.
+    pairs: Vec<(u32, u32)>,
+    /// Each atom's bond array: bond indices, in LAMMPS's slot order.
+    slots: Vec<Vec<u32>>,
+    /// The intact bonds in bond-list order.
+    order: Vec<u32>,
+    /// Each bond's position in `order` (`u32::MAX` once broken).
+    rank: Vec<u32>,
+    /// Broken bonds, in the order they broke.
+    broken: Vec<u32>,
+    /// Broken bonds, by index (bondlab's list is in pair order).
+    broken_sorted: Vec<u32>,
+    /// Scratch: the bonds that break in one computation.
+    breaking: Vec<u32>,
+}
+
+impl BondList {
+    /// The list of `particles` atoms whose bonds were created in the order
+    /// of `pairs` (`create_bonds single/bond a b` for each, which appends
+    /// the bond to both atoms' arrays).
+    pub fn new(particles: usize, pairs: &[(u32, u32)]) -> Self {
+        let mut slots = vec![Vec::new(); particles];
+        for (id, &(a, b)) in pairs.iter().enumerate() {
+            slots[a as usize].push(id as u32);
+            slots[b as usize].push(id as u32);
+        }
+        let mut list = BondList {
+            pairs: pairs.to_vec(),
+            slots,
+            order: Vec::with_capacity(pairs.len()),
+            rank: vec![u32::MAX; pairs.len()],
+            broken: Vec::with_capacity(pairs.len()),
+            broken_sorted: Vec::with_capacity(pairs.len()),
+            breaking: Vec::with_capacity(pairs.len()),
+        };
+        list.rebuild();
+        list
+    }
+
+    /// The intact bonds, in LAMMPS's bond-list order.
+    pub fn order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// The broken bonds, in the order they broke.
+    pub fn broken(&self) -> &[u32] {
+        &self.broken
+    }
+
+    /// The broken bonds, by index in bondlab's list (pair order).
+    pub fn broken_in_pair_order(&self) -> &[u32] {
+        &self.broken_sorted
+    }
+
+    /// `NTopoBondAll::build`.
+    fn rebuild(&mut self) {
+        self.order.clear();
+        for (i, slots) in self.slots.iter().enumerate() {
+            for &id in slots {
+                let (a, b) = self.pairs[id as usize];
+                let other = if a as usize == i { b } else { a };
+                if (i as u32) < other {
+                    self.rank[id as usize] = self.order.len() as u32;
+                    self.order.push(id);
+                }
+            }
+        }
+    }
+
+    /// Removes the bonds `ids` that broke in one computation, in the order
+    /// LAMMPS meets them (its bond-list order), then rebuilds the list.
+    pub fn remove(&mut self, ids: impl IntoIterator<Item = u32>) {
+        self.breaking.clear();
+        self.breaking
+            .extend(ids.into_iter().filter(|&id| self.rank[id as usize] != u32::MAX));
+        if self.breaking.is_empty() {
+            return;
+        }
+        let rank = &self.rank;
+        self.breaking.sort_unstable_by_key(|&id| rank[id as usize]);
+        for &id in &self.breaking {
+            let (a, b) = self.pairs[id as usize];
+            for atom in [a, b] {
+                let s = &mut self.slots[atom as usize];
+                if let Some(m) = s.iter().position(|&x| x == id) {
+                    s.swap_remove(m);
+                }
+            }
+            self.rank[id as usize] = u32::MAX;
+            self.broken.push(id);
+            let at = self.broken_sorted.partition_point(|&x| x < id);
+            self.broken_sorted.insert(at, id);
+        }
+        self.rebuild();
+    }
+}
+
+/// Adds the pair and bond loads to the particles in LAMMPS's order: the
+/// pair forces first, in the order of its half neighbour list, which for a
+/// specimen in one neighbour bin (every cross-check case: the generated
+/// inputs' skin of 0.5 spans it) is pair order, the contacts of broken
+/// bonds among them; then the intact bonds in its bond list's order. With
+/// unbonded contacts of more than one law, the broken bonds' contacts come
+/// after them (not LAMMPS's order; no case has two).
+pub fn scatter_loads(
+    list: &BondList,
+    contact_groups: &[Box<dyn crate::groups::ContactGroupDyn>],
+    bond_groups: &[Box<dyn crate::groups::BondGroupDyn>],
+    bond_slots: &[(u32, u32)],
+    cursors: &mut Vec<(usize, usize)>,
+    p: &mut Particles,
+) {
+    let bond = |id: u32| {
+        let (g, i) = bond_slots[id as usize];
+        bond_groups[g as usize].load(i as usize)
+    };
+    let mut with_loads = contact_groups
+        .iter()
+        .filter(|g| g.loads().iter().any(|c| !c.is_empty()));
+    let (first, more) = (with_loads.next(), with_loads.next().is_some());
+    let broken = list.broken_in_pair_order();
+    if more || first.is_none() {
+        crate::groups::scatter_contact_loads(contact_groups, cursors, p);
+        for &id in broken {
+            bond(id).scatter(p);
+        }
+    } else {
+        // a merge by pair of the contacts (in pair order) and the broken bonds (bond index order is pair order)
+        let mut broken = broken.iter().map(|&id| bond(id)).peekable();
+        for load in first.into_iter().flat_map(|g| g.loads().iter().flatten()) {
+            while let Some(b) = broken.next_if(|b| (b.a, b.b) < (load.a, load.b)) {
+                b.scatter(p);
+            }
+            load.scatter(p);
+        }
+        for b in broken {
+            b.scatter(p);
+        }
+    }
+    for &id in list.order() {
+        bond(id).scatter(p);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::BondList;
+
+    #[test]
+    fn bond_list_in_creation_order_until_a_break_moves_the_atoms_last_bond_into_its_slot() {
+        // bonds 0..4: (0,1) (0,2) (0,3) (0,4) (1,2)
+        let mut l = BondList::new(5, &[(0, 1), (0, 2), (0, 3), (0, 4), (1, 2)]);
+        assert_eq!(l.order(), &[0, 1, 2, 3, 4]);
+        l.remove([1]);
+        // atom 0's array [0 1 2 3] -> [0 3 2]; (1,2) stays listed under atom 1
+        assert_eq!(l.order(), &[0, 3, 2, 4]);
+        assert_eq!(l.broken(), &[1]);
+        l.remove([1]);
+        assert_eq!(l.order(), &[0, 3, 2, 4], "a bond breaks once");
+    }
+
+    #[test]
+    fn bond_list_takes_the_breaks_of_one_step_in_its_own_order_not_by_index() {
+        let pairs: Vec<(u32, u32)> = (1..=6).map(|j| (0, j)).collect();
+        let mut l = BondList::new(7, &pairs);
+        l.remove([1]);
+        assert_eq!(l.order(), &[0, 5, 2, 3, 4]);
+        // 5 comes before 2 in the list: [0 5 2 3 4] -> [0 4 2 3] -> [0 4 3]
+        // (by index it would be [0 5 4 3] -> [0 3 4])
+        l.remove([2, 5]);
+        assert_eq!(l.order(), &[0, 4, 3]);
+        assert_eq!(l.broken(), &[1, 5, 2]);
+    }
+
+    #[test]
+    fn bond_list_lists_a_bond_under_its_first_atom_whatever_the_pair_order() {
+        let l = BondList::new(3, &[(2, 1), (0, 2)]);
+        // atom 0: bond 1; atom 1: bond 0 (to 2)
+        assert_eq!(l.order(), &[1, 0]);
+    }
+}

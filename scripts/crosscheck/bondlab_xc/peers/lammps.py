@@ -237,7 +237,8 @@ def lammps_check(case):
                        "tangential_damping = 0)")
         if p["rolling"] != "none" or p["twisting"] != "none":
             why.append("rolling/twisting (their torques are not reported per pair)")
-    else:
+    elif case.output_pairs != "none":
+        # what the peeling of per-bond rows off the per-atom forces needs; a specimen (pairs = "none") peels nothing
         if any(p[k] for k in ("gamma_n", "gamma_s", "gamma_r", "gamma_t")):
             why.append("bpm damping (the peeled torques assume the elastic terms only)")
         if p["contact_hooke_stiffness"] is not None:
@@ -245,8 +246,7 @@ def lammps_check(case):
                        "may act)")
         if p["smooth"]:
             why.append("smooth")
-        if case.output_pairs != "none" and _peel_order(case.bonds) is None:
-            # pairs = "none" (a specimen): no per-bond rows, so nothing to peel; any bond graph, breaks allowed
+        if _peel_order(case.bonds) is None:
             why.append("the bonds contain a cycle (only a forest of bonds can be peeled off per-atom forces; "
                        "[output] pairs = \"none\" records none)")
     if why:
@@ -319,14 +319,23 @@ def lammps_input(case):
         a("set atom %d mass %s\n" % (i + 1, g17(mass)))
     a("neighbor 0.5 bin\nneigh_modify every 1 delay 0 check no\n")
     if bpm:
-        a("pair_style zero %s\npair_coeff * *\n" % g17(4 * R))
+        if p["contact_hooke_stiffness"] is None:
+            a("pair_style zero %s\npair_coeff * *\n" % g17(4 * R))
+        else:
+            # a contact between unbonded grains and once a bond broke (special_bonds lj 0: none while bonded)
+            a("pair_style granular\npair_coeff * * hooke %s 0.0 tangential linear_nohistory 0.0 0.0 damping velocity\n"
+              % g17(p["contact_hooke_stiffness"]))
         a("bond_style zero\nbond_coeff 1\n")
         # the special list once, by the special_bonds line below, not after each bond (a specimen of 5,000
         # bonds spent minutes rebuilding it)
         for (i, j) in case.bonds:
             a("create_bonds single/bond 1 %d %d special no\n" % (i + 1, j + 1))
         a("special_bonds lj 0 1 1 coul 1 1 1\n")
-        a("bond_style bpm/rotational smooth no normalize %s\n" % ("yes" if p["normalize"] else "no"))
+        # a specimen stores each break (step, tags) in fix store/local, dumped at every step (dump.breaks)
+        a("bond_style bpm/rotational smooth %s normalize %s%s\n" % ("yes" if p["smooth"] else "no",
+                                                                    "yes" if p["normalize"] else "no",
+                                                                    " store/local brk 1 time id1 id2"
+                                                                    if case.selective else ""))
         a("bond_coeff 1 %s\n" % " ".join(g17(p[k]) for k in ("kr", "ks", "kt", "kb", "fcr", "fcs", "tct", "tcb",
                                                                "gamma_n", "gamma_s", "gamma_r", "gamma_t")))
         a("fix 1 all nve/bpm/sphere\ntimestep %s\n" % g17(case.dt))
@@ -343,6 +352,7 @@ def lammps_input(case):
             a("dump d1 all custom 1 dump.after id x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz c_nb "
               "c_q[1] c_q[2] c_q[3] c_q[4]\n"
               "dump_modify d1 format float %.17g sort id every v_after\n")
+            a("dump db all local 1 dump.breaks f_brk[1] f_brk[2] f_brk[3]\n")
             if case.curve is not None:
                 a("group curve id %s\n" % " ".join(str(i + 1) for i in case.curve))
                 a("dump dc curve custom 1 dump.curve id fx fy fz\ndump_modify dc format float %.17g sort id\n")
@@ -404,6 +414,15 @@ def lammps_run(case, workdir, cmd, env):
             fail(case, "lammps", "[output] particles, pairs and curve are generated for bpm/rotational only")
         for k, v in dump.rows(os.path.join(workdir, "dump.after")).items():
             atoms.setdefault(k, v)
+        # every break: (step, id_a, id_b), ids from 0, a < b, sorted (fix store/local's time id1 id2)
+        breaks = []
+        for k, rows in dump.rows(os.path.join(workdir, "dump.breaks")).items():
+            for r in rows:
+                if int(r[0]) != k:
+                    fail(case, "lammps", "dump.breaks: a break stored at step %d is dumped at step %d" % (r[0], k))
+                a, b = int(r[1]) - 1, int(r[2]) - 1
+                breaks.append([k, min(a, b), max(a, b)])
+        out["breaks"] = sorted(breaks)
         if case.curve is not None:
             grip = dump.rows(os.path.join(workdir, "dump.curve"))
             intact = {}
