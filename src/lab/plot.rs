@@ -766,7 +766,10 @@ pub fn series_png(path: &Path, plot: &SeriesPlot) -> io::Result<()> {
 
 fn draw_series(root: &DrawingArea<BitMapBackend, Shift>, plot: &SeriesPlot) -> DrawResult {
     let root = root.margin(p(6), 0, 0, 0).titled(plot.title, font(22))?;
-    let (chart_area, legend_area) = root.split_horizontally(root.dim_in_pixel().0 as i32 - q(215));
+    // The legend as wide as its longest label (about 9 pixels a character).
+    let longest = plot.series.iter().map(|(l, _)| l.chars().count()).max().unwrap_or(0) as i32;
+    let legend_width = (60 + 9 * longest).clamp(215, 480);
+    let (chart_area, legend_area) = root.split_horizontally(root.dim_in_pixel().0 as i32 - q(legend_width));
     let lines: Vec<(&str, Vec<(f64, f64)>)> = plot
         .series
         .iter()

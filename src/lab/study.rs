@@ -636,9 +636,11 @@ fn write_results(study: &Study, out: &Path, outcomes: &[JobOutcome]) -> std::io:
         let mut lines: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
         for (p, values) in &plot_rows {
             let Some(x) = cell(&p.values[0]).1 else { continue };
+            // Parameters with a single value are the same on every line.
             let label = study.parameters[1..]
                 .iter()
                 .zip(&p.values[1..])
+                .filter(|(q, _)| q.values.len() > 1)
                 .map(|(q, v)| format!("{} = {}", q.key, cell(v).0))
                 .collect::<Vec<_>>()
                 .join(", ");
