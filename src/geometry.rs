@@ -161,6 +161,7 @@ impl FrameTransport {
     }
 
     /// From the previous normal, the current one and the twist angle, rad.
+    #[inline]
     pub fn new(old_normal: Vec3, normal: Vec3, twist_angle: f64) -> Self {
         let (twist_sin, twist_cos) = twist_angle.sin_cos();
         Self {
@@ -174,7 +175,7 @@ impl FrameTransport {
 
     /// Carries a vector stored in the old frame into the new one. Lengths are
     /// preserved to round-off, so a rigid rotation creates no force.
-    #[inline]
+    #[inline(always)]
     pub fn apply(&self, v: Vec3) -> Vec3 {
         // Rodrigues' formula for the minimal rotation, written without the
         // normalised axis: v' = c v + a x v + a (a.v) / (1 + c).
@@ -194,7 +195,7 @@ impl FrameTransport {
 
     /// Carries a vector that must lie in the contact plane (a shear force, a
     /// bending moment), removing the round-off component along the normal.
-    #[inline]
+    #[inline(always)]
     pub fn apply_tangential(&self, v: Vec3) -> Vec3 {
         let w = self.apply(v);
         w - self.normal * self.normal.dot(&w)
@@ -273,14 +274,22 @@ pub fn sphere_sphere(
     k
 }
 
+/// The unit normal along the centre separation `delta` (B minus A) and the
+/// centre distance; +z for coincident centres.
+#[inline(always)]
+pub fn unit_normal(delta: Vec3) -> (Vec3, f64) {
+    let distance = delta.norm();
+    let normal = if distance > 0.0 { delta / distance } else { Vec3::z() };
+    (normal, distance)
+}
+
 /// The part of [`sphere_sphere`] that needs no motion: normal, distance,
 /// overlap and branch vectors, with zero increments and an identity frame
 /// (what [`sphere_sphere`] gives with `advance` false).
 #[inline]
 pub fn sphere_sphere_at_rest(a: &BodyState, b: &BodyState, dt: f64) -> PairKinematics<'static> {
     let delta = b.position - a.position;
-    let distance = delta.norm();
-    let normal = if distance > 0.0 { delta / distance } else { Vec3::z() };
+    let (normal, distance) = unit_normal(delta);
     let overlap = a.radius + b.radius - distance;
     // Contact point in the middle of the overlap (or of the gap).
     let reach_a = a.radius - 0.5 * overlap;

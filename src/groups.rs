@@ -218,10 +218,29 @@ pub struct Contact<S> {
     pub a: u32,
     /// Second particle.
     pub b: u32,
-    /// Normal at the previous step, for transporting the history.
+    /// Normal at the previous step, for transporting the history; while
+    /// `apart`, the centre separation (B minus A) of that step, normalised
+    /// only if the pair comes to touch ([`Contact::old_normal`]).
     pub normal: Vec3,
+    /// Whether the pair was skipped as clearly apart at the previous step
+    /// ([`ContactLaw::INERT_APART`]), so `normal` holds the separation.
+    #[serde(default)]
+    pub apart: bool,
     /// History of the contact law.
     pub state: S,
+}
+
+impl<S> Contact<S> {
+    /// The normal at the previous step, with the bits the kinematics of that
+    /// step would have given it.
+    #[inline]
+    pub fn old_normal(&self) -> Vec3 {
+        if self.apart {
+            geometry::unit_normal(self.normal).0
+        } else {
+            self.normal
+        }
+    }
 }
 
 /// A candidate contact between a wall and a sphere, with its law's history.
@@ -275,15 +294,31 @@ impl<L: ContactLaw> ContactGroup<L> {
     #[inline]
     fn contact_load<const YADE: bool>(law: &L, c: &mut Contact<L::State>, ctx: &StepContext) -> Option<PairLoad> {
         let p = ctx.particles;
+        if L::INERT_APART && !L::READS_INCREMENTS_APART && ctx.cell.is_none() {
+            // A pair clearly apart (its squared distance beyond the squared
+            // reach with a margin far above the rounding of either) gets
+            // what `apply` would do to it, without the kinematics: the
+            // separation is kept, to be normalised if it comes to touch.
+            let (a, b) = (c.a as usize, c.b as usize);
+            let delta = p.position[b] - p.position[a];
+            let reach = p.radius[a] + p.radius[b];
+            if delta.norm_squared() > reach * reach * (1.0 + 1e-12) {
+                law.clear_apart(&mut c.state);
+                c.normal = delta;
+                c.apart = true;
+                return None;
+            }
+        }
         let (body_a, body_b) = periodic::pair_states(ctx.cell, body(p, c.a as usize), body(p, c.b as usize));
         // The increments and frame (a sine and cosine per pair) only where
         // the law reads them.
         let mut k = geometry::sphere_sphere_at_rest(&body_a, &body_b, ctx.dt);
         if ctx.advance && (k.touching() || L::READS_INCREMENTS_APART) {
+            let old = Some(c.old_normal());
             if YADE {
-                geometry::sphere_sphere_increments_with(ctx.scheme, &mut k, &body_a, &body_b, Some(c.normal));
+                geometry::sphere_sphere_increments_with(ctx.scheme, &mut k, &body_a, &body_b, old);
             } else {
-                geometry::sphere_sphere_increments_native(ctx.scheme, &mut k, &body_a, &body_b, Some(c.normal));
+                geometry::sphere_sphere_increments_native(ctx.scheme, &mut k, &body_a, &body_b, old);
             }
         } else if !ctx.advance && k.touching() && L::READS_VELOCITY {
             geometry::with_relative_velocity(&mut k, &body_a, &body_b);
@@ -295,12 +330,13 @@ impl<L: ContactLaw> ContactGroup<L> {
             k.bodies = Some(&raw);
         }
         let r = if YADE && L::KINEMATICS == Kinematics::YadeScGeom {
-            let y = yade_view(&k, p, c.a as usize, c.b as usize, c.normal);
+            let y = yade_view(&k, p, c.a as usize, c.b as usize, c.old_normal());
             law.apply(&k, &y, &mut c.state)
         } else {
             law.apply(&k, &YadeGeometry::IDENTITY, &mut c.state)
         };
         c.normal = k.normal;
+        c.apart = false;
         (r.force_on_b != Vec3::zeros()).then(|| PairLoad::new(c.a, c.b, &k, &r))
     }
 }
@@ -374,6 +410,7 @@ impl<L: ContactLaw> ContactGroupDyn for ContactGroup<L> {
                 a: c.a,
                 b: c.b,
                 normal: separation(p, cell, c.a as usize, c.b as usize).normalize(),
+                apart: false,
                 state: L::State::default(),
             }));
         carry_history(
@@ -390,6 +427,7 @@ impl<L: ContactLaw> ContactGroupDyn for ContactGroup<L> {
                     new.state = old.state;
                 }
                 new.normal = old.normal;
+                new.apart = old.apart;
             },
         );
         std::mem::swap(&mut self.walls, &mut self.spare_walls);

@@ -202,3 +202,108 @@ fn a_groups_typed_records_round_trip_with_their_history() {
     let back: Vec<bondlab::groups::Bond<BondState, LinearState>> = serde_json::from_str(&text).unwrap();
     assert_eq!(back, bonds.bonds);
 }
+
+/// The linear law without its shortcut for pairs apart
+/// ([`ContactLaw::INERT_APART`] false): every pair gets the whole
+/// kinematics, as before the shortcut.
+#[derive(Clone, Debug, PartialEq)]
+struct LinearEveryPair(Linear);
+
+impl ContactLaw for LinearEveryPair {
+    type State = LinearState;
+    const NAME: &'static str = "linear_every_pair";
+    const HISTORY: &'static [&'static str] = Linear::HISTORY;
+    fn apply(
+        &self,
+        kin: &bondlab::geometry::PairKinematics,
+        yade: &bondlab::geometry::YadeGeometry,
+        state: &mut LinearState,
+    ) -> Response {
+        self.0.apply(kin, yade, state)
+    }
+    fn report(&self, kin: &bondlab::geometry::PairKinematics, state: &LinearState) -> Response {
+        self.0.report(kin, state)
+    }
+    fn stiffness(&self, kin: &bondlab::geometry::PairKinematics) -> (f64, f64) {
+        ContactLaw::stiffness(&self.0, kin)
+    }
+    fn strain_energy(&self, kin: &bondlab::geometry::PairKinematics, state: &LinearState) -> f64 {
+        self.0.strain_energy(kin, state)
+    }
+}
+
+#[test]
+fn skipping_the_kinematics_of_pairs_apart_changes_no_bit() {
+    use bondlab::groups::{ContactGroupDyn, StepContext};
+    use bondlab::model::Particles;
+    // Spheres on a jittered grid with velocities and spins that bring pairs
+    // into contact and apart again over the steps.
+    let mut p = Particles::default();
+    let mut seed = 12345u64;
+    let mut rnd = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for i in 0..64 {
+        let c = bondlab::Vec3::new((i % 4) as f64, ((i / 4) % 4) as f64, (i / 16) as f64) * 2.0e-3;
+        let j = bondlab::Vec3::new(rnd(), rnd(), rnd()) * 0.2e-3;
+        let id = p.push_sphere(c + j, 1.0e-3 * (1.0 + 0.05 * rnd()), 2500.0, 0);
+        p.velocity[id] = bondlab::Vec3::new(rnd(), rnd(), rnd()) * 2.0;
+        p.angular_velocity[id] = bondlab::Vec3::new(rnd(), rnd(), rnd()) * 100.0;
+    }
+    let mut candidates = Vec::new();
+    for a in 0..p.len() {
+        for b in a + 1..p.len() {
+            if (p.position[b] - p.position[a]).norm() < 3.0e-3 {
+                candidates.push(bondlab::detect::Candidate {
+                    a: a as u32,
+                    b: b as u32,
+                    law: 0,
+                });
+            }
+        }
+    }
+    let law = Linear {
+        modulus: 1.0e8,
+        stiffness_ratio: 2.5,
+        friction: 0.5,
+    };
+    let mut fast = ContactGroup::new(law.clone(), 0);
+    let mut full = ContactGroup::new(LinearEveryPair(law), 0);
+    fast.rebuild(&candidates, &[], &p, &[], None);
+    full.rebuild(&candidates, &[], &p, &[], None);
+    let dt = 1.0e-5;
+    let (mut touching, mut apart) = (0, 0);
+    for step in 0..200 {
+        for i in 0..p.len() {
+            let v = p.velocity[i];
+            p.position[i] += v * dt;
+        }
+        let ctx = StepContext {
+            particles: &p,
+            scheme: bondlab::geometry::IncrementGeometry::Current,
+            dt,
+            advance: step > 0,
+            cell: None,
+        };
+        fast.compute(&ctx);
+        full.compute(&ctx);
+        assert_eq!(
+            format!("{:?}", fast.loads()),
+            format!("{:?}", full.loads()),
+            "step {step}"
+        );
+        for (f, g) in fast.pairs.iter().zip(&full.pairs) {
+            assert_eq!(format!("{:?}", f.state), format!("{:?}", g.state), "step {step}");
+            assert_eq!(
+                format!("{:?}", f.old_normal()),
+                format!("{:?}", g.old_normal()),
+                "step {step}"
+            );
+        }
+        touching += fast.loads().iter().map(Vec::len).sum::<usize>();
+        apart += fast.pairs.iter().filter(|c| c.apart).count();
+    }
+    // Both kinds of pair were exercised, and pairs changed between them.
+    assert!(touching > 1000 && apart > 1000, "touching {touching}, apart {apart}");
+}

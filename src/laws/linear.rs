@@ -48,6 +48,12 @@ impl ContactLaw for Linear {
     type State = LinearState;
     const NAME: &'static str = "linear";
     const HISTORY: &'static [&'static str] = &["shear_force: the shear force on B, N"];
+    const INERT_APART: bool = true;
+
+    #[inline]
+    fn clear_apart(&self, state: &mut LinearState) {
+        state.shear_force = Vec3::zeros();
+    }
 
     #[inline]
     fn apply(&self, kin: &PairKinematics, _yade: &YadeGeometry, state: &mut LinearState) -> Response {

@@ -86,6 +86,16 @@ pub trait ContactLaw: Clone + std::fmt::Debug + PartialEq + Send + Sync + 'stati
     /// Whether the law reads the increments and frame of a pair that does
     /// not touch (none does: apart, they clear, keep or erase their history).
     const READS_INCREMENTS_APART: bool = false;
+    /// Whether [`ContactLaw::apply`] on a pair that does not touch returns
+    /// no force and reads nothing of the kinematics, only doing to the
+    /// history what [`ContactLaw::clear_apart`] does. The sphere-sphere loop
+    /// then skips the kinematics (a square root and three divisions) of the
+    /// pairs that are clearly apart, the larger half of a neighbour list.
+    const INERT_APART: bool = false;
+    /// What [`ContactLaw::apply`] does to the history of a pair that does
+    /// not touch, for the laws that are [`ContactLaw::INERT_APART`].
+    #[inline]
+    fn clear_apart(&self, _state: &mut Self::State) {}
     /// Advances the history by one step (or evaluates the set-up forces,
     /// `kin.advance` false) and returns the force and moment on B. `yade` is
     /// ScGeom's view for [`Kinematics::YadeScGeom`] laws, else the identity.
