@@ -294,14 +294,23 @@ impl<L: ContactLaw> ContactGroup<L> {
             k.advance = ctx.advance;
             k.bodies = Some(&raw);
         }
-        let r = if YADE && L::KINEMATICS == Kinematics::YadeScGeom {
+        let (r, torques) = if YADE && L::KINEMATICS == Kinematics::YadeScGeom {
             let y = yade_view(&k, p, c.a as usize, c.b as usize, c.normal);
-            law.apply(&k, &y, &mut c.state)
+            (law.apply(&k, &y, &mut c.state), None)
         } else {
-            law.apply(&k, &YadeGeometry::IDENTITY, &mut c.state)
+            law.apply_with_torques(&k, &YadeGeometry::IDENTITY, &mut c.state)
         };
         c.normal = k.normal;
-        (r.force_on_b != Vec3::zeros()).then(|| PairLoad::new(c.a, c.b, &k, &r))
+        (r.force_on_b != Vec3::zeros()).then(|| match torques {
+            None => PairLoad::new(c.a, c.b, &k, &r),
+            Some([torque_a, torque_b]) => PairLoad {
+                a: c.a,
+                b: c.b,
+                force_on_b: r.force_on_b,
+                torque_a,
+                torque_b,
+            },
+        })
     }
 }
 

@@ -83,6 +83,13 @@ fn lammps_cluster_hitting_a_plate_matches_lammps_over_the_whole_impact() {
     assert_agrees_inside_its_window("lammps_hertz_mindlin_cluster_impact", "lammps");
 }
 
+/// The classic `pair_style gran/hooke/history` on 12 spheres: shear
+/// histories made, slid and dropped on many contacts, the full-radius torques.
+#[test]
+fn lammps_classic_hooke_history_cluster_hitting_a_plate_matches_lammps_over_the_whole_impact() {
+    assert_agrees_inside_its_window("lammps_gran_hooke_history_cluster_impact", "lammps");
+}
+
 /// A specimen-scale case (a bondlab specimen, `make_specimen_case.py`):
 /// agreement inside its window as any assembly, then the load curve (the
 /// summed force on the top grip at every step): the first break on the same

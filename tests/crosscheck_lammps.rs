@@ -1,4 +1,6 @@
-//! bondlab's `lammps_granular` and `lammps_bpm_rotational` against LAMMPS (22 Jul 2025)
+//! bondlab's `lammps_granular`, the classic `lammps_gran_hooke`,
+//! `lammps_gran_hooke_history`, `lammps_gran_hertz_history` and
+//! `lammps_bpm_rotational` against LAMMPS (22 Jul 2025)
 //! itself: the committed references (`reference/lammps/`, made by
 //! `scripts/crosscheck/` from the case files in `fixtures/cases/`) replayed
 //! through the engine from the same case description (`bondlab::crosscheck`),
@@ -58,6 +60,55 @@ fn hooke_combined_path_with_rotated_history_and_fresh_recontact_matches_lammps()
 #[test]
 fn hooke_viscoelastic_free_oblique_impact_with_spin_matches_lammps() {
     assert_agrees("lammps_hooke_impact");
+}
+
+/// `pair_style gran/hooke/history`: the classic history (incremented, then
+/// projected without rescaling) driven to the Coulomb limit and reversed.
+#[test]
+fn classic_hooke_history_shear_to_coulomb_slip_and_reverse_matches_lammps() {
+    assert_agrees("lammps_gran_hooke_history_slip");
+}
+
+/// kt and gamma_t `NULL`, dampflag 1 (both m* gamma dampings), unequal radii
+/// and masses, sliding during the impact.
+#[test]
+fn classic_hooke_history_damped_free_oblique_impact_with_nulls_matches_lammps() {
+    assert_agrees("lammps_gran_hooke_history_impact");
+}
+
+/// dampflag 0 (gamma_t zeroed) with `limit_damping` cutting the tensile
+/// normal force at separation.
+#[test]
+fn classic_hooke_history_dampflag_off_with_limit_damping_matches_lammps() {
+    assert_agrees("lammps_gran_hooke_history_limit_damping");
+}
+
+/// `pair_style gran/hooke`: no history, the viscous tangential force at and
+/// below its Coulomb cap, `limit_damping`.
+#[test]
+fn classic_hooke_without_history_damped_free_oblique_impact_matches_lammps() {
+    assert_agrees("lammps_gran_hooke_impact");
+}
+
+/// `pair_style gran/hertz/history`: kn, kt in N/m^2 times sqrt(delta R*),
+/// sheared to the Coulomb limit and reversed.
+#[test]
+fn classic_hertz_history_shear_to_coulomb_slip_and_reverse_matches_lammps() {
+    assert_agrees("lammps_gran_hertz_history_slip");
+}
+
+/// gran/hertz/history with damping (dampflag 1) in an oblique impact of
+/// unequal atoms, sliding.
+#[test]
+fn classic_hertz_history_damped_free_oblique_impact_matches_lammps() {
+    assert_agrees("lammps_gran_hertz_history_impact");
+}
+
+/// gran/hertz/history with dampflag 0 and `limit_damping` cutting the
+/// (hertz-scaled) tensile damping force in the last steps of contact.
+#[test]
+fn classic_hertz_history_dampflag_off_with_limit_damping_matches_lammps() {
+    assert_agrees("lammps_gran_hertz_history_limit_damping");
 }
 
 #[test]

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Write the assembly case files (fixtures/cases/*_pile.toml, *_cluster_impact.toml, *_chain_bending.toml).
+"""Write the assembly case files (fixtures/cases/*_pile.toml, *_cluster_impact.toml, *_chain_bending.toml, ...).
 
     python3 scripts/crosscheck/make_assembly.py [--check]
 
@@ -305,6 +305,34 @@ tangential = "mindlin"   # k_t NULL = 8 G* (times a)
 tangential_damping = 0.0
 friction = 0.4""",
         [{"steps": 1000, "comment": "flight, impact, rebound"}], 10, expect=False)
+
+    V, W, S = [0.05, -0.03, -0.4], [3.0, 1.0, 0.0], [-15.0, 30.0, 5.0]
+    parts = cluster(19, 2, 2, V, W, S, [0.6 * R0, -0.4 * R0], 2e-4)
+    out["lammps_gran_hooke_history_cluster_impact"] = case_file(
+        MADE % "cluster, seed 19" + """
+
+LAMMPS's classic pair_style gran/hooke/history, an assembly: a small free cluster flies into a held plate,
+with spin.
+
+Geometry: a 2 x 2 plate of driven atoms (ids 0-3, R = 5 mm, spacing 2.002 R, z = 0; mass 1e23, velocities
+set to zero) and a 2 x 2 x 2 cubic cluster of free atoms (ids 4-11) at spacing 2 R with radii
+R (1 + U[0, 5e-4]) (random.Random(19)): lattice neighbours overlap by 0 to 5 um. Its centre is offset
+(3, -2) mm from the plate's axis, its lowest layer 0.2 mm above the plate. Velocities v = V + W x (x - c),
+V = (0.05, -0.03, -0.4) m/s, a turn W = (3, 1, 0) rad/s of the whole cluster, and every atom spins at
+w = (-15, 30, 5) rad/s.
+
+No damping (gamma_n = 0, dampflag = 0): an assembly's pair forces come from compute pair/local (the pair
+style's single()) at dump time, which sees the end-of-step velocities; only undamped forces are the
+applied ones. kn = 1e4 N/m, kt NULL = 2/7 kn, xmu = 0.3. Exercises: the classic shear history (increment,
+projection on the tangent plane, Coulomb rescale) on many contacts at once, its full-radius torque arms,
+free-free and free-driven pairs, spinning free atoms (nve/sphere), contacts made and lost.""",
+        "lammps_gran_hooke_history assembly: a spinning 2x2x2 free cluster hits a held 2x2 plate obliquely and rebounds (undamped)",
+        "lammps_gran_hooke_history", "lammps", [("dt", "1.0e-5")], parts, [],
+        """kn = 1.0e4   # N/m: Fn = kn delta
+gamma_n = 0.0   # undamped: the recomputed pair forces are the applied ones
+xmu = 0.3
+dampflag = 0   # kt and gamma_t absent: LAMMPS's NULL (kt = 2/7 kn)""",
+        [{"steps": 600, "comment": "flight, impact, rebound"}], 10, expect=False)
 
     # ---------------------------------------------------------------- chains
     n = 10

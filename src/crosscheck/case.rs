@@ -205,6 +205,12 @@ impl<'a> Reader<'a> {
         number(self.required(keys)?).ok_or_else(|| self.bad(&keys.join("."), "a number"))
     }
 
+    pub(crate) fn int_at(&self, keys: &[&str]) -> Result<i64, String> {
+        self.required(keys)?
+            .as_integer()
+            .ok_or_else(|| self.bad(&keys.join("."), "an integer"))
+    }
+
     pub(crate) fn bool_at(&self, keys: &[&str]) -> Result<bool, String> {
         self.required(keys)?
             .as_bool()

@@ -1,5 +1,6 @@
-//! LAMMPS cases (`lammps_granular`, `lammps_bpm_rotational`) as bondlab
-//! scenes.
+//! LAMMPS cases (`lammps_granular`, the classic `lammps_gran_hooke`,
+//! `lammps_gran_hooke_history` and `lammps_gran_hertz_history`,
+//! `lammps_bpm_rotational`) as bondlab scenes.
 //!
 //! What is mirrored, and how (`docs/peers/lammps.md`):
 //! - the particles as given; a driven particle is driven as LAMMPS drives
@@ -23,8 +24,8 @@ use super::{
     materials_by_density, motion_specs, particle_specs,
 };
 use crate::scene::{
-    BondLawSpec, ContactLawSpec, IntegratorSpec, KickArithmeticSpec, NormalUpdateSpec, OrientationUpdateSpec, Scene,
-    SimulationSpec, StrengthSpec, TimeStepSpec,
+    BondLawSpec, ClassicSpec, ContactLawSpec, IntegratorSpec, KickArithmeticSpec, NormalUpdateSpec,
+    OrientationUpdateSpec, Scene, SimulationSpec, StrengthSpec, TimeStepSpec,
 };
 
 /// 1e-9 is the tolerance for single-contact histories. Here it is
@@ -82,6 +83,29 @@ fn granular_law(r: &Reader, materials: [String; 2]) -> Result<ContactLawSpec, St
         twisting_damping: num("twisting_damping")?,
         twisting_friction: num("twisting_friction")?,
         limit_damping: r.bool_at(&["law", "limit_damping"])?,
+    })
+}
+
+/// A classic pair style (`lammps_gran_hooke`, `lammps_gran_hooke_history`,
+/// `lammps_gran_hertz_history`) between `materials`, its keys the case's
+/// `[law]` keys one to one (the pair style's argument list).
+fn classic_law(r: &Reader, law: &str, materials: [String; 2]) -> Result<ContactLawSpec, String> {
+    let num = |k: &str| r.num_at(&["law", k]);
+    let opt = |k: &str| r.opt_num(&["law", k]);
+    let spec = ClassicSpec {
+        materials,
+        kn: num("kn")?,
+        kt: opt("kt")?,
+        gamma_n: num("gamma_n")?,
+        gamma_t: opt("gamma_t")?,
+        xmu: num("xmu")?,
+        dampflag: r.int_at(&["law", "dampflag"])?,
+        limit_damping: r.bool_at(&["law", "limit_damping"])?,
+    };
+    Ok(match law {
+        "lammps_gran_hooke" => ContactLawSpec::LammpsGranHooke(spec),
+        "lammps_gran_hooke_history" => ContactLawSpec::LammpsGranHookeHistory(spec),
+        _ => ContactLawSpec::LammpsGranHertzHistory(spec),
     })
 }
 
@@ -249,6 +273,10 @@ pub(super) fn scene(case: &Case) -> Result<Replay, String> {
                 });
         }
         scene.bonds = bonds_spec(&r)?;
+    } else if case.law.starts_with("lammps_gran_") {
+        for &(a, b) in &pairs {
+            scene.contact_law.push(classic_law(&r, &case.law, material_pair(a, b))?);
+        }
     } else {
         for &(a, b) in &pairs {
             scene.contact_law.push(granular_law(&r, material_pair(a, b))?);

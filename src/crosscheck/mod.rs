@@ -62,7 +62,14 @@ fn builder(peer: &str, law: &str) -> Option<SceneBuilder> {
     match (peer, law) {
         ("liggghts", "liggghts_hooke" | "liggghts_hertz") => Some(liggghts::scene),
         ("yade", "yade_frict" | "yade_cohfrict" | "yade_jcfpm") => Some(yade::scene),
-        ("lammps", "lammps_granular" | "lammps_bpm_rotational") => Some(lammps::scene),
+        (
+            "lammps",
+            "lammps_granular"
+            | "lammps_bpm_rotational"
+            | "lammps_gran_hooke"
+            | "lammps_gran_hooke_history"
+            | "lammps_gran_hertz_history",
+        ) => Some(lammps::scene),
         _ => None,
     }
 }
@@ -147,6 +154,9 @@ pub const ASSEMBLY_WINDOWS: &[(&str, &str, u64)] = &[
     ("liggghts_hooke_periodic", "liggghts", 300),
     // Contacts across two periodic boundaries: at most 1e-10 over the run.
     ("lammps_hertz_mindlin_periodic", "lammps", 300),
+    // The classic gran/hooke/history on a 12-sphere cluster, sliding on the
+    // plate: at most 8e-14 over the whole run.
+    ("lammps_gran_hooke_history_cluster_impact", "lammps", 600),
     // Bit for bit LAMMPS's in every particle and to 1.5e-14 in the pair
     // rows (peeled off the per-atom forces) over the whole run, since the
     // replay takes LAMMPS's own bpm torques and nve/bpm/sphere's kick

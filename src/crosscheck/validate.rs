@@ -89,6 +89,15 @@ fn law_keys(law: &str) -> Option<Vec<Key>> {
             ("twisting_friction", Num, false),
             ("limit_damping", Bool, false),
         ],
+        "lammps_gran_hooke" | "lammps_gran_hooke_history" | "lammps_gran_hertz_history" => &[
+            ("kn", Num, true),
+            ("kt", Num, false),
+            ("gamma_n", Num, true),
+            ("gamma_t", Num, false),
+            ("xmu", Num, true),
+            ("dampflag", Int, true),
+            ("limit_damping", Bool, false),
+        ],
         "lammps_bpm_rotational" => &[
             ("kr", Num, true),
             ("ks", Num, true),
@@ -126,7 +135,11 @@ fn family_peer(law: &str) -> Option<&'static str> {
     Some(match law {
         "yade_frict" | "yade_cohfrict" | "yade_jcfpm" => "yade",
         "liggghts_hooke" | "liggghts_hertz" => "liggghts",
-        "lammps_granular" | "lammps_bpm_rotational" => "lammps",
+        "lammps_granular"
+        | "lammps_bpm_rotational"
+        | "lammps_gran_hooke"
+        | "lammps_gran_hooke_history"
+        | "lammps_gran_hertz_history" => "lammps",
         _ => return None,
     })
 }
@@ -162,6 +175,7 @@ fn break_modes(law: &str) -> &'static [&'static str] {
 
 const POSITIVE: &[&str] = &[
     "young",
+    "kn",
     "kr",
     "ks",
     "kt",
@@ -181,6 +195,7 @@ const POSITIVE: &[&str] = &[
 ];
 const NON_NEGATIVE: &[&str] = &[
     "friction",
+    "xmu",
     "friction_angle",
     "rolling_friction",
     "twisting_friction",
@@ -376,7 +391,8 @@ pub(crate) fn check(case: &Case) -> R<()> {
             "case.law",
             format!(
                 "unknown law family {law:?} (known: yade_frict, yade_cohfrict, yade_jcfpm, liggghts_hooke, \
-                 liggghts_hertz, lammps_granular, lammps_bpm_rotational)"
+                 liggghts_hertz, lammps_granular, lammps_gran_hooke, lammps_gran_hooke_history, \
+                 lammps_gran_hertz_history, lammps_bpm_rotational)"
             ),
         );
     };
@@ -633,11 +649,13 @@ pub(crate) fn check(case: &Case) -> R<()> {
         any_continues |= cont;
     }
     if drive == "move_linear" {
-        if !matches!(law, "liggghts_hooke" | "liggghts_hertz" | "lammps_granular") || assembly {
+        if !(matches!(law, "liggghts_hooke" | "liggghts_hertz" | "lammps_granular") || law.starts_with("lammps_gran_"))
+            || assembly
+        {
             return c.err(
                 "simulation.drive",
-                "\"move_linear\" is LIGGGHTS's and LAMMPS's fix move linear, for two-particle liggghts_* and \
-                 lammps_granular cases (bpm/rotational atoms need their orientation integrated)",
+                "\"move_linear\" is LIGGGHTS's and LAMMPS's fix move linear, for two-particle liggghts_*, \
+                 lammps_granular and lammps_gran_* cases (bpm/rotational atoms need their orientation integrated)",
             );
         }
         if any_continues {
@@ -840,6 +858,17 @@ fn check_law(c: &Check, doc: &toml::Table, law: &str, assembly: bool) -> R<()> {
         }
         if num(t, "young").is_some_and(|y| !(5e6..=1e9).contains(&y)) {
             return c.err("law.young", "LIGGGHTS refuses SI moduli outside 5e6..1e9 Pa");
+        }
+    }
+    if law.starts_with("lammps_gran_") {
+        if let Some(d) = t.get("dampflag").and_then(Value::as_integer)
+            && d != 0
+            && d != 1
+        {
+            return c.err("law.dampflag", "must be 0 (no tangential damping) or 1");
+        }
+        if num(t, "xmu").is_some_and(|x| x > 10000.0) {
+            return c.err("law.xmu", "must be at most 10000 (LAMMPS refuses more)");
         }
     }
     if law == "lammps_granular" {

@@ -14,6 +14,10 @@
 
 pub mod ding_zhang;
 pub mod lammps_bpm_rotational;
+pub mod lammps_classic;
+pub mod lammps_gran_hertz_history;
+pub mod lammps_gran_hooke;
+pub mod lammps_gran_hooke_history;
 pub mod lammps_granular;
 pub mod liggghts_gran;
 pub mod liggghts_hertz;
@@ -32,6 +36,10 @@ use serde::de::DeserializeOwned;
 
 pub use ding_zhang::{DingZhang, NormalStressForShear};
 pub use lammps_bpm_rotational::{BpmState, LammpsBpmRotational};
+pub use lammps_classic::{ClassicArgs, ShearHistory};
+pub use lammps_gran_hertz_history::LammpsGranHertzHistory;
+pub use lammps_gran_hooke::LammpsGranHooke;
+pub use lammps_gran_hooke_history::LammpsGranHookeHistory;
 pub use lammps_granular::{LammpsGranular, LammpsGranularState};
 pub use liggghts_gran::LiggghtsState;
 pub use liggghts_hertz::LiggghtsHertz;
@@ -90,6 +98,19 @@ pub trait ContactLaw: Clone + std::fmt::Debug + PartialEq + Send + Sync + 'stati
     /// `kin.advance` false) and returns the force and moment on B. `yade` is
     /// ScGeom's view for [`Kinematics::YadeScGeom`] laws, else the identity.
     fn apply(&self, kin: &PairKinematics, yade: &YadeGeometry, state: &mut Self::State) -> Response;
+    /// [`ContactLaw::apply`], with the torques on A and B about their
+    /// centres when the law computes them itself (LAMMPS's classic styles,
+    /// whose torque arms are the full radii: the two torques are then not a
+    /// pure moment plus the lever arms of bondlab's contact point).
+    #[inline(always)]
+    fn apply_with_torques(
+        &self,
+        kin: &PairKinematics,
+        yade: &YadeGeometry,
+        state: &mut Self::State,
+    ) -> (Response, Option<[Vec3; 2]>) {
+        (self.apply(kin, yade, state), None)
+    }
     /// The force and moment the pair carries now, without advancing anything.
     fn report(&self, kin: &PairKinematics, state: &Self::State) -> Response;
     /// (normal, shear) stiffness at the pair's current overlap, N/m, for the

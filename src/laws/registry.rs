@@ -77,6 +77,12 @@ registry! {
         YadeJcfpm(YadeJcfpm),
         /// LAMMPS (22 Jul 2025) `pair_style granular`.
         LammpsGranular(LammpsGranular),
+        /// LAMMPS (22 Jul 2025) classic `pair_style gran/hooke`.
+        LammpsGranHooke(LammpsGranHooke),
+        /// LAMMPS (22 Jul 2025) classic `pair_style gran/hooke/history`.
+        LammpsGranHookeHistory(LammpsGranHookeHistory),
+        /// LAMMPS (22 Jul 2025) classic `pair_style gran/hertz/history`.
+        LammpsGranHertzHistory(LammpsGranHertzHistory),
     }
     /// The bond laws a scene may name.
     enum BondModel: BondLaw, BondVisitor {

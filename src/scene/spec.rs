@@ -526,11 +526,41 @@ pub enum ContactLawSpec {
         #[serde(default)]
         limit_damping: bool,
     },
+    /// LAMMPS (22 Jul 2025) classic `pair_style gran/hooke` (no history).
+    LammpsGranHooke(ClassicSpec),
+    /// LAMMPS (22 Jul 2025) classic `pair_style gran/hooke/history`.
+    LammpsGranHookeHistory(ClassicSpec),
+    /// LAMMPS (22 Jul 2025) classic `pair_style gran/hertz/history`.
+    LammpsGranHertzHistory(ClassicSpec),
     /// No interaction: the materials pass through each other.
     None {
         /// The two materials.
         materials: [String; 2],
     },
+}
+
+/// The argument list of LAMMPS's classic granular pair styles, `pair_style
+/// gran/... kn kt gamma_n gamma_t xmu dampflag [limit_damping]`, key by key.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClassicSpec {
+    /// The two materials.
+    pub materials: [String; 2],
+    /// kn: N/m (gran/hooke, gran/hooke/history) or N/m^2 (gran/hertz/history).
+    pub kn: f64,
+    /// kt, in kn's units; absent for LAMMPS's `NULL` (2/7 kn).
+    pub kt: Option<f64>,
+    /// gamma_n, 1/s.
+    pub gamma_n: f64,
+    /// gamma_t, 1/s; absent for LAMMPS's `NULL` (gamma_n / 2).
+    pub gamma_t: Option<f64>,
+    /// xmu, the friction coefficient.
+    pub xmu: f64,
+    /// dampflag: 1 (tangential damping on) or 0 (gamma_t = 0).
+    pub dampflag: i64,
+    /// The optional `limit_damping` keyword.
+    #[serde(default)]
+    pub limit_damping: bool,
 }
 
 /// A strength: a value, or a normal distribution drawn per bond.

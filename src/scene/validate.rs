@@ -113,6 +113,15 @@ pub(super) fn scene(s: &Scene) -> R<()> {
                     }
                 }
             }
+            ContactLawSpec::LammpsGranHooke(c)
+            | ContactLawSpec::LammpsGranHookeHistory(c)
+            | ContactLawSpec::LammpsGranHertzHistory(c) => {
+                for (k, v) in [("kn", Some(c.kn)), ("kt", c.kt)] {
+                    if let Some(v) = v {
+                        in_range(&f(k), v, STIFFNESS, "(N/m or N/m^2)")?;
+                    }
+                }
+            }
             ContactLawSpec::None { .. } => {}
         }
     }

@@ -29,6 +29,16 @@ FAMILIES = {
     "liggghts_hertz": "liggghts",
     "lammps_granular": "lammps",
     "lammps_bpm_rotational": "lammps",
+    "lammps_gran_hooke": "lammps",
+    "lammps_gran_hooke_history": "lammps",
+    "lammps_gran_hertz_history": "lammps",
+}
+
+# LAMMPS's classic pair styles: the case family -> the pair_style name
+CLASSIC_STYLES = {
+    "lammps_gran_hooke": "gran/hooke",
+    "lammps_gran_hooke_history": "gran/hooke/history",
+    "lammps_gran_hertz_history": "gran/hertz/history",
 }
 
 BONDED_FAMILIES = ("yade_cohfrict", "yade_jcfpm", "lammps_bpm_rotational")
@@ -84,6 +94,10 @@ LAW_KEYS = {
         "twisting_friction": (NUM, None),
         "limit_damping": (BOOL, False),
     },
+    # pair_style gran/... kn kt gamma_n gamma_t xmu dampflag [limit_damping]; kt, gamma_t absent = NULL
+    **{family: {"kn": (NUM, REQUIRED), "kt": (NUM, None), "gamma_n": (NUM, REQUIRED), "gamma_t": (NUM, None),
+                "xmu": (NUM, REQUIRED), "dampflag": (INT, REQUIRED), "limit_damping": (BOOL, False)}
+       for family in CLASSIC_STYLES},
     "lammps_bpm_rotational": {
         "kr": (NUM, REQUIRED), "ks": (NUM, REQUIRED), "kt": (NUM, REQUIRED), "kb": (NUM, REQUIRED),
         "fcr": (NUM, REQUIRED), "fcs": (NUM, REQUIRED), "tct": (NUM, REQUIRED), "tcb": (NUM, REQUIRED),
@@ -389,9 +403,9 @@ def load(path):
                                              "(LIGGGHTS sets spins only between runs)")
     c.nsteps = sum(ph["steps"] for ph in c.phases)
     if c.drive == "move_linear":
-        if c.law not in ("liggghts_hooke", "liggghts_hertz", "lammps_granular") or c.assembly:
+        if c.law not in ("liggghts_hooke", "liggghts_hertz", "lammps_granular") + tuple(CLASSIC_STYLES) or c.assembly:
             _err(path, "simulation.drive", "\"move_linear\" is LIGGGHTS's and LAMMPS's fix move linear, for two-particle "
-                                           "liggghts_* and lammps_granular cases (bpm/rotational atoms need their "
+                                           "liggghts_*, lammps_granular and lammps_gran_* cases (bpm/rotational atoms need their "
                                            "orientation integrated)")
         if any(ph["continue_run"] for ph in c.phases):
             _err(path, "simulation.drive", "\"move_linear\" takes one velocity per run: no phase may continue_run")
@@ -473,10 +487,10 @@ def _bond_pairs(path, pairs, n):
     return out
 
 
-POSITIVE = ("young", "kr", "ks", "kt", "kb", "fcr", "fcs", "tct", "tcb", "normal_stiffness", "tangential_stiffness",
+POSITIVE = ("young", "kn", "kr", "ks", "kt", "kb", "fcr", "fcs", "tct", "tcb", "normal_stiffness", "tangential_stiffness",
             "characteristic_velocity", "neighbor_skin", "restitution", "rolling_stiffness", "twisting_stiffness",
             "contact_hooke_stiffness")
-NON_NEGATIVE = ("friction", "friction_angle", "rolling_friction", "twisting_friction", "normal_damping",
+NON_NEGATIVE = ("friction", "xmu", "friction_angle", "rolling_friction", "twisting_friction", "normal_damping",
                 "tangential_damping", "rolling_damping", "twisting_damping", "gamma_n", "gamma_s", "gamma_r", "gamma_t",
                 "cohesion_energy_density", "tensile_strength", "cohesion")
 
@@ -528,6 +542,11 @@ def _check_law(path, c):
                     _err(path, "law." + k, "required with twisting = \"sds\"")
         if p["twisting"] == "marshall" and p["tangential"] == "linear_nohistory":
             _err(path, "law.twisting", "marshall twisting needs a tangential model with a stiffness")
+    if c.law in CLASSIC_STYLES:
+        if p["dampflag"] not in (0, 1):
+            _err(path, "law.dampflag", "must be 0 (no tangential damping) or 1")
+        if p["xmu"] > 10000.0:
+            _err(path, "law.xmu", "must be at most 10000 (LAMMPS refuses more)")
     if c.law == "lammps_bpm_rotational" and p["smooth"]:
         pass  # allowed (smooth yes scales every bond force by 1 - B^4); clean cases use false
 

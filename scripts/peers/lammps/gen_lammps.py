@@ -1,6 +1,7 @@
 """The one LAMMPS input generator: two spheres, joined by a bond
 bpm/rotational (style "bpm") or in contact under pair granular or the
-classic gran/hooke/history (style "granular").
+classic gran/hooke, gran/hooke/history, gran/hertz/history (style
+"granular").
 
 generate(a) takes a namespace with the attributes below and returns the
 input text. gen_bpm.py and gen_gran.py build that namespace from their
@@ -21,7 +22,9 @@ bpm:       k (Kr,Ks,Kt,Kb), crit (Fcr,Fcs,Tct,Tcb), gamma (gn,gs,gr,gt),
            quat1 (None or w,i,j,k)
 granular:  normal, damping, tangential, rolling, twisting (colon strings,
            see gen_gran.py), limit_damping (bool), classic (None or the
-           gran/hooke/history argument string)
+           classic argument list "kn,kt,gn,gt,xmu,dampflag[,limit_damping]"),
+           classic_style ("gran/hooke", "gran/hooke/history" (the default)
+           or "gran/hertz/history")
 """
 import math
 
@@ -137,7 +140,8 @@ def generate_granular(a):
          _atoms(a),
          "neighbor 0.5 bin\nneigh_modify every 1 delay 0 check no\n"]
     if a.classic:
-        L.append("pair_style gran/hooke/history %s\npair_coeff * *\n" % " ".join(a.classic.split(",")))
+        style = getattr(a, "classic_style", "gran/hooke/history")
+        L.append("pair_style %s %s\npair_coeff * *\n" % (style, " ".join(a.classic.split(","))))
     else:
         L.append("pair_style granular\npair_coeff * * %s\n" % coeff_string(a))
     if getattr(a, "move_linear", False):    # driven atoms under fix move only

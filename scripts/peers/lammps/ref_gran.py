@@ -1,5 +1,6 @@
 """Independent re-implementation of pair granular (GranularModel and its sub
-models), of the classic pair gran/hooke/history, and of fix nve/sphere
+models), of the classic pair styles gran/hooke, gran/hooke/history and
+gran/hertz/history, and of fix nve/sphere
 (LAMMPS 22Jul2025), written from docs/peers/lammps.md in plain Python floats
 with the same order of operations.
 
@@ -261,10 +262,11 @@ class Model:
 
 
 class Classic:
-    """pair gran/hooke/history."""
+    """pair gran/hooke, gran/hooke/history, gran/hertz/history (a.classic_style, gran/hooke/history by default)."""
 
     def __init__(self, a):
         v = a.classic.split(",")
+        self.style = getattr(a, "classic_style", "gran/hooke/history")
         self.kn = float(v[0])
         self.kt = self.kn * 2.0 / 7.0 if v[1] == "NULL" else float(v[1])
         self.gamman = float(v[2])
@@ -272,8 +274,9 @@ class Classic:
         self.xmu = float(v[4])
         if int(v[5]) == 0:
             self.gammat = 0.0
+        self.limit_damping = len(v) > 6 and v[6] == "limit_damping"
         self.shear = [0.0] * 3
-        self.count = {"contact": 0, "tslip": 0}
+        self.count = {"contact": 0, "tslip": 0, "limited": 0}
 
     def compute(self, xi, xj, vi, vj, wi, wj, radi, radj, meff, dt, shearupdate):
         d = [xi[k] - xj[k] for k in range(3)]
@@ -292,30 +295,49 @@ class Classic:
         wr = [(radi * wi[k] + radj * wj[k]) * rinv for k in range(3)]
         damp = meff * self.gamman * vnnr * rsqinv
         ccel = self.kn * (radsum - r) * rinv - damp
+        hertz = self.style == "gran/hertz/history"
+        if hertz:
+            polyhertz = math.sqrt((radsum - r) * radi * radj / radsum)
+            ccel *= polyhertz
+        if self.limit_damping and ccel < 0.0:
+            self.count["limited"] += 1
+            ccel = 0.0
         vtr = [vt[0] - (d[2] * wr[1] - d[1] * wr[2]),
                vt[1] - (d[0] * wr[2] - d[2] * wr[0]),
                vt[2] - (d[1] * wr[0] - d[0] * wr[1])]
-        sh = self.shear
-        if shearupdate:
-            sh = [sh[k] + vtr[k] * dt for k in range(3)]
-        shrmag = math.sqrt(sh[0] * sh[0] + sh[1] * sh[1] + sh[2] * sh[2])
-        rsht = sh[0] * d[0] + sh[1] * d[1] + sh[2] * d[2]
-        rsht *= rsqinv
-        if shearupdate:
-            sh = [sh[k] - rsht * d[k] for k in range(3)]
-        mg = meff * self.gammat
-        fs = [-(self.kt * sh[k] + mg * vtr[k]) for k in range(3)]
-        fsm = math.sqrt(fs[0] * fs[0] + fs[1] * fs[1] + fs[2] * fs[2])
-        fn = self.xmu * abs(ccel * r)
         self.count["contact"] += 1
-        if fsm > fn:
-            self.count["tslip"] += 1
-            if shrmag != 0.0:
-                sh = [(fn / fsm) * (sh[k] + mg * vtr[k] / self.kt) - mg * vtr[k] / self.kt for k in range(3)]
-                fs = [fs[k] * (fn / fsm) for k in range(3)]
+        mg = meff * self.gammat
+        if self.style == "gran/hooke":
+            vrel = math.sqrt(vtr[0] * vtr[0] + vtr[1] * vtr[1] + vtr[2] * vtr[2])
+            fn = self.xmu * abs(ccel * r)
+            fsv = mg * vrel
+            ft = (fn if fn < fsv else fsv) / vrel if vrel != 0.0 else 0.0
+            if vrel != 0.0 and fn < fsv:
+                self.count["tslip"] += 1
+            fs = [-ft * vtr[k] for k in range(3)]
+        else:
+            sh = self.shear
+            if shearupdate:
+                sh = [sh[k] + vtr[k] * dt for k in range(3)]
+            shrmag = math.sqrt(sh[0] * sh[0] + sh[1] * sh[1] + sh[2] * sh[2])
+            rsht = sh[0] * d[0] + sh[1] * d[1] + sh[2] * d[2]
+            rsht *= rsqinv
+            if shearupdate:
+                sh = [sh[k] - rsht * d[k] for k in range(3)]
+            if hertz:
+                fs = [-polyhertz * (self.kt * sh[k] + mg * vtr[k]) for k in range(3)]
             else:
-                fs = [0.0] * 3
-        self.shear = sh
+                fs = [-(self.kt * sh[k] + mg * vtr[k]) for k in range(3)]
+            fsm = math.sqrt(fs[0] * fs[0] + fs[1] * fs[1] + fs[2] * fs[2])
+            fn = self.xmu * abs(ccel * r)
+            if fsm > fn:
+                self.count["tslip"] += 1
+                if shrmag != 0.0:
+                    sh = [(fn / fsm) * (sh[k] + mg * vtr[k] / self.kt) - mg * vtr[k] / self.kt for k in range(3)]
+                    fs = [fs[k] * (fn / fsm) for k in range(3)]
+                else:
+                    fs = [0.0] * 3
+            self.shear = sh
         forces = [d[k] * ccel + fs[k] for k in range(3)]
         tor = [rinv * (d[1] * fs[2] - d[2] * fs[1]),
                rinv * (d[2] * fs[0] - d[0] * fs[2]),

@@ -3,13 +3,17 @@
 //! pair of materials, and the checks on where contact laws must be.
 
 use super::checks::{R, any_number, finite, friction_angle, non_negative, positive};
+use super::lammps_classic::classic;
 use super::lammps_granular::lammps_granular;
 use super::materials::Materials;
 use super::yade_values::{both_ways, yade_elastic, yade_values};
 use crate::engine::MaterialPairs;
 use crate::error::SceneError;
 use crate::laws::liggghts_gran::Switches;
-use crate::laws::{ContactModel, LiggghtsHertz, LiggghtsHooke, Linear, YadeFrict, YadeJcfpm, yade_frict, yade_jcfpm};
+use crate::laws::{
+    ContactModel, LammpsGranHertzHistory, LammpsGranHooke, LammpsGranHookeHistory, LiggghtsHertz, LiggghtsHooke,
+    Linear, YadeFrict, YadeJcfpm, yade_frict, yade_jcfpm,
+};
 use crate::model::{Material, Particles, Wall};
 use crate::scene::spec::*;
 
@@ -156,6 +160,24 @@ pub(super) fn contact_laws(
             ContactLawSpec::LammpsGranular { materials: m, .. } => {
                 (m, Some(ContactModel::LammpsGranular(lammps_granular(&f, c)?)))
             }
+            ContactLawSpec::LammpsGranHooke(c) => (
+                &c.materials,
+                Some(ContactModel::LammpsGranHooke(LammpsGranHooke {
+                    args: classic(&f, c, false)?,
+                })),
+            ),
+            ContactLawSpec::LammpsGranHookeHistory(c) => (
+                &c.materials,
+                Some(ContactModel::LammpsGranHookeHistory(LammpsGranHookeHistory {
+                    args: classic(&f, c, true)?,
+                })),
+            ),
+            ContactLawSpec::LammpsGranHertzHistory(c) => (
+                &c.materials,
+                Some(ContactModel::LammpsGranHertzHistory(LammpsGranHertzHistory {
+                    args: classic(&f, c, true)?,
+                })),
+            ),
             ContactLawSpec::None { materials: m } => (m, None),
         };
         let a = mats.get(&format!("{f}.materials[0]"), &pair[0])? as usize;
@@ -185,7 +207,8 @@ pub(super) fn contact_laws(
     Ok((contact_laws, contact_given))
 }
 
-/// Refuses `lammps_granular` between a wall's material and any other.
+/// Refuses the LAMMPS pair styles (`lammps_granular`, the classic
+/// `lammps_gran_*`) between a wall's material and any other.
 pub(super) fn lammps_granular_between_particles_only(
     contact_laws: &[ContactModel],
     table: &MaterialPairs,
@@ -197,14 +220,22 @@ pub(super) fn lammps_granular_between_particles_only(
     for (i, w) in walls.iter().enumerate() {
         for m in 0..n_mat {
             if let Some(l) = table.contact[w.material as usize * n_mat + m]
-                && matches!(contact_laws[l as usize], ContactModel::LammpsGranular(_))
+                && matches!(
+                    contact_laws[l as usize],
+                    ContactModel::LammpsGranular(_)
+                        | ContactModel::LammpsGranHooke(_)
+                        | ContactModel::LammpsGranHookeHistory(_)
+                        | ContactModel::LammpsGranHertzHistory(_)
+                )
             {
                 return Err(SceneError::new(
                     format!("wall[{i}].material"),
                     format!(
-                        "the contact law between \"{}\" and \"{}\" is lammps_granular, which acts between \
-                         particles only: give the wall's material another law",
-                        materials[w.material as usize].name, materials[m].name
+                        "the contact law between \"{}\" and \"{}\" is {}, which acts between particles only \
+                         (LAMMPS's walls are fix wall/gran): give the wall's material another law",
+                        materials[w.material as usize].name,
+                        materials[m].name,
+                        contact_laws[l as usize].name()
                     ),
                 ));
             }

@@ -6,6 +6,7 @@ mod bond_laws;
 mod bonds;
 mod checks;
 mod contact_laws;
+mod lammps_classic;
 mod lammps_granular;
 mod laws;
 mod materials;

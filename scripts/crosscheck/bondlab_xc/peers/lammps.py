@@ -13,7 +13,7 @@ import math
 import os
 import subprocess
 
-from .. import assembly, common, diagnostics, dump
+from .. import assembly, caseio, common, diagnostics, dump
 from ..assembly import AStep, g17
 from ..common import fail
 from ..schema import Step, ZERO, add, cross, dot, mul, norm, sub
@@ -64,6 +64,10 @@ def translate(case):
         a.normalize = "yes" if p["normalize"] else "no"
         a.pair = "none" if p["contact_hooke_stiffness"] is None else "hooke:" + _r(p["contact_hooke_stiffness"])
         a.quat1 = None
+    elif case.law in caseio.CLASSIC_STYLES:
+        a.style = "granular"
+        a.classic_style = caseio.CLASSIC_STYLES[case.law]
+        a.classic = classic_args(p)
     else:
         a.style = "granular"
         a.classic = None
@@ -90,6 +94,22 @@ def translate(case):
     return a
 
 
+def classic_args(p):
+    """The classic pair style's argument list, comma-separated (gen_lammps.py's `classic`): kn kt gamma_n gamma_t
+    xmu dampflag [limit_damping], an absent kt or gamma_t written NULL."""
+    v = [_r(p["kn"]), "NULL" if p["kt"] is None else _r(p["kt"]), _r(p["gamma_n"]),
+         "NULL" if p["gamma_t"] is None else _r(p["gamma_t"]), _r(p["xmu"]), str(p["dampflag"])]
+    if p["limit_damping"]:
+        v.append("limit_damping")
+    return ",".join(v)
+
+
+def classic_damped(p):
+    """Whether a classic style damps (its damping is m* gamma: mass-weighted)."""
+    gamma_t = 0.0 if p["dampflag"] == 0 else (0.5 * p["gamma_n"] if p["gamma_t"] is None else p["gamma_t"])
+    return p["gamma_n"] != 0 or gamma_t != 0
+
+
 def check_supported(case):
     if any(case.gravity):
         fail(case, PEER, "gravity is not generated for LAMMPS")
@@ -102,6 +122,10 @@ def check_supported(case):
         fail(case, PEER, "damping %s is mass-weighted: with a driven sphere of mass %g it would be huge; use "
                          "damping = \"velocity\" or normal_damping = 0 in driven cases"
              % (case.params["damping"], DRIVEN_MASS))
+    if case.law in caseio.CLASSIC_STYLES and case.driven() and classic_damped(case.params):
+        fail(case, PEER, "the classic styles' damping is m* gamma (mass-weighted): with a driven sphere of mass %g "
+                         "it would be huge; use gamma_n = 0 and dampflag = 0 (or gamma_t = 0) in driven cases"
+             % DRIVEN_MASS)
 
 
 def generate(case, outdir):
@@ -237,6 +261,11 @@ def lammps_check(case):
                        "tangential_damping = 0)")
         if p["rolling"] != "none" or p["twisting"] != "none":
             why.append("rolling/twisting (their torques are not reported per pair)")
+    elif case.law in caseio.CLASSIC_STYLES:
+        if classic_damped(p):
+            why.append("damping: compute pair/local re-evaluates the pair at dump time with the end-of-step "
+                       "velocities, so only undamped forces are the applied ones (gamma_n = 0, and dampflag = 0 "
+                       "or gamma_t = 0)")
     else:
         if any(p[k] for k in ("gamma_n", "gamma_s", "gamma_r", "gamma_t")):
             why.append("bpm damping (the peeled torques assume the elastic terms only)")
@@ -354,9 +383,13 @@ def lammps_input(case):
               "dump_modify d format float %.17g sort id\n")
     else:
         import gen_lammps
-        two = copy.copy(case)              # the coefficients only: translate reads two particles, which it gets
-        two.particles = case.particles[:2]
-        a("pair_style granular\npair_coeff * * %s\n" % gen_lammps.coeff_string(translate(two)))
+        if case.law in caseio.CLASSIC_STYLES:
+            a("pair_style %s %s\npair_coeff * *\n" % (caseio.CLASSIC_STYLES[case.law],
+                                                      " ".join(classic_args(p).split(","))))
+        else:
+            two = copy.copy(case)          # the coefficients only: translate reads two particles, which it gets
+            two.particles = case.particles[:2]
+            a("pair_style granular\npair_coeff * * %s\n" % gen_lammps.coeff_string(translate(two)))
         a("fix 1 all nve/sphere\ntimestep %s\nthermo 0\n" % g17(case.dt))
         a("dump d all custom 1 dump.atoms id x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz\n"
           "dump_modify d format float %.17g sort id\n")
@@ -441,6 +474,7 @@ def lammps_steps(case, raw):
     steps = []
     problems = []
     peel = bpm and case.output_pairs != "none"
+    classic = case.law in caseio.CLASSIC_STYLES
     for k in case.peer_steps():
         p = []
         nb = []
@@ -488,7 +522,16 @@ def lammps_steps(case, raw):
                 F = Fi if ti == key[1] else mul(Fi, -1.0)
                 if key in pairs:
                     problems.append("step %d: pair %s listed twice" % (k, key))
-                pairs[key] = {"F": F, "M": ZERO, "intact": None, "touching": True}
+                M = ZERO
+                if classic:
+                    # the classic torque on b is -R_b n x F_b (full radius, n from a to b): less the lever arm
+                    # of bondlab's contact point, -(R_b - delta/2) n x F_b, it is the pure moment -(delta/2) n x F_b
+                    xa = p[key[0]]["x"]
+                    d = sub(assembly.image(case, xa, p[key[1]]["x"]), xa)
+                    rr = norm(d)
+                    delta = radii[key[0]] + radii[key[1]] - rr
+                    M = mul(cross(mul(d, 1.0 / rr), F), -0.5 * delta)
+                pairs[key] = {"F": F, "M": M, "intact": None, "touching": True}
             for a in range(n):
                 xa = p[a]["x"]
                 for b in range(a + 1, n):
@@ -570,6 +613,10 @@ ASSEMBLY_NOTES = assembly.COMMON_NOTES + [
         "atom i from single() at dump time, negated when i is id_a; equal to the applied force because an "
         "assembly case has no damping (normal_damping = tangential_damping = 0) and no rolling or twisting; "
         "mx..mz = 0.",
+        "classic gran/hooke/history (and the other classic styles): fx..fz as pair granular's (single() gives "
+        "fforce = ccel and svector = the tangential force on i); mx..mz = -(delta/2) n x F_b, the pure moment on b: "
+        "the classic torque on b, -R_b n x F_b with the full radius (n from a to b), less the lever-arm torque of "
+        "bondlab's contact point, -(R_b - delta/2) n x F_b.",
         "bpm/rotational: the bond forces F_b and torques T_b are peeled off the per-atom forces and torques "
         "(the bonds form a forest and nothing else acts: pair_style zero): a leaf atom's force and torque are "
         "its only bond's; the partner gets -F_b and r x F_b - T_b (r = x_a - x_b). mx..mz = T_b - (r/2) x F_b "
