@@ -97,9 +97,11 @@ pub(crate) struct Pair {
     pub rinv: f64,
     /// 1 / r^2.
     pub rsqinv: f64,
-    /// R_i, R_j, R_i + R_j.
+    /// R_i, m.
     pub radi: f64,
+    /// R_j, m.
     pub radj: f64,
+    /// R_i + R_j, m.
     pub radsum: f64,
     /// `vnnr = (v_i - v_j) . del`, m^2/s.
     pub vnnr: f64,
