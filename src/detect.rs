@@ -6,10 +6,11 @@
 use crate::Vec3;
 use crate::model::{Particles, Wall};
 use crate::periodic::PeriodicCell;
+use serde::{Deserialize, Serialize};
 
 /// A candidate frictional contact between two unbonded spheres (a < b).
 /// Its history lives in its law's group ([`crate::groups`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Candidate {
     /// First particle.
     pub a: u32,
@@ -20,7 +21,7 @@ pub struct Candidate {
 }
 
 /// A candidate contact between a wall and a sphere.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct WallCandidate {
     /// Wall index.
     pub wall: u32,
@@ -51,6 +52,25 @@ pub struct NeighborList {
     /// Bonded partners of each particle (CSR), excluded from the list.
     bond_offsets: Vec<u32>,
     bond_partners: Vec<u32>,
+}
+
+/// What a [`NeighborList`] carries from one step to the next: the lists
+/// and the positions they were built at (the skin test reads them). The
+/// cell grid is rebuilt from scratch at each rebuild, so it is not kept.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NeighborState {
+    /// Sphere-sphere candidates.
+    pub pairs: Vec<Candidate>,
+    /// Sphere-wall candidates.
+    pub wall_pairs: Vec<WallCandidate>,
+    /// Number of rebuilds so far.
+    pub rebuilds: u64,
+    /// Particle positions at the last rebuild, m.
+    pub reference: Vec<Vec3>,
+    /// Wall points at the last rebuild, m.
+    pub wall_reference: Vec<Vec3>,
+    /// Periodic edge lengths at the last rebuild, m.
+    pub cell_reference: Vec3,
 }
 
 /// Which contact law (if any) acts between two materials.
@@ -87,6 +107,40 @@ impl NeighborList {
             bond_partners: partners,
             ..Self::default()
         }
+    }
+
+    /// The state carried between steps, for a checkpoint.
+    pub fn save(&self) -> NeighborState {
+        NeighborState {
+            pairs: self.pairs.clone(),
+            wall_pairs: self.wall_pairs.clone(),
+            rebuilds: self.rebuilds,
+            reference: self.reference.clone(),
+            wall_reference: self.wall_reference.clone(),
+            cell_reference: self.cell_reference,
+        }
+    }
+
+    /// Puts back what [`NeighborList::save`] took, for `particles`
+    /// particles and `walls` walls; refuses a state that names others.
+    pub fn restore(&mut self, s: NeighborState, particles: usize, walls: usize) -> Result<(), String> {
+        let n = particles as u32;
+        if s.pairs.iter().any(|c| c.a >= c.b || c.b >= n) {
+            return Err("a neighbour pair names a particle that does not exist".into());
+        }
+        if s.wall_pairs.iter().any(|c| c.wall as usize >= walls || c.particle >= n) {
+            return Err("a wall pair names a wall or particle that does not exist".into());
+        }
+        if !s.reference.is_empty() && s.reference.len() != particles || s.wall_reference.len() > walls {
+            return Err("the neighbour list was built for another number of particles or walls".into());
+        }
+        self.pairs = s.pairs;
+        self.wall_pairs = s.wall_pairs;
+        self.rebuilds = s.rebuilds;
+        self.reference = s.reference;
+        self.wall_reference = s.wall_reference;
+        self.cell_reference = s.cell_reference;
+        Ok(())
     }
 
     fn bonded(&self, i: u32, j: u32) -> bool {

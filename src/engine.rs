@@ -187,7 +187,7 @@ pub struct Simulation {
     pub broken_bonds: usize,
     /// The periodic cell, if any axis repeats (`src/periodic.rs`).
     pub periodic: Option<PeriodicCell>,
-    ready: bool,
+    pub(crate) ready: bool,
     /// The peers' hooks the settings ask for (none for a native scene),
     /// made once when the simulation is assembled.
     hooks: Hooks,
@@ -198,7 +198,7 @@ pub struct Simulation {
     /// Per particle, the position and step its segment started from, for
     /// the schedules that place from there ([`Schedule::placement`]); empty
     /// otherwise.
-    anchors: Vec<(Vec3, u64)>,
+    pub(crate) anchors: Vec<(Vec3, u64)>,
 }
 
 /// The contact candidates in list order, each with its group and index there.

@@ -352,6 +352,11 @@ pub trait ContactGroupDyn: std::fmt::Debug + Send + Sync {
     fn stiffness(&self, kin: &PairKinematics) -> (f64, f64);
     /// The group itself, for typed access to its pairs.
     fn as_any(&self) -> &dyn Any;
+    /// The pairs with their histories, encoded for a checkpoint.
+    fn save(&self) -> Result<Vec<u8>, String>;
+    /// Replaces the pairs with those [`ContactGroupDyn::save`] encoded;
+    /// refuses pairs naming more than `particles` particles or `walls` walls.
+    fn restore(&mut self, bytes: &[u8], particles: usize, walls: usize) -> Result<(), String>;
 }
 
 impl<L: ContactLaw> ContactGroupDyn for ContactGroup<L> {
@@ -528,6 +533,27 @@ impl<L: ContactLaw> ContactGroupDyn for ContactGroup<L> {
 
     fn as_any(&self) -> &dyn Any {
         self
+    }
+
+    fn save(&self) -> Result<Vec<u8>, String> {
+        postcard::to_stdvec(&(&self.pairs, &self.walls)).map_err(|e| e.to_string())
+    }
+
+    fn restore(&mut self, bytes: &[u8], particles: usize, wall_count: usize) -> Result<(), String> {
+        type Saved<S> = (Vec<Contact<S>>, Vec<WallContact<S>>);
+        let (pairs, walls): Saved<L::State> = postcard::from_bytes(bytes).map_err(|e| e.to_string())?;
+        let n = particles as u32;
+        if pairs.iter().any(|c| c.a >= c.b || c.b >= n)
+            || walls.iter().any(|c| c.wall as usize >= wall_count || c.particle >= n)
+        {
+            return Err(format!(
+                "a {} pair names a particle or wall that does not exist",
+                L::NAME
+            ));
+        }
+        self.pairs = pairs;
+        self.walls = walls;
+        Ok(())
     }
 }
 
@@ -906,6 +932,11 @@ pub trait BondGroupDyn: std::fmt::Debug + Send + Sync {
     fn state_any_mut(&mut self, i: usize) -> &mut dyn Any;
     /// The group itself, for typed access to its bonds.
     fn as_any(&self) -> &dyn Any;
+    /// The bonds with their histories, encoded for a checkpoint.
+    fn save(&self) -> Result<Vec<u8>, String>;
+    /// Replaces the bonds with those [`BondGroupDyn::save`] encoded; refuses
+    /// a list of other pairs than the group's.
+    fn restore(&mut self, bytes: &[u8]) -> Result<(), String>;
 }
 
 impl<B: BondLaw, C: ContactLaw> BondGroupDyn for BondGroup<B, C> {
@@ -1022,6 +1053,24 @@ impl<B: BondLaw, C: ContactLaw> BondGroupDyn for BondGroup<B, C> {
 
     fn as_any(&self) -> &dyn Any {
         self
+    }
+
+    fn save(&self) -> Result<Vec<u8>, String> {
+        postcard::to_stdvec(&self.bonds).map_err(|e| e.to_string())
+    }
+
+    fn restore(&mut self, bytes: &[u8]) -> Result<(), String> {
+        let bonds: Vec<Bond<B::State, C::State>> = postcard::from_bytes(bytes).map_err(|e| e.to_string())?;
+        let same = bonds.len() == self.bonds.len()
+            && bonds
+                .iter()
+                .zip(&self.bonds)
+                .all(|(n, o)| (n.a, n.b, n.id) == (o.a, o.b, o.id));
+        if !same {
+            return Err(format!("the {} bonds are not the scene's", B::NAME));
+        }
+        self.bonds = bonds;
+        Ok(())
     }
 }
 

@@ -12,6 +12,7 @@
 //! Units are SI throughout: metres, kilograms, seconds, newtons, pascals,
 //! radians (angles given in degrees carry `_deg` in their name).
 
+pub mod checkpoint;
 pub mod crosscheck;
 pub mod detect;
 pub mod engine;

@@ -27,11 +27,23 @@ struct Cli {
 enum Command {
     /// Run a scene and write its outputs.
     Run {
-        /// The scene file (TOML).
-        scene: PathBuf,
+        /// The scene file (TOML). With --resume it may be left out: the
+        /// checkpoint names it.
+        #[arg(required_unless_present = "resume")]
+        scene: Option<PathBuf>,
         /// Output directory (created if needed; default: out/<scene file name>).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "resume")]
         out: Option<PathBuf>,
+        /// Write a checkpoint (DIR/checkpoint.bin, replaced atomically) every
+        /// N steps, and when stopped by SIGINT or SIGTERM, so that
+        /// `--resume` can continue the run.
+        #[arg(long, value_name = "N")]
+        checkpoint_every: Option<u64>,
+        /// Continue the run in DIR from its checkpoint; its outputs end as
+        /// those of a run never interrupted. Refused (exit 2) if the scene
+        /// changed or the checkpoint is missing or damaged.
+        #[arg(long, value_name = "DIR")]
+        resume: Option<PathBuf>,
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
@@ -219,15 +231,12 @@ fn main() -> ExitCode {
         Command::Run {
             scene,
             out,
+            checkpoint_every,
+            resume,
             quiet,
             force_dt,
             limits,
         } => {
-            let parsed = match Scene::read(&scene) {
-                Ok(s) => s,
-                Err(e) => return fail(&scene.display().to_string(), &e),
-            };
-            let out = out.unwrap_or_else(|| default_out(&scene));
             // SIGINT and SIGTERM only raise the flag: the run stops after a
             // whole step and says so in run.json.
             let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
@@ -236,17 +245,46 @@ fn main() -> ExitCode {
                     eprintln!("bondlab: cannot handle signal {sig}: {e}");
                 }
             }
-            let opts = RunOptions {
+            let mut opts = RunOptions {
                 quiet,
                 force_time_step: force_dt,
                 limits: limits.limits(),
                 stop: Some(stop),
+                checkpoint: None,
             };
-            finish(
-                runner::run(&parsed, &scene.display().to_string(), &out, &opts),
-                &out,
-                &scene.display().to_string(),
-            )
+            if checkpoint_every == Some(0) {
+                eprintln!("bondlab: --checkpoint-every must be at least 1");
+                return ExitCode::from(2);
+            }
+            if let Some(dir) = resume {
+                opts.checkpoint = checkpoint_every.map(|every| runner::CheckpointPlan {
+                    every,
+                    scene_path: PathBuf::new(),
+                    scene_sha256: String::new(),
+                });
+                let label = dir.display().to_string();
+                return finish(runner::resume(&dir, scene.as_deref(), &opts), &dir, &label);
+            }
+            let scene = scene.expect("clap requires a scene without --resume");
+            let label = scene.display().to_string();
+            let parsed = match Scene::read(&scene) {
+                Ok(s) => s,
+                Err(e) => return fail(&label, &e),
+            };
+            if let Some(every) = checkpoint_every {
+                // The bytes a resume compares the scene with.
+                let text = match std::fs::read(&scene) {
+                    Ok(t) => t,
+                    Err(e) => return fail(&label, &format!("cannot read {label}: {e}")),
+                };
+                opts.checkpoint = Some(runner::CheckpointPlan {
+                    every,
+                    scene_path: scene.clone(),
+                    scene_sha256: bondlab::checkpoint::sha256_hex(&text),
+                });
+            }
+            let out = out.unwrap_or_else(|| default_out(&scene));
+            finish(runner::run(&parsed, &label, &out, &opts), &out, &label)
         }
         Command::Check {
             scene,

@@ -5,7 +5,7 @@ use crate::{Quat, Vec3};
 
 /// A set of degrees of freedom: bits 0..3 are translations x, y, z and bits
 /// 3..6 rotations about x, y, z.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct DofMask(pub u8);
 
 impl DofMask {
@@ -131,7 +131,7 @@ impl Schedule {
 }
 
 /// All particles, as a structure of arrays indexed by particle id.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Particles {
     /// Radius, m.
     pub radius: Vec<f64>,

@@ -25,7 +25,7 @@ use crate::geometry::BodyState;
 use crate::model::{DofMask, Particles};
 
 /// The periodic cell of a simulation.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PeriodicCell {
     /// Which of x, y, z repeat.
     pub periodic: [bool; 3],

@@ -304,6 +304,16 @@ impl Recorder {
         Ok(())
     }
 
+    /// Commits, and makes every file's content reach the disk (before a
+    /// checkpoint records their lengths).
+    pub fn sync(&mut self) -> std::io::Result<()> {
+        self.commit()?;
+        for (_, w) in self.files() {
+            w.get_ref().get_ref().file.sync_data()?;
+        }
+        Ok(())
+    }
+
     /// The files' lengths at the last commit, bytes.
     pub fn committed(&self) -> &[(&'static str, u64)] {
         &self.committed

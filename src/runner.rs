@@ -4,15 +4,18 @@
 //! replaced atomically at the end (`completed`, `failed` or
 //! `interrupted`); a run that fails mid-way keeps every whole recorded step
 //! already written and says why; SIGINT and SIGTERM (through
-//! [`RunOptions::stop`]) end it after a whole step.
+//! [`RunOptions::stop`]) end it after a whole step. With
+//! [`RunOptions::checkpoint`] a checkpoint is written every N steps
+//! (`src/checkpoint.rs`), and [`resume`] continues a killed run from it.
 
+use crate::checkpoint::{self, Checkpoint};
 use crate::error::RunError;
 use crate::record::Recorder;
 use crate::scene::{BuildOptions, Built, Limits, Scene};
 use crate::stability::{self, Bounds, Monitor};
 use serde::Serialize;
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -28,6 +31,19 @@ pub struct RunOptions {
     pub limits: Limits,
     /// Set (by a signal handler) to stop the run after the current step.
     pub stop: Option<Arc<AtomicBool>>,
+    /// Write a checkpoint every so many steps (and when stopped by a signal).
+    pub checkpoint: Option<CheckpointPlan>,
+}
+
+/// What a run that writes checkpoints needs to know of its scene.
+#[derive(Clone, Debug)]
+pub struct CheckpointPlan {
+    /// Steps between checkpoints (at least 1).
+    pub every: u64,
+    /// The scene file, which `--resume` reads again.
+    pub scene_path: PathBuf,
+    /// SHA-256 of the scene file's bytes, hex ([`checkpoint::sha256_hex`]).
+    pub scene_sha256: String,
 }
 
 /// Where the check that stopped an unstable run fired.
@@ -93,6 +109,13 @@ pub struct RunReport {
     pub steps_per_second: f64,
     /// particles x steps / wall time.
     pub particle_steps_per_second: f64,
+    /// Steps between checkpoints, if the run writes them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub checkpoint_every: Option<u64>,
+    /// The step of the checkpoint this run was resumed from, if it was (its
+    /// wall time and rates then count the resumed part only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub resumed_from_step: Option<u64>,
 }
 
 fn report(
@@ -148,6 +171,8 @@ fn report(
         } else {
             0.0
         },
+        checkpoint_every: None,
+        resumed_from_step: None,
     }
 }
 
@@ -257,72 +282,252 @@ impl Progress {
 /// Validates `scene`, then runs it, writing outputs into `out` (created if
 /// needed). `label` names the scene in `run.json`.
 pub fn run(scene: &Scene, label: &str, out: &Path, opts: &RunOptions) -> Result<RunReport, RunError> {
-    let mut built = scene.build_with(&BuildOptions {
+    let built = scene.build_with(&BuildOptions {
         force_time_step: opts.force_time_step,
         limits: opts.limits,
     })?;
+    let writer = match &opts.checkpoint {
+        Some(plan) => Some(Checkpointer::new(plan, &built, label, opts.force_time_step)?),
+        None => None,
+    };
     prepare(out)?;
-    let mut rec = Recorder::create(out, &built.output, &built.sim)
+    // A checkpoint of an earlier run here must not be resumed into this one.
+    match std::fs::remove_file(out.join(checkpoint::FILE_NAME)) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(RunError::Setup(format!(
+                "cannot remove the old {}/{}: {e}",
+                out.display(),
+                checkpoint::FILE_NAME
+            )));
+        }
+        _ => {}
+    }
+    let rec = Recorder::create(out, &built.output, &built.sim)
         .map_err(|e| RunError::Setup(format!("cannot create the outputs in {}: {e}", out.display())))?;
-    let running = report(&built, label, "running", 0, Duration::ZERO, None);
-    write_report(out, &running, true)
-        .map_err(|e| RunError::Setup(format!("cannot write {}/run.json: {e}", out.display())))?;
-    let first_step = built.sim.step;
-    let total = built.steps;
     let bounds = Bounds::of(&built.sim);
-    let mut monitor = Monitor::default();
-    let mut progress = Progress::new(first_step, total);
-    let start = Instant::now();
-    let result = (|| -> Result<(), RunError> {
-        rec.write_step(&built.sim)?;
-        rec.commit()?;
-        while built.sim.step < total {
-            if opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
-                return Err(RunError::Interrupted { step: built.sim.step });
-            }
-            built.sim.advance()?;
-            let sim = &built.sim;
-            stability::check_particles(sim, &bounds, &mut monitor)?;
-            let step = sim.step;
-            let recorded = rec.is_record_step(step, total);
-            if recorded || step.is_multiple_of(stability::PAIR_CHECK_EVERY) {
-                stability::check_overlaps(sim)?;
-            }
-            if !built.sim.breaks.is_empty() {
-                rec.write_breaks(&mut built.sim.breaks)?;
-                rec.commit()?;
-            }
-            if recorded {
+    let stepping = Stepping {
+        label,
+        out,
+        opts,
+        bounds,
+        monitor: Monitor::default(),
+        resumed_from: None,
+        writer,
+    };
+    stepping.run(built, rec)
+}
+
+/// Continues the run in `dir` from its checkpoint: each output file is cut
+/// back to the length the checkpoint recorded, the state restored, and the
+/// run goes on, so its outputs are those of a run never interrupted. The
+/// scene is read again from `scene` (by default the path the checkpoint
+/// names) and refused if it changed. Any problem with the checkpoint or
+/// the scene is a [`RunError::Setup`] naming it, before any file is touched.
+pub fn resume(dir: &Path, scene: Option<&Path>, opts: &RunOptions) -> Result<RunReport, RunError> {
+    let refuse = |why: String| RunError::Setup(format!("cannot resume the run in {}: {why}", dir.display()));
+    let c = checkpoint::read(dir).map_err(refuse)?;
+    let path = scene.map_or_else(|| PathBuf::from(&c.scene_path), Path::to_path_buf);
+    let text = std::fs::read(&path).map_err(|e| refuse(format!("cannot read the scene {}: {e}", path.display())))?;
+    let sha = checkpoint::sha256_hex(&text);
+    if sha != c.scene_sha256 {
+        return Err(refuse(format!(
+            "the scene {} has changed since the checkpoint at step {} (SHA-256 {} then, {sha} now); run it afresh",
+            path.display(),
+            c.sim.step,
+            c.scene_sha256
+        )));
+    }
+    let text = std::str::from_utf8(&text).map_err(|_| refuse(format!("{} is not UTF-8 text", path.display())))?;
+    let built = Scene::parse(text).map_err(RunError::Scene)?.build_with(&BuildOptions {
+        force_time_step: c.force_time_step,
+        limits: opts.limits,
+    })?;
+    let build_sha = checkpoint::fingerprint(&built.sim).map_err(refuse)?;
+    if build_sha != c.build_sha256 || built.steps != c.steps {
+        return Err(refuse(format!(
+            "the scene {} builds another simulation than the checkpointed run's (a file it reads, or bondlab itself, changed)",
+            path.display()
+        )));
+    }
+    let from = c.sim.step;
+    if from > built.steps {
+        return Err(refuse(format!(
+            "the checkpoint is at step {from}, beyond the run's {} steps",
+            built.steps
+        )));
+    }
+    // The bounds of the scene at step 0, as the interrupted run had them.
+    let bounds = Bounds::of(&built.sim);
+    let mut built = built;
+    let outputs = c.outputs.clone();
+    let monitor = Monitor {
+        previous_kinetic: c.previous_kinetic,
+    };
+    let writer = Checkpointer::from_checkpoint(&c, opts.checkpoint.as_ref().map(|p| p.every));
+    c.sim
+        .restore(&mut built.sim)
+        .map_err(|e| refuse(format!("the checkpoint does not fit its scene: {e}")))?;
+    let rec = Recorder::reopen(dir, &built.output, &outputs).map_err(|e| refuse(e.to_string()))?;
+    let stepping = Stepping {
+        label: &c.label,
+        out: dir,
+        opts,
+        bounds,
+        monitor,
+        resumed_from: Some(from),
+        writer: Some(writer),
+    };
+    stepping.run(built, rec)
+}
+
+/// Writes the checkpoints of a run.
+struct Checkpointer {
+    /// Everything but the state, which each checkpoint fills in.
+    template: Checkpoint,
+}
+
+impl Checkpointer {
+    fn new(plan: &CheckpointPlan, built: &Built, label: &str, force_time_step: bool) -> Result<Self, RunError> {
+        if plan.every == 0 {
+            return Err(RunError::Setup("--checkpoint-every must be at least 1".into()));
+        }
+        let setup = |e: String| RunError::Setup(format!("cannot prepare the checkpoints: {e}"));
+        let scene_path =
+            std::path::absolute(&plan.scene_path).map_err(|e| setup(format!("{}: {e}", plan.scene_path.display())))?;
+        Ok(Self {
+            template: Checkpoint {
+                scene_path: scene_path.to_string_lossy().into_owned(),
+                label: label.to_string(),
+                scene_sha256: plan.scene_sha256.clone(),
+                build_sha256: checkpoint::fingerprint(&built.sim).map_err(setup)?,
+                force_time_step,
+                every: plan.every,
+                steps: built.steps,
+                outputs: Vec::new(),
+                previous_kinetic: None,
+                sim: checkpoint::SimState::of(&built.sim).map_err(setup)?,
+            },
+        })
+    }
+
+    /// Goes on writing the checkpoints of `c`'s run, every `every` steps
+    /// if given, else as it did.
+    fn from_checkpoint(c: &Checkpoint, every: Option<u64>) -> Self {
+        let mut template = c.clone();
+        template.every = every.filter(|&e| e > 0).unwrap_or(c.every);
+        Self { template }
+    }
+
+    fn every(&self) -> u64 {
+        self.template.every
+    }
+
+    /// Writes the checkpoint of the run now: the output files first reach
+    /// the disk, so the lengths it records are there.
+    fn write(&mut self, out: &Path, built: &Built, rec: &mut Recorder, monitor: &Monitor) -> Result<(), RunError> {
+        rec.sync()?;
+        let t = &mut self.template;
+        t.outputs = rec.committed().iter().map(|&(n, l)| (n.to_string(), l)).collect();
+        t.previous_kinetic = monitor.previous_kinetic;
+        t.sim = checkpoint::SimState::of(&built.sim).map_err(|e| RunError::Io(std::io::Error::other(e)))?;
+        checkpoint::write(out, t)?;
+        Ok(())
+    }
+}
+
+/// The stepping loop of a run, fresh or resumed.
+struct Stepping<'a> {
+    label: &'a str,
+    out: &'a Path,
+    opts: &'a RunOptions,
+    bounds: Bounds,
+    monitor: Monitor,
+    resumed_from: Option<u64>,
+    writer: Option<Checkpointer>,
+}
+
+impl Stepping<'_> {
+    fn run(mut self, mut built: Built, mut rec: Recorder) -> Result<RunReport, RunError> {
+        let (out, label, opts) = (self.out, self.label, self.opts);
+        let annotate = |mut r: RunReport, w: &Option<Checkpointer>| {
+            r.checkpoint_every = w.as_ref().map(Checkpointer::every);
+            r.resumed_from_step = self.resumed_from;
+            r
+        };
+        let running = annotate(report(&built, label, "running", 0, Duration::ZERO, None), &self.writer);
+        write_report(out, &running, true)
+            .map_err(|e| RunError::Setup(format!("cannot write {}/run.json: {e}", out.display())))?;
+        let first_step = built.sim.step;
+        let total = built.steps;
+        let mut progress = Progress::new(first_step, total);
+        let start = Instant::now();
+        let result = (|| -> Result<(), RunError> {
+            if self.resumed_from.is_none() {
                 rec.write_step(&built.sim)?;
                 rec.commit()?;
             }
-            if !opts.quiet && step.is_multiple_of(64) {
-                progress.update(step);
+            while built.sim.step < total {
+                if opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
+                    // Every file ends on a whole step here: a checkpoint
+                    // lets the run be resumed from where it stopped.
+                    if let Some(w) = &mut self.writer {
+                        w.write(out, &built, &mut rec, &self.monitor)?;
+                    }
+                    return Err(RunError::Interrupted { step: built.sim.step });
+                }
+                built.sim.advance()?;
+                let sim = &built.sim;
+                stability::check_particles(sim, &self.bounds, &mut self.monitor)?;
+                let step = sim.step;
+                let recorded = rec.is_record_step(step, total);
+                if recorded || step.is_multiple_of(stability::PAIR_CHECK_EVERY) {
+                    stability::check_overlaps(sim)?;
+                }
+                if !built.sim.breaks.is_empty() {
+                    rec.write_breaks(&mut built.sim.breaks)?;
+                    rec.commit()?;
+                }
+                if recorded {
+                    rec.write_step(&built.sim)?;
+                    rec.commit()?;
+                }
+                if let Some(w) = &mut self.writer
+                    && step.is_multiple_of(w.every())
+                    && step < total
+                {
+                    w.write(out, &built, &mut rec, &self.monitor)?;
+                }
+                if !opts.quiet && step.is_multiple_of(64) {
+                    progress.update(step);
+                }
             }
+            Ok(())
+        })();
+        progress.finish();
+        let wall = start.elapsed();
+        if matches!(result, Err(RunError::Io(_))) {
+            // No file may end on a partial row.
+            let _ = rec.rollback();
         }
-        Ok(())
-    })();
-    progress.finish();
-    let wall = start.elapsed();
-    if matches!(result, Err(RunError::Io(_))) {
-        // No file may end on a partial row.
-        let _ = rec.rollback();
+        let status = match &result {
+            Ok(()) => "completed",
+            Err(RunError::Interrupted { .. }) => "interrupted",
+            Err(_) => "failed",
+        };
+        let r = annotate(
+            report(
+                &built,
+                label,
+                status,
+                built.sim.step - first_step,
+                wall,
+                result.as_ref().err(),
+            ),
+            &self.writer,
+        );
+        let written = write_report(out, &r, false);
+        result?;
+        written?;
+        Ok(r)
     }
-    let status = match &result {
-        Ok(()) => "completed",
-        Err(RunError::Interrupted { .. }) => "interrupted",
-        Err(_) => "failed",
-    };
-    let r = report(
-        &built,
-        label,
-        status,
-        built.sim.step - first_step,
-        wall,
-        result.as_ref().err(),
-    );
-    let written = write_report(out, &r, false);
-    result?;
-    written?;
-    Ok(r)
 }
