@@ -340,16 +340,28 @@ impl Recorder {
     /// Reopens the files of an interrupted run in `dir`, each cut back to
     /// the length `lengths` gives it (those of a checkpoint), to append to.
     pub fn reopen(dir: &Path, plan: &OutputPlan, lengths: &[(String, u64)]) -> std::io::Result<Self> {
+        // Every file is checked before any is cut.
+        for (name, len) in lengths {
+            if !OUTPUT_FILES.contains(&name.as_str()) || name == "run.json" || name == "units.csv" {
+                return Err(std::io::Error::other(format!(
+                    "the checkpoint lists {name:?}, which is not an output a run appends to"
+                )));
+            }
+            let path = dir.join(name);
+            let have = std::fs::metadata(&path)
+                .map_err(|e| std::io::Error::new(e.kind(), format!("cannot open {}: {e}", path.display())))?
+                .len();
+            if have < *len {
+                return Err(std::io::Error::other(format!(
+                    "{name} is shorter than the checkpoint says ({have} < {len} bytes): it cannot be resumed"
+                )));
+            }
+        }
         let reopen = |name: &str| -> std::io::Result<Option<Csv>> {
             let Some(&(_, len)) = lengths.iter().find(|(n, _)| n == name) else {
                 return Ok(None);
             };
             let file = std::fs::OpenOptions::new().write(true).open(dir.join(name))?;
-            if file.metadata()?.len() < len {
-                return Err(std::io::Error::other(format!(
-                    "{name} is shorter than the checkpoint says ({len} bytes): it cannot be resumed"
-                )));
-            }
             file.set_len(len)?;
             let mut file = file;
             std::io::Seek::seek(&mut file, std::io::SeekFrom::Start(len))?;

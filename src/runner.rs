@@ -368,6 +368,8 @@ pub fn resume(dir: &Path, scene: Option<&Path>, opts: &RunOptions) -> Result<Run
         .restore(&mut built.sim)
         .map_err(|e| refuse(format!("the checkpoint does not fit its scene: {e}")))?;
     let rec = Recorder::reopen(dir, &built.output, &outputs).map_err(|e| refuse(e.to_string()))?;
+    // A checkpoint being written when the run was killed is left half-done.
+    let _ = std::fs::remove_file(dir.join(format!("{}.tmp", checkpoint::FILE_NAME)));
     let stepping = Stepping {
         label: &c.label,
         out: dir,
