@@ -91,6 +91,30 @@ pub struct SimState {
 }
 
 impl SimState {
+    /// A state of nothing, to stand in while none is held.
+    pub fn none() -> Self {
+        Self {
+            step: 0,
+            time: 0.0,
+            dt: 0.0,
+            particles: Particles::default(),
+            walls: Vec::new(),
+            periodic: None,
+            neighbors: NeighborState {
+                pairs: Vec::new(),
+                wall_pairs: Vec::new(),
+                rebuilds: 0,
+                reference: Vec::new(),
+                wall_reference: Vec::new(),
+                cell_reference: Vec3::zeros(),
+            },
+            contact_groups: Vec::new(),
+            bond_groups: Vec::new(),
+            broken_bonds: 0,
+            anchors: Vec::new(),
+        }
+    }
+
     /// The state of `sim` now (its breaks must have been taken).
     pub fn of(sim: &Simulation) -> Result<Self, String> {
         let groups = |v: Vec<(&str, Result<Vec<u8>, String>)>| -> Result<Vec<GroupState>, String> {

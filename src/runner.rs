@@ -363,8 +363,10 @@ pub fn resume(dir: &Path, scene: Option<&Path>, opts: &RunOptions) -> Result<Run
     let monitor = Monitor {
         previous_kinetic: c.previous_kinetic,
     };
+    let mut c = c;
+    let state = std::mem::replace(&mut c.sim, checkpoint::SimState::none());
     let writer = Checkpointer::from_checkpoint(&c, opts.checkpoint.as_ref().map(|p| p.every));
-    c.sim
+    state
         .restore(&mut built.sim)
         .map_err(|e| refuse(format!("the checkpoint does not fit its scene: {e}")))?;
     let rec = Recorder::reopen(dir, &built.output, &outputs).map_err(|e| refuse(e.to_string()))?;
@@ -384,7 +386,8 @@ pub fn resume(dir: &Path, scene: Option<&Path>, opts: &RunOptions) -> Result<Run
 
 /// Writes the checkpoints of a run.
 struct Checkpointer {
-    /// Everything but the state, which each checkpoint fills in.
+    /// Everything but the state, which each checkpoint fills in (and empties
+    /// again: no copy of the state is held between checkpoints).
     template: Checkpoint,
 }
 
@@ -407,13 +410,13 @@ impl Checkpointer {
                 steps: built.steps,
                 outputs: Vec::new(),
                 previous_kinetic: None,
-                sim: checkpoint::SimState::of(&built.sim).map_err(setup)?,
+                sim: checkpoint::SimState::none(),
             },
         })
     }
 
-    /// Goes on writing the checkpoints of `c`'s run, every `every` steps
-    /// if given, else as it did.
+    /// Goes on writing the checkpoints of `c`'s run (whose state has been
+    /// taken out), every `every` steps if given, else as it did.
     fn from_checkpoint(c: &Checkpoint, every: Option<u64>) -> Self {
         let mut template = c.clone();
         template.every = every.filter(|&e| e > 0).unwrap_or(c.every);
@@ -432,7 +435,10 @@ impl Checkpointer {
         t.outputs = rec.committed().iter().map(|&(n, l)| (n.to_string(), l)).collect();
         t.previous_kinetic = monitor.previous_kinetic;
         t.sim = checkpoint::SimState::of(&built.sim).map_err(|e| RunError::Io(std::io::Error::other(e)))?;
-        checkpoint::write(out, t)?;
+        let written = checkpoint::write(out, t);
+        // The state is not held between checkpoints.
+        t.sim = checkpoint::SimState::none();
+        written?;
         Ok(())
     }
 }

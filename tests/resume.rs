@@ -184,7 +184,10 @@ fn killed_three_times_and_resumed_gives_the_same_bytes(name: &str, every: u64) {
         let text = std::fs::read_to_string(dir.join("run.json")).expect("run.json");
         let v: serde_json::Value = serde_json::from_str(&text).expect("JSON");
         let from = v["resumed_from_step"].as_u64().expect("run.json says it was resumed");
-        assert!(from > 0 && from.is_multiple_of(every), "{name}: resumed from step {from}");
+        assert!(
+            from > 0 && from.is_multiple_of(every),
+            "{name}: resumed from step {from}"
+        );
         eprintln!("{name}: kill {k} resumed from step {from}");
         assert_same_outputs(&full, &dir, &format!("{name}, kill {k} (seed {seed})"));
         resumed_after_checkpoint += 1;
