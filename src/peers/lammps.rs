@@ -271,7 +271,7 @@ pub enum BondSumOrder {
 /// with breaks, as LAMMPS rebuilds it at every step under the generated
 /// inputs' `neigh_modify every 1 delay 0 check no`. Everything is allocated
 /// when it is made; a break only moves entries.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct BondList {
     /// (a, b) of each bond, by its index in bondlab's list.
     pairs: Vec<(u32, u32)>,
@@ -310,6 +310,36 @@ impl BondList {
         };
         list.rebuild();
         list
+    }
+
+    /// Takes the slots and breaks of `saved` (a checkpoint's list), which
+    /// must be of the same bonds; keeps this list's allocations, so a
+    /// resumed run allocates nothing more when its bonds break.
+    pub fn restore_from(&mut self, saved: BondList) -> Result<(), String> {
+        let n = self.pairs.len();
+        if saved.pairs != self.pairs
+            || saved.slots.len() != self.slots.len()
+            || saved.rank.len() != n
+            || saved.broken.len() > n
+            || saved.broken_sorted.len() != saved.broken.len()
+            || saved
+                .slots
+                .iter()
+                .flatten()
+                .chain(&saved.order)
+                .any(|&id| id as usize >= n)
+        {
+            return Err("its LAMMPS bond list is not that of the scene's bonds".into());
+        }
+        self.slots = saved.slots;
+        self.order.clear();
+        self.order.extend_from_slice(&saved.order);
+        self.rank = saved.rank;
+        self.broken.clear();
+        self.broken.extend_from_slice(&saved.broken);
+        self.broken_sorted.clear();
+        self.broken_sorted.extend_from_slice(&saved.broken_sorted);
+        Ok(())
     }
 
     /// The intact bonds, in LAMMPS's bond-list order.
