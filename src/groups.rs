@@ -376,17 +376,18 @@ impl<L: ContactLaw> ContactGroupDyn for ContactGroup<L> {
                 normal: separation(p, cell, c.a as usize, c.b as usize).normalize(),
                 state: L::State::default(),
             }));
+        let law = &self.law;
         carry_history(
             &self.spare_pairs,
             &mut self.pairs,
             |c| pair_key(c.a, c.b),
             |old, new| {
                 // Only pairs touching at the rebuild keep their history (as
-                // LIGGGHTS's contact history does); the native laws clear
-                // theirs on separation anyway.
+                // LIGGGHTS's contact history does; the native laws clear
+                // theirs on separation anyway), unless the law keeps it.
                 let (a, b) = (new.a as usize, new.b as usize);
                 let reach = p.radius[a] + p.radius[b];
-                if separation(p, cell, a, b).norm_squared() < reach * reach {
+                if separation(p, cell, a, b).norm_squared() < reach * reach || law.keeps_history_apart(&old.state) {
                     new.state = old.state;
                 }
                 new.normal = old.normal;

@@ -74,6 +74,16 @@ fn yade_bonded_lattice_sheared_to_13_breaks_matches_yade_break_for_break() {
 }
 
 #[test]
+fn yade_jcfpm_grid_bonded_by_interaction_detection_factor_matches_yade_break_for_break() {
+    assert_agrees_inside_its_window("yade_jcfpm_detection_factor", "yade");
+}
+
+#[test]
+fn yade_cohfrict_grid_bonded_by_interaction_detection_factor_across_gaps_matches_yade() {
+    assert_agrees_inside_its_window("yade_cohfrict_detection_factor", "yade");
+}
+
+#[test]
 fn lammps_bonded_chain_bent_as_a_cantilever_then_vibrating_matches_lammps() {
     assert_agrees_inside_its_window("lammps_bpm_chain_bending", "lammps");
 }

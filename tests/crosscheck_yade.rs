@@ -157,6 +157,11 @@ fn jcfpm_different_types_are_frictional_from_the_start_matches_yade() {
     assert_agrees("yade_jcfpm_not_cohesive");
 }
 
+#[test]
+fn jcfpm_never_erase_keeps_the_broken_bond_and_its_init_d_through_separation_matches_yade() {
+    assert_agrees("yade_jcfpm_never_erase");
+}
+
 /// bondlab against the Python mirror of YADE (`scripts/peers/yade/mirror_yade.py`)
 /// rather than YADE: what is left is bondlab's own round-off, without YADE's
 /// (Eigen's summation order in the overlap). Needs the mirror's references:

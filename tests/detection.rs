@@ -202,3 +202,113 @@ friction = 0.5
     let pairs: Vec<_> = b.sim.neighbors.pairs.iter().map(|c| (c.a, c.b)).collect();
     assert_eq!(pairs, vec![(1, 2)]);
 }
+
+/// Three spheres of radius 1 mm on the x axis and one above the first: under
+/// `detection_factor = 1.2` the pair at d = 1.199 (R_A + R_B) is bonded, the
+/// two at 1.201 (R_A + R_B) and the diagonals are not (YADE's test,
+/// (f (R_A + R_B))^2 - |d|^2 >= 0).
+fn factor_scene(bonds: &str) -> String {
+    format!(
+        r#"
+[simulation]
+steps = 1
+time_step = 1e-7
+integrator = "leapfrog"
+increment_geometry = "yade_scgeom"
+
+[[material]]
+name = "m"
+density = 2600.0
+
+[[particle]]
+position = [0.0, 0.0, 0.0]
+radius = 1e-3
+material = "m"
+
+[[particle]]
+position = [2.398e-3, 0.0, 0.0]
+radius = 1e-3
+material = "m"
+
+[[particle]]
+position = [4.8e-3, 0.0, 0.0]
+radius = 1e-3
+material = "m"
+
+[[particle]]
+position = [0.0, 0.0, 2.402e-3]
+radius = 1e-3
+material = "m"
+
+[[contact_law]]
+law = "yade_jcfpm"
+materials = ["m", "m"]
+young = 1e8
+poisson = 0.3
+friction_angle = 0.5
+
+[[bond_law]]
+law = "yade_jcfpm"
+materials = ["m", "m"]
+young = 1e8
+poisson = 0.3
+friction_angle = 0.5
+tensile_strength = 1e6
+cohesion = 1e6
+
+[bonds]
+{bonds}
+"#
+    )
+}
+
+#[test]
+fn detection_factor_bonds_exactly_the_pairs_within_the_factor_as_yade_tests_them() {
+    let b = Scene::parse(&factor_scene("create = \"detection_factor\"\ndetection_factor = 1.2"))
+        .unwrap()
+        .build(false)
+        .unwrap();
+    let mut pairs: Vec<(u32, u32)> = b.sim.bonds().map(|x| (x.a, x.b)).collect();
+    pairs.sort_unstable();
+    // (0, 1): 2.398 mm = 1.199 x 2 mm; (1, 2): 2.402 mm = 1.201 x 2 mm;
+    // (0, 3): 2.402 mm; a factor 1.2011 takes (1, 2) and (0, 3) too.
+    assert_eq!(pairs, vec![(0, 1)]);
+    let wider = Scene::parse(&factor_scene(
+        "create = \"detection_factor\"\ndetection_factor = 1.2011",
+    ))
+    .unwrap()
+    .build(false)
+    .unwrap();
+    let mut pairs: Vec<(u32, u32)> = wider.sim.bonds().map(|x| (x.a, x.b)).collect();
+    pairs.sort_unstable();
+    assert_eq!(pairs, vec![(0, 1), (0, 3), (1, 2)]);
+}
+
+#[test]
+fn detection_factor_is_refused_below_one_missing_or_with_another_creation() {
+    for (bonds, field, reason) in [
+        (
+            "create = \"detection_factor\"\ndetection_factor = 0.9",
+            "bonds.detection_factor",
+            ">= 1",
+        ),
+        ("create = \"detection_factor\"", "bonds.detection_factor", "required"),
+        (
+            "create = \"gap\"\ndetection_factor = 1.2",
+            "bonds.detection_factor",
+            "not \"detection_factor\"",
+        ),
+        (
+            "create = \"detection_factor\"\ndetection_factor = inf",
+            "bonds.detection_factor",
+            "finite",
+        ),
+    ] {
+        let e = Scene::parse(&factor_scene(bonds))
+            .unwrap()
+            .build(false)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(field) && e.contains(reason), "{bonds}: {e}");
+    }
+}

@@ -138,6 +138,32 @@ def lattice(n, seed):
     return parts, sorted(bonds)
 
 
+def gapped_grid(seed, sx, sy):
+    """A 3 x 3 x 3 grid of spheres of radius R0 (1 + U[0, 2e-3]) (random.Random(seed)), ids x fastest, then y,
+    then z: spacing sx 2 R0 along x, sy 2 R0 along y, 2 R0 along z (so that z neighbours overlap by 0..20 um);
+    the bottom layer driven, the middle free, the top driven."""
+    rnd = random.Random(seed)
+    parts = []
+    for k in range(3):
+        for j in range(3):
+            for i in range(3):
+                parts.append({"r": R0 * (1 + rnd.uniform(0.0, 2e-3)),
+                              "x": [(i - 1) * sx * 2 * R0, (j - 1) * sy * 2 * R0, k * 2 * R0],
+                              "motion": "driven" if k in (0, 2) else "free"})
+    return parts
+
+
+def ratios(parts):
+    """d / (R_a + R_b) of every pair, sorted."""
+    out = []
+    for a in range(len(parts)):
+        for b in range(a + 1, len(parts)):
+            p, q = parts[a], parts[b]
+            d = math.sqrt(sum((q["x"][k] - p["x"][k]) ** 2 for k in range(3)))
+            out.append(d / (p["r"] + q["r"]))
+    return sorted(out)
+
+
 def particles_toml(parts):
     out = []
     for i, q in enumerate(parts):
@@ -161,12 +187,14 @@ def comment(text):
 MADE = "Made by scripts/crosscheck/make_assembly.py (%s); the file is the source of truth."
 
 
-def case_file(header, desc, law, peer, sim, parts, bonds, lawtext, phases, every, expect=True):
+def case_file(header, desc, law, peer, sim, parts, bonds, lawtext, phases, every, expect=True, factor=None):
     L = [comment(header), "[case]", 'description = "%s"' % desc, 'law = "%s"' % law, 'peers = ["%s"]' % peer, "",
          "[simulation]"]
     L += ["%s = %s" % (k, v) for k, v in sim]
     L += ["", particles_toml(parts)]
-    if bonds:
+    if factor is not None:
+        L += ["[bonds]", "detection_factor = %s   # YADE's interactionDetectionFactor at iteration 0" % r17(factor), ""]
+    elif bonds:
         L += ["[bonds]", "pairs = [%s]" % ", ".join("[%d, %d]" % b for b in bonds), ""]
     L += ["[law]", lawtext.strip("\n"), ""]
     for ph in phases:
@@ -399,6 +427,95 @@ shear_cohesion = 1.2e6   # Pa
 moment_rotation_law = true""",
         [{"steps": 1000, "velocity": {i: [0.5, 0.15, -0.05] for i in range(18, 27)},
           "comment": "the top layer slides and comes down a little"}], 10, expect=False)
+    # ---------------------------------------------------------------- bonded by interactionDetectionFactor
+    parts = gapped_grid(23, 1.15, 1.24)
+    rs = ratios(parts)
+    inside = [x for x in rs if x <= 1.2]
+    outside = [x for x in rs if x > 1.2]
+    grid = """Geometry: a 3 x 3 x 3 grid of spheres of radius R0 (1 + U[0, 2e-3]) (R0 = 5 mm, random.Random(23),
+density 2500), ids x fastest, then y, then z; spacing 1.15 x 2 R0 along x, 1.24 x 2 R0 along y, 2 R0
+along z. With interactionDetectionFactor 1.2 at iteration 0 (then 1, as YADE's JCFpm and CohFrict
+scripts do), YADE makes an interaction of every pair with d <= 1.2 (R1 + R2), each cohesive: the 18 z
+neighbours (overlapping by 0 to 20 um) and the 18 x neighbours (d / (R1 + R2) = %.4f to %.4f: gaps of
+1.5 mm, just inside), %d bonds, but not the 18 y neighbours (%.4f to %.4f: just outside) nor any
+diagonal. bondlab's [bonds] create = "detection_factor" makes the same %d (YADE's test,
+(f (R1 + R2))^2 - d^2 >= 0). The bottom layer (ids 0-8) is held, the top (ids 18-26) driven, the
+middle (ids 9-17) free, local_damping 0.1.""" % (min(inside[18:]), max(inside), len(inside), min(outside), outside[17],
+                                                   len(inside))
+    assert len(inside) == 36 and min(outside) > 1.2 * 1.02 and max(inside) < 1.2 / 1.04
+    out["yade_jcfpm_detection_factor"] = case_file(
+        MADE % "gapped_grid, seed 23" + """
+
+YADE JCFpm, an assembly bonded by interactionDetectionFactor, pulled apart and pushed back.
+
+""" + grid + """
+
+JCFpm takes each bond's distance at iteration 0 as its equilibrium (initD: minus the gap for the x
+bonds), so nothing is loaded at first. kn = 2 E R1 R2 / (R1 + R2) (about 1e5 N/m), ks = 0.4 kn,
+FnMax = sigma_t pi min(R)^2 (about 1 N), FsMax = c pi min(R)^2 + Fn tan(phi). The top layer is pulled
+up and sideways at (0.02, 0.01, 0.05) m/s for 400 steps, then pushed down at 0.08 m/s for 600 steps:
+the nine bonds between the bottom and middle layers break at steps 33 to 37, the nine between the
+middle and top layers at 448 to 452, each erased once in tension; the x bonds across their gaps hold
+(loaded from their initD). dt = 1e-5 s.""",
+        "yade_jcfpm assembly: 27 spheres bonded by interactionDetectionFactor 1.2 (gaps just inside bonded, just outside not), pulled up and sideways, then pushed back",
+        "yade_jcfpm", "yade", [("dt", "1.0e-5"), ("local_damping", "0.1")], parts, None,
+        """young = 2.0e7   # Pa: kn = 2 E R1 R2 / (R1 + R2)
+poisson = 0.4   # ks/kn
+friction_angle = 0.5   # rad
+residual_friction_angle = 0.3   # rad: contacts that were never cohesive
+tensile_strength = 1.3e4   # Pa: FnMax = sigma_t pi min(R)^2, about 1 N
+cohesion = 2.0e4   # Pa: FsMax = c pi min(R)^2, about 1.6 N""",
+        [{"steps": 400, "velocity": {i: [0.02, 0.01, 0.05] for i in range(18, 27)},
+          "comment": "the top layer is pulled up and sideways"},
+         {"steps": 600, "velocity": {i: [0.0, 0.0, -0.08] for i in range(18, 27)},
+          "comment": "and pushed back down"}], 10, expect=False, factor=1.2)
+    out["yade_jcfpm_detection_factor_never_erase"] = case_file(
+        MADE % "gapped_grid, seed 23" + """
+
+YADE JCFpm with Law2's neverErase, an assembly bonded by interactionDetectionFactor, pulled apart and
+pushed back together: broken bonds keep their interactions and initD.
+
+""" + grid + """
+
+The law, the loading and the breaks are those of yade_jcfpm_detection_factor, with neverErase = True
+(law.never_erase): a broken bond's interaction is never erased, carries nothing while un < initD and
+carries force again, from its initD of iteration 0 and with the intact friction angle, as soon as
+un >= initD. The push lasts 1200 steps, so the layers are pressed back together.""",
+        "yade_jcfpm assembly with neverErase: 27 spheres bonded by interactionDetectionFactor 1.2, pulled apart, pushed back: broken bonds come back with their initD",
+        "yade_jcfpm", "yade", [("dt", "1.0e-5"), ("local_damping", "0.1")], parts, None,
+        """young = 2.0e7   # Pa: kn = 2 E R1 R2 / (R1 + R2)
+poisson = 0.4   # ks/kn
+friction_angle = 0.5   # rad
+residual_friction_angle = 0.3   # rad: contacts that were never cohesive
+tensile_strength = 1.3e4   # Pa: FnMax = sigma_t pi min(R)^2, about 1 N
+cohesion = 2.0e4   # Pa: FsMax = c pi min(R)^2, about 1.6 N
+never_erase = true   # Law2's neverErase""",
+        [{"steps": 400, "velocity": {i: [0.02, 0.01, 0.05] for i in range(18, 27)},
+          "comment": "the top layer is pulled up and sideways"},
+         {"steps": 1200, "velocity": {i: [0.0, 0.0, -0.08] for i in range(18, 27)},
+          "comment": "and pushed back down"}], 10, expect=False, factor=1.2)
+    out["yade_cohfrict_detection_factor"] = case_file(
+        MADE % "gapped_grid, seed 23" + """
+
+YADE CohFrict, an assembly bonded by interactionDetectionFactor: bonds across gaps start in tension.
+
+""" + grid + """
+
+CohFrict has no reference distance: each x bond starts with Fn = kn (R1 + R2 - d) = -kn x 1.5 mm
+(about -150 N, tension) and the z bonds with kn x their overlap; adhesions 1e7 R^2 (250 N) hold them
+(fragile; no bond breaks). The free middle layer is pulled together along x at once; the top layer is
+driven at (0.2, 0.05, -0.02) m/s for 1000 steps. kn = 2 E R1 R2 / (R1 + R2) (about 1e5 N/m),
+ks = 0.4 kn, moments on (total form), dt = 1e-5 s.""",
+        "yade_cohfrict assembly: 27 spheres bonded by interactionDetectionFactor 1.2, bonds across 1.5 mm gaps in tension from the start, top driven sideways",
+        "yade_cohfrict", "yade", [("dt", "1.0e-5"), ("local_damping", "0.1")], parts, None,
+        """young = 2.0e7   # Pa: kn = 2 E R1 R2 / (R1 + R2)
+poisson = 0.4   # ks/kn
+friction_angle = 0.5   # rad
+normal_cohesion = 1.0e7   # Pa: adhesion 1e7 R^2 = 250 N
+shear_cohesion = 1.0e7   # Pa
+moment_rotation_law = true""",
+        [{"steps": 1000, "velocity": {i: [0.2, 0.05, -0.02] for i in range(18, 27)},
+          "comment": "the top layer is driven sideways and a little down"}], 10, expect=True, factor=1.2)
     return out
 
 

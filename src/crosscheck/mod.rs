@@ -141,6 +141,14 @@ pub const ASSEMBLY_WINDOWS: &[(&str, &str, u64)] = &[
     ("yade_cohfrict_lattice_break", "yade", 1000),
     // Bonds across two periodic boundaries: at most 4.7e-10 over the run.
     ("yade_cohfrict_periodic", "yade", 400),
+    // Bonded by interactionDetectionFactor 1.2 (36 bonds, 18 across gaps):
+    // MEASURE.
+    ("yade_jcfpm_detection_factor", "yade", 1000),
+    // The same with neverErase: MEASURE.
+    ("yade_jcfpm_detection_factor_never_erase", "yade", 1600),
+    // The same grid in CohFrict, its gap bonds in tension from step 0:
+    // MEASURE.
+    ("yade_cohfrict_detection_factor", "yade", 1000),
     // Contacts across two periodic boundaries: at most 6e-11 over the run.
     ("yade_frict_periodic", "yade", 300),
     // Contacts across two periodic boundaries: at most 9.6e-13 over the run.

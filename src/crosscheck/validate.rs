@@ -52,6 +52,7 @@ fn law_keys(law: &str) -> Option<Vec<Key>> {
             ("residual_friction_angle", Num, false),
             ("type", Int, false),
             ("avoid_granular_ratcheting", Bool, false),
+            ("never_erase", Bool, false),
         ],
         "liggghts_hooke" | "liggghts_hertz" => &[
             ("young", Num, true),
@@ -500,8 +501,31 @@ pub(crate) fn check(case: &Case) -> R<()> {
 
     // [bonds]
     let mut bonds = 0;
+    let mut by_factor = false;
     if let Some(b) = doc.get("bonds") {
-        let t = c.table(b, "bonds", &["pairs"])?;
+        let t = c.table(b, "bonds", &["pairs", "detection_factor"])?;
+        if let Some(f) = t.get("detection_factor") {
+            c.num_range("bonds.detection_factor", f, 1.0, false, None)?;
+            if !(assembly && matches!(law, "yade_cohfrict" | "yade_jcfpm")) {
+                return c.err(
+                    "bonds.detection_factor",
+                    "is for assemblies (3 or more particles) of yade_cohfrict or yade_jcfpm",
+                );
+            }
+            if t.get("pairs").and_then(|p| p.as_array()).is_some_and(|p| !p.is_empty()) {
+                return c.err(
+                    "bonds.detection_factor",
+                    "and bonds.pairs are two ways of making the bonds: give one",
+                );
+            }
+            if doc.get("periodic").is_some() {
+                return c.err(
+                    "bonds.detection_factor",
+                    "is not generated in a periodic cell (list the bonds)",
+                );
+            }
+            by_factor = true;
+        }
         let empty = Vec::new();
         let pairs = match t.get("pairs") {
             None => &empty,
@@ -539,7 +563,7 @@ pub(crate) fn check(case: &Case) -> R<()> {
     if bonds > 0 && !bonded_family {
         return c.err("bonds.pairs", format!("law {law} has no bonds"));
     }
-    if matches!(law, "yade_cohfrict" | "lammps_bpm_rotational") && bonds == 0 {
+    if matches!(law, "yade_cohfrict" | "lammps_bpm_rotational") && bonds == 0 && !by_factor {
         return c.err(
             "bonds.pairs",
             if assembly {

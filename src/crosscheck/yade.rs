@@ -30,7 +30,7 @@ use super::{
     Case, Replay, Tolerance, empty_scene, listed_bonds, material_name, material_specs, motion_specs, particle_specs,
 };
 use crate::scene::{
-    BondLawSpec, BondsSpec, ContactLawSpec, IncrementGeometrySpec, IntegratorSpec, MohrCoulombStressSpec,
+    BondCreation, BondLawSpec, BondsSpec, ContactLawSpec, IncrementGeometrySpec, IntegratorSpec, MohrCoulombStressSpec,
     NormalUpdateSpec, PerMaterial, SimulationSpec, StrengthSpec, TimeStepSpec,
 };
 
@@ -300,6 +300,13 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
         .get(&["bonds", "pairs"])
         .and_then(|p| p.as_array())
         .is_none_or(|a| a.is_empty());
+    // An assembly bonded by YADE's interactionDetectionFactor at iteration 0.
+    let by_factor = r.opt_num(&["bonds", "detection_factor"])?;
+    let factor_bonds = |f: f64| BondsSpec {
+        create: BondCreation::DetectionFactor,
+        detection_factor: Some(f),
+        ..BondsSpec::default()
+    };
     let radii = [num(&particles[0], 0, "radius")?, num(&particles[1], 1, "radius")?];
     if native {
         if !listed {
@@ -389,7 +396,7 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
             });
         }
         "yade_cohfrict" => {
-            if !listed {
+            if !listed && by_factor.is_none() {
                 return Err(r.bad(
                     "bonds.pairs",
                     "[[0, 1]] for yade_cohfrict (bondlab mirrors its bond only)",
@@ -421,12 +428,16 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
             if let Some(bonds) = bond_pairs {
                 scene.bonds = bonds;
             }
+            if let Some(f) = by_factor {
+                scene.bonds = factor_bonds(f);
+            }
         }
         _ => {
             // JCFpm makes cohesive only the interactions real at iteration 0
             // between equal types with some strength: the bond. Any other is
             // the contact law's.
             let types = integer("type")?;
+            let never_erase = r.bool_at(&["law", "never_erase"])?;
             let strong = number("tensile_strength")?.iter().fold(f64::INFINITY, |m, &x| m.min(x)) > 0.0
                 || number("cohesion")?.iter().fold(f64::INFINITY, |m, &x| m.min(x)) > 0.0;
             let position = |i: usize| -> Result<[f64; 3], String> {
@@ -446,6 +457,7 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
                 poisson: pair("poisson")?,
                 friction_angle: pair("friction_angle")?,
                 residual_friction_angle: pair("residual_friction_angle")?,
+                never_erase,
             });
             let bond_law = || -> Result<BondLawSpec, String> {
                 Ok(BondLawSpec::YadeJcfpm {
@@ -457,6 +469,7 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
                     tensile_strength: pair("tensile_strength")?,
                     cohesion: pair("cohesion")?,
                     material_type: both_or_each(types),
+                    never_erase,
                 })
             };
             if particles.len() > 2 {
@@ -464,16 +477,22 @@ fn build(case: &Case, native: bool) -> Result<Replay, String> {
                 // YADE's collider also makes every pair touching at
                 // iteration 0 and JCFpm makes it cohesive, so such a pair
                 // must be listed (make_specimen_case.py lists them).
-                if !(listed && strong) {
+                if !((listed || by_factor.is_some()) && strong) {
                     return Err(r.bad(
                         "bonds.pairs",
-                        "listed bonds and a tensile strength or cohesion for a JCFpm assembly",
+                        "listed bonds (or a detection factor) and a tensile strength or cohesion for a JCFpm assembly",
                     ));
                 }
-                jcfpm_touching_pairs_are_listed(&r, particles)?;
                 scene.bond_law.push(bond_law()?);
-                if let Some(bonds) = bond_pairs {
-                    scene.bonds = bonds;
+                if let Some(f) = by_factor {
+                    // Every pair within the factor is bonded, the touching
+                    // ones too (the factor is >= 1).
+                    scene.bonds = factor_bonds(f);
+                } else {
+                    jcfpm_touching_pairs_are_listed(&r, particles)?;
+                    if let Some(bonds) = bond_pairs {
+                        scene.bonds = bonds;
+                    }
                 }
             } else if made_at_0 && types[0] == types[1] && strong {
                 scene.bond_law.push(bond_law()?);

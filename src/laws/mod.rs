@@ -103,6 +103,14 @@ pub trait ContactLaw: Clone + std::fmt::Debug + PartialEq + Send + Sync + 'stati
     fn is_active(&self, kin: &PairKinematics, _state: &Self::State) -> bool {
         kin.touching()
     }
+    /// Whether a candidate apart at a neighbour-list rebuild keeps its
+    /// history (YADE's JCFpm under `neverErase`: the interaction and its
+    /// initD outlive the contact). Only a pair the new list still holds
+    /// (within reach plus skin) can keep it.
+    #[inline]
+    fn keeps_history_apart(&self, _state: &Self::State) -> bool {
+        false
+    }
 }
 
 /// The forces and moments a bond stores, as `bonds.vtp` writes them.

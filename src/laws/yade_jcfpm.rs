@@ -17,7 +17,11 @@
 //!   friction angle; an interaction made later (a new one after an erase, or
 //!   any unbonded contact) takes the overlap then as initD and
 //!   tan(min(residual angle)), a negative residual angle meaning the
-//!   friction angle.
+//!   friction angle;
+//! - `neverErase = True` ([`YadeJcfpm::never_erase`]): where YADE would
+//!   erase, the interaction stays, with no force that step, its shear
+//!   zeroed and its initD kept: it carries force again (from that initD)
+//!   as soon as D >= 0, however long the spheres were apart.
 //!
 //! As a contact law it is the frictional (never cohesive) interaction; as a
 //! bond law the cohesive one made at step 0, followed by whatever YADE does
@@ -60,6 +64,9 @@ pub struct YadeJcfpm {
     pub tensile_strength: f64,
     /// min(c), Pa.
     pub cohesion: f64,
+    /// Law2's `neverErase`: keep the interaction (and its initD) where YADE
+    /// would otherwise erase it.
+    pub never_erase: bool,
 }
 
 impl YadeJcfpm {
@@ -78,7 +85,13 @@ impl YadeJcfpm {
             tan_residual: residual(&a).min(residual(&b)).tan(),
             tensile_strength: a.tensile_strength.min(b.tensile_strength),
             cohesion: a.cohesion.min(b.cohesion),
+            never_erase: false,
         }
+    }
+
+    /// The same law with Law2's `neverErase` set to `never_erase`.
+    pub fn with_never_erase(self, never_erase: bool) -> Self {
+        Self { never_erase, ..self }
     }
 
     /// (k_n, k_s), N/m.
@@ -149,7 +162,8 @@ impl YadeJcfpm {
         let d = un - *init_d;
         if d < 0.0 {
             if !flags.cohesive {
-                flags.real = false;
+                // neverErase: the interaction stays real, initD kept.
+                flags.real = self.never_erase;
                 *shear = Vec3::zeros();
                 return Response::default();
             }
@@ -161,7 +175,7 @@ impl YadeJcfpm {
                     strength: self.tensile_strength,
                 };
                 flags.cohesive = false;
-                flags.real = false;
+                flags.real = self.never_erase;
                 *shear = Vec3::zeros();
                 return Response {
                     failure: Some(failure),
@@ -186,7 +200,7 @@ impl YadeJcfpm {
                     strength: max_fs / area,
                 });
                 if d < 0.0 {
-                    flags.real = false;
+                    flags.real = self.never_erase;
                     *shear = Vec3::zeros();
                     return Response {
                         failure,
@@ -205,8 +219,16 @@ impl YadeJcfpm {
         }
     }
 
-    fn reported(&self, kin: &PairKinematics, shear: Vec3, init_d: f64, real: bool) -> Response {
-        if !real {
+    /// Whether an interaction carries force: real, and (unless cohesive)
+    /// D >= 0. A non-cohesive one with D < 0 is real only under
+    /// `neverErase`, which zeroes its forces.
+    #[inline]
+    fn loaded(kin: &PairKinematics, init_d: f64, flags: YadeFlags) -> bool {
+        flags.real && (flags.cohesive || kin.overlap - init_d >= 0.0)
+    }
+
+    fn reported(&self, kin: &PairKinematics, shear: Vec3, init_d: f64, flags: YadeFlags) -> Response {
+        if !Self::loaded(kin, init_d, flags) {
             return Response::default();
         }
         let (kn, _) = self.stiffness(kin);
@@ -219,9 +241,18 @@ impl YadeJcfpm {
         }
     }
 
+    /// A contact's switches: real or not, never cohesive.
+    #[inline]
+    fn contact_flags(state: &JcfpmContactState) -> YadeFlags {
+        YadeFlags {
+            real: state.real,
+            ..YadeFlags::default()
+        }
+    }
+
     /// Strain energy of a real interaction, J.
-    fn energy(&self, kin: &PairKinematics, shear: Vec3, init_d: f64, real: bool) -> f64 {
-        if !real {
+    fn energy(&self, kin: &PairKinematics, shear: Vec3, init_d: f64, flags: YadeFlags) -> f64 {
+        if !Self::loaded(kin, init_d, flags) {
             return 0.0;
         }
         let (kn, ks) = self.stiffness(kin);
@@ -237,7 +268,8 @@ pub struct JcfpmContactState {
     pub shear_force: Vec3,
     /// initD, the overlap at which the interaction was made, m.
     pub init_d: f64,
-    /// Whether the interaction exists (YADE erases it when un < initD).
+    /// Whether the interaction exists (YADE erases it when un < initD,
+    /// unless `neverErase`).
     pub real: bool,
 }
 
@@ -248,7 +280,7 @@ impl ContactLaw for YadeJcfpm {
     const HISTORY: &'static [&'static str] = &[
         "shear_force: YADE's shearForce, the shear force on B, N",
         "init_d: initD, the overlap at which the interaction was made, m",
-        "real: whether the interaction exists (YADE erases it when un < initD)",
+        "real: whether the interaction exists (YADE erases it when un < initD, unless neverErase)",
     ];
     const KINEMATICS: Kinematics = Kinematics::YadeScGeom;
 
@@ -266,7 +298,7 @@ impl ContactLaw for YadeJcfpm {
     }
 
     fn report(&self, kin: &PairKinematics, state: &JcfpmContactState) -> Response {
-        self.reported(kin, state.shear_force, state.init_d, state.real)
+        self.reported(kin, state.shear_force, state.init_d, Self::contact_flags(state))
     }
 
     fn stiffness(&self, kin: &PairKinematics) -> (f64, f64) {
@@ -274,13 +306,18 @@ impl ContactLaw for YadeJcfpm {
     }
 
     fn strain_energy(&self, kin: &PairKinematics, state: &JcfpmContactState) -> f64 {
-        self.energy(kin, state.shear_force, state.init_d, state.real)
+        self.energy(kin, state.shear_force, state.init_d, Self::contact_flags(state))
     }
 
     /// YADE erases the interaction at D < 0, while the spheres may still
-    /// overlap.
+    /// overlap (or, with `neverErase`, keeps it however far apart).
     fn is_active(&self, _kin: &PairKinematics, state: &JcfpmContactState) -> bool {
         state.real
+    }
+
+    /// Under `neverErase` a real interaction outlives the contact.
+    fn keeps_history_apart(&self, state: &JcfpmContactState) -> bool {
+        self.never_erase && state.real
     }
 }
 
@@ -344,7 +381,7 @@ impl BondLaw for YadeJcfpmBond {
 
     fn report(&self, kin: &PairKinematics, state: &JcfpmBondState) -> Response {
         self.0
-            .reported(kin, state.shear_force, state.yade.offset, state.yade.flags.real)
+            .reported(kin, state.shear_force, state.yade.offset, state.yade.flags)
     }
 
     fn stiffness(&self, kin: &PairKinematics, _state: &JcfpmBondState, _intact: bool) -> (f64, f64, f64) {
@@ -354,7 +391,7 @@ impl BondLaw for YadeJcfpmBond {
 
     fn strain_energy(&self, kin: &PairKinematics, state: &JcfpmBondState, _intact: bool) -> f64 {
         self.0
-            .energy(kin, state.shear_force, state.yade.offset, state.yade.flags.real)
+            .energy(kin, state.shear_force, state.yade.offset, state.yade.flags)
     }
 
     fn stored(&self, state: &JcfpmBondState) -> StoredForces {

@@ -124,6 +124,15 @@ pub fn estimate(s: &Scene) -> Estimate {
                 let gap = s.bonds.gap_tolerance.abs();
                 0.5 * n * neighbours(2.0 * r_max + if gap.is_finite() { gap } else { f64::MAX }, r_min, n)
             }
+            BondCreation::DetectionFactor => {
+                let f = s.bonds.detection_factor.unwrap_or(1.0).abs();
+                0.5 * n
+                    * neighbours(
+                        2.0 * r_max * if f.is_finite() { f.max(1.0) } else { f64::MAX },
+                        r_min,
+                        n,
+                    )
+            }
         };
         (pairs, bonds)
     } else {
@@ -182,10 +191,13 @@ fn check_memory(s: &Scene, e: &Estimate, limits: &Limits) -> R<()> {
         .map(|p| p.radius)
         .chain(s.lattice.iter().map(|l| l.radius))
         .fold(f64::INFINITY, f64::min);
+    let factor = s.bonds.detection_factor.unwrap_or(1.0);
     let field = if s.bonds.create == BondCreation::Gap
         && (s.bonds.gap_tolerance.abs() > r_min || s.bonds.gap_tolerance.is_nan())
     {
         "bonds.gap_tolerance"
+    } else if s.bonds.create == BondCreation::DetectionFactor && !(factor.abs() <= 2.0) {
+        "bonds.detection_factor"
     } else if !s.lattice.is_empty() {
         "lattice"
     } else {

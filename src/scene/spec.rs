@@ -479,6 +479,10 @@ pub enum ContactLawSpec {
         /// `residualFrictionAngle`, rad (negative: the friction angle).
         #[serde(default = "minus_one")]
         residual_friction_angle: PerMaterial<f64>,
+        /// Law2's `neverErase`: an interaction YADE would erase stays, with
+        /// its initD.
+        #[serde(default)]
+        never_erase: bool,
     },
     /// LAMMPS (22 Jul 2025) `pair_style granular` with one `pair_coeff`.
     LammpsGranular {
@@ -689,6 +693,10 @@ pub enum BondLawSpec {
         /// The materials' `type` (bonds only between equal types).
         #[serde(default = "type_zero", rename = "type")]
         material_type: PerMaterial<i64>,
+        /// Law2's `neverErase`: a broken bond's interaction stays, with its
+        /// initD, however far the spheres part.
+        #[serde(default)]
+        never_erase: bool,
     },
     /// LAMMPS (22 Jul 2025) `bond_style bpm/rotational` with `bond_coeff`.
     LammpsBpmRotational {
@@ -748,6 +756,9 @@ pub enum BondCreation {
     Gap,
     /// The pairs listed in `pairs`.
     Listed,
+    /// Every pair closer than `detection_factor` (R_A + R_B) whose materials
+    /// have a bond law: YADE's `interactionDetectionFactor` at iteration 0.
+    DetectionFactor,
 }
 
 /// `[bonds]`.
@@ -760,6 +771,9 @@ pub struct BondsSpec {
     /// Largest gap d - R_A - R_B that is bonded, m.
     #[serde(default)]
     pub gap_tolerance: f64,
+    /// For `"detection_factor"`: pairs with d <= factor (R_A + R_B) are
+    /// bonded (YADE's test, on squares).
+    pub detection_factor: Option<f64>,
     /// Listed pairs of particle ids.
     #[serde(default, deserialize_with = "super::strict::arrays")]
     pub pairs: Vec<[u32; 2]>,

@@ -54,7 +54,7 @@ LAW_KEYS = {
     "yade_jcfpm": dict(YADE_COMMON,
                        tensile_strength=(NUM, REQUIRED), cohesion=(NUM, REQUIRED),
                        residual_friction_angle=(NUM, -1.0), type=(INT, 0),
-                       avoid_granular_ratcheting=(BOOL, True)),
+                       avoid_granular_ratcheting=(BOOL, True), never_erase=(BOOL, False)),
     "liggghts_hooke": {
         "young": (NUM, REQUIRED), "poisson": (NUM, REQUIRED), "restitution": (NUM, REQUIRED),
         "friction": (NUM, REQUIRED), "characteristic_velocity": (NUM, REQUIRED),
@@ -317,10 +317,23 @@ def load(path):
         c.particles.append(q)
 
     c.bonds = []
+    c.detection_factor = None
     if "bonds" in doc:
-        _table(path, doc["bonds"], "bonds", {"pairs"})
+        _table(path, doc["bonds"], "bonds", {"pairs", "detection_factor"})
         pairs = doc["bonds"].get("pairs", [])
-        if not c.assembly:
+        if "detection_factor" in doc["bonds"]:
+            c.detection_factor = _num(path, "bonds.detection_factor", doc["bonds"]["detection_factor"], lo=1.0)
+            if not (c.assembly and c.law in ("yade_cohfrict", "yade_jcfpm")):
+                _err(path, "bonds.detection_factor", "is for assemblies (3 or more particles) of yade_cohfrict or "
+                                                     "yade_jcfpm")
+            if pairs:
+                _err(path, "bonds.detection_factor", "and bonds.pairs are two ways of making the bonds: give one")
+            if c.periodic is not None:
+                _err(path, "bonds.detection_factor", "is not generated in a periodic cell (list the bonds)")
+            c.bonds = detection_factor_bonds(c.particles, c.detection_factor)
+            if not c.bonds:
+                _err(path, "bonds.detection_factor", "bonds no pair of these particles")
+        elif not c.assembly:
             if pairs not in ([], [[0, 1]]):
                 _err(path, "bonds.pairs", "must be [] or [[0, 1]]")
             c.bonds = [tuple(x) for x in pairs]
@@ -448,6 +461,21 @@ def _ids(path, where, v, n):
                                                for i in v) or len(set(v)) != len(v):
         _err(path, where, "a non-empty list of distinct particle ids (0..%d), or \"all\"" % (n - 1))
     return sorted(v)
+
+
+def detection_factor_bonds(particles, factor):
+    """The pairs YADE's Ig2_Sphere_Sphere_ScGeom makes interactions at iteration 0 under interactionDetectionFactor
+    `factor`: (factor (R1 + R2))^2 - |x2 - x1|^2 >= 0, as sorted (a, b) tuples (the bonds of a JCFpm or CohFrict
+    assembly of one cohesive material)."""
+    out = []
+    for a, p in enumerate(particles):
+        for b in range(a + 1, len(particles)):
+            q = particles[b]
+            d = [q["position"][k] - p["position"][k] for k in range(3)]
+            reach = factor * (p["radius"] + q["radius"])
+            if reach * reach - (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) >= 0:
+                out.append((a, b))
+    return out
 
 
 def _bond_pairs(path, pairs, n):

@@ -401,13 +401,21 @@ class Mirror:
                 p.shear = ZERO[:]
                 p.initD = g.un
             D = g.un - p.initD
+            # neverErase: where the law would erase, it zeroes the forces and keeps the interaction (and initD)
+            keep = self.c.get("law2", {}).get("neverErase", False)
+
+            def erase():
+                if keep:
+                    p.normalForce = ZERO[:]
+                    p.shear = ZERO[:]
+                return keep
             if D < 0:
                 if not p.isCohesive:
-                    return False
+                    return erase()
                 if p.FnMax > 0 and abs(D) > Dtensile:
                     p.isCohesive = False
                     p.FnMax = p.FsMax = 0.0
-                    return False
+                    return erase()
             Fn = p.kn * D
             p.shear = g.rotate(p.shear)
             p.shear = sub(p.shear, mul(g.shearInc, p.ks))
@@ -419,7 +427,7 @@ class Mirror:
                     p.isCohesive = False
                     p.FnMax = p.FsMax = 0.0
                     if D < 0:
-                        return False
+                        return erase()
             p.normalForce = mul(g.normal, Fn)
             f = add(p.normalForce, p.shear)
             F[0] = sub(F[0], f)

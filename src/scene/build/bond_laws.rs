@@ -166,6 +166,7 @@ pub(super) fn bond_laws(
                 tensile_strength,
                 cohesion,
                 material_type,
+                never_erase,
             } => {
                 let (e, nu, phi) = yade_elastic(&f, young, poisson, phi, false)?;
                 let res = yade_values(&f, "residual_friction_angle", residual_friction_angle, |field, v| {
@@ -201,7 +202,11 @@ pub(super) fn bond_laws(
                     tensile_strength: st[k],
                     cohesion: c[k],
                 };
-                let (ab, ba) = both_ways(|i, j| BondModel::YadeJcfpm(YadeJcfpmBond(YadeJcfpm::new(side(i), side(j)))));
+                let (ab, ba) = both_ways(|i, j| {
+                    BondModel::YadeJcfpm(YadeJcfpmBond(
+                        YadeJcfpm::new(side(i), side(j)).with_never_erase(*never_erase),
+                    ))
+                });
                 swapped = Some(ba);
                 yade_law.get_or_insert(f.clone());
                 (

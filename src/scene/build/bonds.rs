@@ -1,4 +1,5 @@
-//! The bonds: which pairs are bonded (`[bonds]`: none, by gap, or listed)
+//! The bonds: which pairs are bonded (`[bonds]`: none, by gap, by YADE's
+//! detection factor, or listed)
 //! and each bond's strengths, drawn from the law's distributions in the
 //! order of the pairs.
 
@@ -29,6 +30,12 @@ pub(super) fn bonded_pairs(
     let bond_laws = &laws.bond;
     let gap = non_negative("bonds.gap_tolerance", spec.gap_tolerance)?;
     let mut bonded_pairs: Vec<(u32, u32)> = Vec::new();
+    if spec.create != BondCreation::DetectionFactor && spec.detection_factor.is_some() {
+        return Err(SceneError::new(
+            "bonds.detection_factor",
+            "given but bonds.create is not \"detection_factor\"",
+        ));
+    }
     if spec.create != BondCreation::Listed && !spec.pairs.is_empty() {
         return Err(SceneError::new(
             "bonds.pairs",
@@ -50,6 +57,40 @@ pub(super) fn bonded_pairs(
                 let (a, b) = (c.a as usize, c.b as usize);
                 let g = separation(particles, cell, a, b).norm() - particles.radius[a] - particles.radius[b];
                 if g <= gap
+                    && table.bond[particles.material[a] as usize * n_mat + particles.material[b] as usize].is_some()
+                {
+                    bonded_pairs.push((c.a, c.b));
+                }
+            }
+        }
+        BondCreation::DetectionFactor => {
+            let f = "bonds.detection_factor";
+            let factor = spec
+                .detection_factor
+                .ok_or_else(|| SceneError::new(f, "required by bonds.create = \"detection_factor\""))?;
+            if !(factor.is_finite() && factor >= 1.0) {
+                return Err(SceneError::new(
+                    f,
+                    format!("{factor} is not a finite number >= 1 (it enlarges the reach R_A + R_B)"),
+                ));
+            }
+            if bond_laws.is_empty() {
+                return Err(SceneError::new(
+                    "bonds.create",
+                    "\"detection_factor\" needs at least one [[bond_law]]",
+                ));
+            }
+            // The probe reaches (factor - 1) 2 R_max beyond contact (and a
+            // little more: its test is strict); YADE's test decides.
+            let r_max = particles.radius.iter().fold(0.0f64, |m, &r| m.max(r));
+            let mut probe = NeighborList::new((factor - 1.0) * 2.0 * r_max * 1.001 + 1e-9 * r_max, n, &[]);
+            probe.rebuild_in(particles, &[], &Everything, cell);
+            for c in &probe.pairs {
+                let (a, b) = (c.a as usize, c.b as usize);
+                // Ig2_Sphere_Sphere_ScGeom::go: no interaction when
+                // (factor (R1 + R2))^2 - |d|^2 < 0.
+                let reach = factor * (particles.radius[a] + particles.radius[b]);
+                if reach * reach - separation(particles, cell, a, b).norm_squared() >= 0.0
                     && table.bond[particles.material[a] as usize * n_mat + particles.material[b] as usize].is_some()
                 {
                     bonded_pairs.push((c.a, c.b));

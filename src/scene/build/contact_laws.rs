@@ -131,6 +131,7 @@ pub(super) fn contact_laws(
                 poisson,
                 friction_angle: phi,
                 residual_friction_angle,
+                never_erase,
             } => {
                 let (e, nu, phi) = yade_elastic(&f, young, poisson, phi, false)?;
                 let res = yade_values(&f, "residual_friction_angle", residual_friction_angle, |field, v| {
@@ -148,7 +149,9 @@ pub(super) fn contact_laws(
                     tensile_strength: 0.0,
                     cohesion: 0.0,
                 };
-                let (ab, ba) = both_ways(|i, j| ContactModel::YadeJcfpm(YadeJcfpm::new(side(i), side(j))));
+                let (ab, ba) = both_ways(|i, j| {
+                    ContactModel::YadeJcfpm(YadeJcfpm::new(side(i), side(j)).with_never_erase(*never_erase))
+                });
                 swapped = Some(ba);
                 yade_law.get_or_insert(f.clone());
                 (m, Some(ab))

@@ -60,6 +60,8 @@ def translate(case):
         out["stages"] = stages
     if mat2:
         out["mat2"] = mat2
+    if case.law == "yade_jcfpm":
+        out["law2"] = {"neverErase": p["never_erase"]}
     if case.law == "yade_cohfrict":
         out["ip2"] = {"setCohesionNow": True}
         out["law2"] = {"useIncrementalForm": p["incremental_form"]}
@@ -288,9 +290,14 @@ for k, b in enumerate(CASE["bodies"]):
     O.bodies[k].state.vel = vec(b.get("vel", CASE["segments"][0]["vel"][k]))
     O.bodies[k].state.angVel = vec(b.get("angVel", CASE["segments"][0]["angVel"][k]))
 nw = CASE["newton"]
+FACTOR = CASE.get("detection_factor")
+bo1 = Bo1_Sphere_Aabb()
+if FACTOR is not None:   # interactions at iteration 0 between every pair closer than FACTOR (R1 + R2)
+    bo1.aabbEnlargeFactor = FACTOR
+    ig2.interactionDetectionFactor = FACTOR
 O.engines = [
     ForceResetter(),
-    InsertionSortCollider([Bo1_Sphere_Aabb()]),
+    InsertionSortCollider([bo1]),
     InteractionLoop([ig2], [ip2], [law2]),
     PyRunner(command="record_step()", iterPeriod=1, initRun=True),
     NewtonIntegrator(damping=nw["damping"], gravity=vec(nw["gravity"]), dampGravity=nw["dampGravity"]),
@@ -299,7 +306,13 @@ for (a, b) in CASE["bonds"]:
     utils.createInteraction(a, b)
     if "unpMax" in CASE:
         O.interactions[a, b].phys.unpMax = CASE["unpMax"]
-O.run(NSTEPS, True)
+if FACTOR is None:
+    O.run(NSTEPS, True)
+else:   # iteration 0 with the factor, then back to 1 (as YADE's JCFpm and CohFrict scripts do)
+    O.run(1, True)
+    bo1.aabbEnlargeFactor = 1.0
+    ig2.interactionDetectionFactor = 1.0
+    O.run(NSTEPS - 1, True)
 if len(sys.argv) != 2:
     raise SystemExit("usage: yade -n -x SCRIPT OUTDIR")
 with open(sys.argv[1] + "/particles.raw", "w") as fh:
@@ -318,7 +331,14 @@ print("wrote", len(PROWS), "particle rows and", len(IROWS), "interaction rows")
 
 def yade_translate(case):
     d = translate(case)       # the same material, law and Newton options as a two-particle case
-    d["bonds"] = [list(b) for b in case.bonds]
+    if case.detection_factor is None:
+        d["bonds"] = [list(b) for b in case.bonds]
+    else:   # YADE makes them (case.bonds is the same rule, for the conversion)
+        if d.get("unpMax", 0.0) != 0.0:
+            fail(case, PEER, "law.unp_max: set on each bond after createInteraction; interactions made by "
+                             "bonds.detection_factor have YADE's default 0 at iteration 0")
+        d["bonds"] = []
+        d["detection_factor"] = case.detection_factor
     d.pop("bond", None)
     if case.periodic is not None:
         d["periodic"] = case.periodic
@@ -372,6 +392,11 @@ def yade_steps(case, raw):
     by_step = {}
     for r in raw["pairs"]:
         by_step.setdefault(int(r[0]), []).append(r)
+    if case.detection_factor is not None:   # YADE's interactions of iteration 0 are the bonds case.bonds predicts
+        made = sorted((min(int(r[1]), int(r[2])), max(int(r[1]), int(r[2]))) for r in by_step.get(0, []))
+        if made != sorted(bonds):
+            fail(case, PEER, "interactionDetectionFactor made %d interactions at iteration 0, the case's rule %d bonds "
+                             "(first difference: %s)" % (len(made), len(bonds), sorted(set(made) ^ bonds)[:3]))
     for j, k in enumerate(case.peer_steps()):
         p = []
         for i in range(n):
