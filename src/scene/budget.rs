@@ -196,7 +196,7 @@ fn check_memory(s: &Scene, e: &Estimate, limits: &Limits) -> R<()> {
         && (s.bonds.gap_tolerance.abs() > r_min || s.bonds.gap_tolerance.is_nan())
     {
         "bonds.gap_tolerance"
-    } else if s.bonds.create == BondCreation::DetectionFactor && !(factor.abs() <= 2.0) {
+    } else if s.bonds.create == BondCreation::DetectionFactor && (factor.abs() > 2.0 || factor.is_nan()) {
         "bonds.detection_factor"
     } else if !s.lattice.is_empty() {
         "lattice"
