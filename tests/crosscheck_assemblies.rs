@@ -79,6 +79,11 @@ fn yade_jcfpm_grid_bonded_by_interaction_detection_factor_matches_yade_break_for
 }
 
 #[test]
+fn yade_jcfpm_grid_with_never_erase_reloads_its_broken_bonds_from_their_init_d_as_yade_does() {
+    assert_agrees_inside_its_window("yade_jcfpm_detection_factor_never_erase", "yade");
+}
+
+#[test]
 fn yade_cohfrict_grid_bonded_by_interaction_detection_factor_across_gaps_matches_yade() {
     assert_agrees_inside_its_window("yade_cohfrict_detection_factor", "yade");
 }

@@ -312,3 +312,78 @@ fn detection_factor_is_refused_below_one_missing_or_with_another_creation() {
         assert!(e.contains(field) && e.contains(reason), "{bonds}: {e}");
     }
 }
+
+/// Two spheres of radius 1 mm overlapping by 10 um at step 0 under the
+/// `yade_jcfpm` contact law: sphere 1 is pulled to a gap of 5 um (a
+/// neighbour-list rebuild happens while they are apart: skin 24 um), then
+/// pushed back to an overlap of 15 um. Returns the final normal force and
+/// the pair's status and force at the rebuild (step 1300, a gap of 3 um).
+fn jcfpm_contact_out_and_back(never_erase: bool) -> (f64, bondlab::engine::PairStatus, f64) {
+    let text = format!(
+        r#"
+[simulation]
+steps = 3500
+time_step = 1e-6
+integrator = "leapfrog"
+increment_geometry = "yade_scgeom"
+skin = 24e-6
+
+[[material]]
+name = "m"
+density = 2600.0
+
+[[particle]]
+position = [0.0, 0.0, 0.0]
+radius = 1e-3
+material = "m"
+
+[[particle]]
+position = [1.99e-3, 0.0, 0.0]
+radius = 1e-3
+material = "m"
+
+[[contact_law]]
+law = "yade_jcfpm"
+materials = ["m", "m"]
+young = 1e8
+poisson = 0.3
+friction_angle = 0.5
+never_erase = {never_erase}
+
+[[motion]]
+particles = [0]
+segments = [{{ velocity = [0.0, 0.0, 0.0] }}]
+
+[[motion]]
+particles = [1]
+segments = [{{ duration = 1.5e-3, velocity = [0.01, 0.0, 0.0] }}, {{ velocity = [-0.01, 0.0, 0.0] }}]
+"#
+    );
+    let mut b = Scene::parse(&text).unwrap().build(false).unwrap();
+    let mut at_gap = None;
+    for k in 1..=3500 {
+        b.sim.advance().unwrap();
+        if k == 1300 {
+            let (status, r) = b.sim.pair_report(0, 1);
+            at_gap = Some((status, r.normal_force));
+        }
+    }
+    let (status, fn_gap) = at_gap.unwrap();
+    (b.sim.pair_report(0, 1).1.normal_force, status, fn_gap)
+}
+
+#[test]
+fn a_never_erased_jcfpm_contact_keeps_its_init_d_through_a_rebuild_while_apart() {
+    // k_n = E R = 1e5 N/m; the final overlap is 15 um.
+    let kn = 1e5;
+    let (fn_kept, status, fn_gap) = jcfpm_contact_out_and_back(true);
+    // Kept, unloaded, while apart; loaded again from initD = 10 um.
+    assert_eq!(status, bondlab::engine::PairStatus::Contact);
+    assert_eq!(fn_gap, 0.0);
+    assert!((fn_kept - kn * 5e-6).abs() < 1e-3 * kn * 5e-6, "{fn_kept}");
+    // Without neverErase the interaction is erased and made again at the
+    // next touch, from an initD of (nearly) zero.
+    let (fn_new, status, _) = jcfpm_contact_out_and_back(false);
+    assert_eq!(status, bondlab::engine::PairStatus::None);
+    assert!((fn_new - kn * 15e-6).abs() < 2e-2 * kn * 15e-6, "{fn_new}");
+}

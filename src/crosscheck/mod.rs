@@ -142,12 +142,15 @@ pub const ASSEMBLY_WINDOWS: &[(&str, &str, u64)] = &[
     // Bonds across two periodic boundaries: at most 4.7e-10 over the run.
     ("yade_cohfrict_periodic", "yade", 400),
     // Bonded by interactionDetectionFactor 1.2 (36 bonds, 18 across gaps):
-    // MEASURE.
+    // 18 breaks (33 to 452) on the same steps, at most 2.6e-10 over the run.
     ("yade_jcfpm_detection_factor", "yade", 1000),
-    // The same with neverErase: MEASURE.
-    ("yade_jcfpm_detection_factor_never_erase", "yade", 1600),
-    // The same grid in CohFrict, its gap bonds in tension from step 0:
-    // MEASURE.
+    // The same with neverErase, pressed back for 1200 steps: within 1e-9
+    // to step 600 (7.95e-10), then the free spheres' velocities and spins,
+    // whose 38 N pair forces cancel, part: 2e-9 by 800, 5e-9 at 960, 9.8e-9
+    // at 1390 (the pair forces stay within 3.2e-10 to the end).
+    ("yade_jcfpm_detection_factor_never_erase", "yade", 600),
+    // The same grid in CohFrict, its gap bonds in tension from step 0: at
+    // most 4.3e-11 over the run.
     ("yade_cohfrict_detection_factor", "yade", 1000),
     // Contacts across two periodic boundaries: at most 6e-11 over the run.
     ("yade_frict_periodic", "yade", 300),
