@@ -202,3 +202,188 @@ friction = 0.5
     let pairs: Vec<_> = b.sim.neighbors.pairs.iter().map(|c| (c.a, c.b)).collect();
     assert_eq!(pairs, vec![(1, 2)]);
 }
+
+/// Three spheres of radius 1 mm on the x axis and one above the first: under
+/// `detection_factor = 1.2` the pair at d = 1.199 (R_A + R_B) is bonded, the
+/// two at 1.201 (R_A + R_B) and the diagonals are not (YADE's test,
+/// (f (R_A + R_B))^2 - |d|^2 >= 0).
+fn factor_scene(bonds: &str) -> String {
+    format!(
+        r#"
+[simulation]
+steps = 1
+time_step = 1e-7
+integrator = "leapfrog"
+increment_geometry = "yade_scgeom"
+
+[[material]]
+name = "m"
+density = 2600.0
+
+[[particle]]
+position = [0.0, 0.0, 0.0]
+radius = 1e-3
+material = "m"
+
+[[particle]]
+position = [2.398e-3, 0.0, 0.0]
+radius = 1e-3
+material = "m"
+
+[[particle]]
+position = [4.8e-3, 0.0, 0.0]
+radius = 1e-3
+material = "m"
+
+[[particle]]
+position = [0.0, 0.0, 2.402e-3]
+radius = 1e-3
+material = "m"
+
+[[contact_law]]
+law = "yade_jcfpm"
+materials = ["m", "m"]
+young = 1e8
+poisson = 0.3
+friction_angle = 0.5
+
+[[bond_law]]
+law = "yade_jcfpm"
+materials = ["m", "m"]
+young = 1e8
+poisson = 0.3
+friction_angle = 0.5
+tensile_strength = 1e6
+cohesion = 1e6
+
+[bonds]
+{bonds}
+"#
+    )
+}
+
+#[test]
+fn detection_factor_bonds_exactly_the_pairs_within_the_factor_as_yade_tests_them() {
+    let b = Scene::parse(&factor_scene("create = \"detection_factor\"\ndetection_factor = 1.2"))
+        .unwrap()
+        .build(false)
+        .unwrap();
+    let mut pairs: Vec<(u32, u32)> = b.sim.bonds().map(|x| (x.a, x.b)).collect();
+    pairs.sort_unstable();
+    // (0, 1): 2.398 mm = 1.199 x 2 mm; (1, 2): 2.402 mm = 1.201 x 2 mm;
+    // (0, 3): 2.402 mm; a factor 1.2011 takes (1, 2) and (0, 3) too.
+    assert_eq!(pairs, vec![(0, 1)]);
+    let wider = Scene::parse(&factor_scene(
+        "create = \"detection_factor\"\ndetection_factor = 1.2011",
+    ))
+    .unwrap()
+    .build(false)
+    .unwrap();
+    let mut pairs: Vec<(u32, u32)> = wider.sim.bonds().map(|x| (x.a, x.b)).collect();
+    pairs.sort_unstable();
+    assert_eq!(pairs, vec![(0, 1), (0, 3), (1, 2)]);
+}
+
+#[test]
+fn detection_factor_is_refused_below_one_missing_or_with_another_creation() {
+    for (bonds, field, reason) in [
+        (
+            "create = \"detection_factor\"\ndetection_factor = 0.9",
+            "bonds.detection_factor",
+            ">= 1",
+        ),
+        ("create = \"detection_factor\"", "bonds.detection_factor", "required"),
+        (
+            "create = \"gap\"\ndetection_factor = 1.2",
+            "bonds.detection_factor",
+            "not \"detection_factor\"",
+        ),
+        (
+            "create = \"detection_factor\"\ndetection_factor = inf",
+            "bonds.detection_factor",
+            "finite",
+        ),
+    ] {
+        let e = Scene::parse(&factor_scene(bonds))
+            .unwrap()
+            .build(false)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(field) && e.contains(reason), "{bonds}: {e}");
+    }
+}
+
+/// Two spheres of radius 1 mm overlapping by 10 um at step 0 under the
+/// `yade_jcfpm` contact law: sphere 1 is pulled to a gap of 5 um (a
+/// neighbour-list rebuild happens while they are apart: skin 24 um), then
+/// pushed back to an overlap of 15 um. Returns the final normal force and
+/// the pair's status and force at the rebuild (step 1300, a gap of 3 um).
+fn jcfpm_contact_out_and_back(never_erase: bool) -> (f64, bondlab::engine::PairStatus, f64) {
+    let text = format!(
+        r#"
+[simulation]
+steps = 3500
+time_step = 1e-6
+integrator = "leapfrog"
+increment_geometry = "yade_scgeom"
+skin = 24e-6
+
+[[material]]
+name = "m"
+density = 2600.0
+
+[[particle]]
+position = [0.0, 0.0, 0.0]
+radius = 1e-3
+material = "m"
+
+[[particle]]
+position = [1.99e-3, 0.0, 0.0]
+radius = 1e-3
+material = "m"
+
+[[contact_law]]
+law = "yade_jcfpm"
+materials = ["m", "m"]
+young = 1e8
+poisson = 0.3
+friction_angle = 0.5
+never_erase = {never_erase}
+
+[[motion]]
+particles = [0]
+segments = [{{ velocity = [0.0, 0.0, 0.0] }}]
+
+[[motion]]
+particles = [1]
+segments = [{{ duration = 1.5e-3, velocity = [0.01, 0.0, 0.0] }}, {{ velocity = [-0.01, 0.0, 0.0] }}]
+"#
+    );
+    let mut b = Scene::parse(&text).unwrap().build(false).unwrap();
+    let mut at_gap = None;
+    for k in 1..=3500 {
+        b.sim.advance().unwrap();
+        if k == 1300 {
+            let (status, r) = b.sim.pair_report(0, 1);
+            at_gap = Some((status, r.normal_force));
+        }
+    }
+    let (status, fn_gap) = at_gap.unwrap();
+    (b.sim.pair_report(0, 1).1.normal_force, status, fn_gap)
+}
+
+#[test]
+fn a_never_erased_jcfpm_contact_keeps_its_init_d_through_a_rebuild_while_apart() {
+    // k_n = E R = 1e5 N/m; the final overlap is 15 um.
+    let kn = 1e5;
+    let (fn_kept, status, fn_gap) = jcfpm_contact_out_and_back(true);
+    // Kept, unloaded, while apart; loaded again from initD = 10 um.
+    assert_eq!(status, bondlab::engine::PairStatus::Contact);
+    assert_eq!(fn_gap, 0.0);
+    assert!((fn_kept - kn * 5e-6).abs() < 1e-3 * kn * 5e-6, "{fn_kept}");
+    // Without neverErase the interaction is erased and made again at the
+    // next touch, from an initD of (nearly) zero.
+    let (fn_new, status, _) = jcfpm_contact_out_and_back(false);
+    assert_eq!(status, bondlab::engine::PairStatus::None);
+    assert!((fn_new - kn * 15e-6).abs() < 2e-2 * kn * 15e-6, "{fn_new}");
+}
