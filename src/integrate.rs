@@ -109,9 +109,33 @@ pub fn kick(
             }
             let m = mass[i];
             let inertia = inertia[i];
-            let gravity_force = gravity * m;
             let f = force[i];
             let t = torque[i];
+            if fixed == crate::model::DofMask::NONE && (alpha == 0.0 || damping.damp_gravity) {
+                // The common case without a branch per component: the same
+                // operations in the same order as the loops below.
+                if alpha > 0.0 {
+                    let v_est = *v + f / m * estimate_offset * dt;
+                    let w_est = *w + t / inertia * estimate_offset * dt;
+                    let fd = Vec3::new(
+                        damp(f.x, v_est.x, alpha),
+                        damp(f.y, v_est.y, alpha),
+                        damp(f.z, v_est.z, alpha),
+                    );
+                    let td = Vec3::new(
+                        damp(t.x, w_est.x, alpha),
+                        damp(t.y, w_est.y, alpha),
+                        damp(t.z, w_est.z, alpha),
+                    );
+                    *v += fd / m * fraction * dt;
+                    *w += td / inertia * fraction * dt;
+                } else {
+                    *v += f / m * fraction * dt;
+                    *w += t / inertia * fraction * dt;
+                }
+                continue;
+            }
+            let gravity_force = gravity * m;
             for k in 0..3 {
                 if fixed.translation(k) {
                     continue;
@@ -194,4 +218,56 @@ pub fn drift(particles: &mut Particles, dt: f64) -> Option<usize> {
         }
         bad
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The free-sphere path gives, bit for bit, the per-component
+    /// arithmetic of the general path: undamped and damped, with the
+    /// damping's velocity estimate offset or not.
+    #[test]
+    fn the_free_sphere_kick_is_the_per_component_kick_bit_for_bit() {
+        let mut p = Particles::default();
+        for i in 0..50 {
+            let x = i as f64;
+            let id = p.push_sphere(Vec3::new(x, 0.0, 0.0), 1e-3 * (1.0 + 0.01 * x), 2650.0, 0);
+            p.velocity[id] = Vec3::new((0.37 * x).sin(), -(0.11 * x).cos(), 0.0);
+            p.angular_velocity[id] = Vec3::new(0.0, (0.7 * x).cos(), -(0.3 * x).sin());
+            p.force[id] = Vec3::new(1e-3 * (1.3 * x).cos(), -2e-3 * (0.9 * x).sin(), 1e-4 * x);
+            p.torque[id] = Vec3::new(1e-7 * (0.5 * x).sin(), 3e-8, -1e-7 * (0.2 * x).cos());
+        }
+        let gravity = Vec3::new(0.0, 0.0, -9.81);
+        for (alpha, offset) in [(0.0, 0.0), (0.7, 0.5), (0.3, 0.0)] {
+            let damping = LocalDamping {
+                coefficient: alpha,
+                damp_gravity: true,
+            };
+            let (dt, fraction) = (1.3e-7, 0.5);
+            let mut fast = p.clone();
+            kick(&mut fast, gravity, damping, dt, fraction, offset);
+            for i in 0..p.len() {
+                for k in 0..3 {
+                    let (m, f, v) = (p.mass[i], p.force[i][k], p.velocity[i][k]);
+                    let fd = if alpha > 0.0 {
+                        damp(f, v + f / m * offset * dt, alpha)
+                    } else {
+                        f
+                    };
+                    assert_eq!(fast.velocity[i][k].to_bits(), (v + fd / m * fraction * dt).to_bits());
+                    let (j, t, w) = (p.inertia[i], p.torque[i][k], p.angular_velocity[i][k]);
+                    let td = if alpha > 0.0 {
+                        damp(t, w + t / j * offset * dt, alpha)
+                    } else {
+                        t
+                    };
+                    assert_eq!(
+                        fast.angular_velocity[i][k].to_bits(),
+                        (w + td / j * fraction * dt).to_bits()
+                    );
+                }
+            }
+        }
+    }
 }
