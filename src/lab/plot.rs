@@ -18,6 +18,7 @@
 
 use super::{Crack, CurvePoint};
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -299,21 +300,7 @@ fn draw_curve(root: &DrawingArea<BitMapBackend, Shift>, plot: &CurvePlot) -> Dra
         .right_y_label_area_size(p(72))
         .build_cartesian_2d(x0..x1, y0..y1)?
         .set_secondary_coord(x0..x1, 0.0..c1);
-    chart
-        .configure_mesh()
-        .x_desc(strain_label)
-        .y_desc(plot.stress_label)
-        .label_style(font(15))
-        .axis_desc_style(font(17))
-        .bold_line_style(GRID.stroke_width(p(1)))
-        .light_line_style(TRANSPARENT)
-        .axis_style(BLACK.stroke_width(p(1)))
-        .set_all_tick_mark_size(p(5))
-        .x_labels(10)
-        .y_labels(10)
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .draw()?;
+    draw_mesh(&mut chart, strain_label, plot.stress_label)?;
     chart
         .configure_secondary_axes()
         .y_desc("cumulative cracks (broken bonds)")
@@ -759,6 +746,30 @@ pub struct SeriesPlot<'a> {
     pub series: &'a [(String, Vec<(f64, f64)>)],
 }
 
+/// The grid, ticks and axis labels every chart of a test draws.
+fn draw_mesh(
+    chart: &mut ChartContext<'_, BitMapBackend<'_>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    x_label: &str,
+    y_label: &str,
+) -> DrawResult {
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style(font(15))
+        .axis_desc_style(font(17))
+        .bold_line_style(GRID.stroke_width(p(1)))
+        .light_line_style(TRANSPARENT)
+        .axis_style(BLACK.stroke_width(p(1)))
+        .set_all_tick_mark_size(p(5))
+        .x_labels(10)
+        .y_labels(10)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .draw()?;
+    Ok(())
+}
+
 /// Writes a [`SeriesPlot`] as a PNG at `path`.
 pub fn series_png(path: &Path, plot: &SeriesPlot) -> io::Result<()> {
     render(path, (1000, 700), |root| draw_series(root, plot))
@@ -787,21 +798,7 @@ fn draw_series(root: &DrawingArea<BitMapBackend, Shift>, plot: &SeriesPlot) -> D
         .x_label_area_size(p(52))
         .y_label_area_size(p(72))
         .build_cartesian_2d(x0..x1, y0..y1)?;
-    chart
-        .configure_mesh()
-        .x_desc(plot.x_label)
-        .y_desc(plot.y_label)
-        .label_style(font(15))
-        .axis_desc_style(font(17))
-        .bold_line_style(GRID.stroke_width(p(1)))
-        .light_line_style(TRANSPARENT)
-        .axis_style(BLACK.stroke_width(p(1)))
-        .set_all_tick_mark_size(p(5))
-        .x_labels(10)
-        .y_labels(10)
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .draw()?;
+    draw_mesh(&mut chart, plot.x_label, plot.y_label)?;
     chart
         .plotting_area()
         .draw(&Rectangle::new([(x0, y1), (x1, y0)], BLACK.stroke_width(p(1))))?;
