@@ -579,6 +579,16 @@ fn scene_root(
     root
 }
 
+/// Reads a test's scene table and builds it, each error named by the law
+/// file's field.
+fn build_scene(root: toml::Table, law: &LawFile) -> Result<crate::scene::Built, RunError> {
+    let scene: Scene = toml::Value::Table(root).try_into().map_err(|e: toml::de::Error| {
+        let message = e.message().to_string();
+        scene_error(SceneError::new(unknown_key_field(&message, law), message))
+    })?;
+    scene.build(false).map_err(|e| scene_error(law_field(e)))
+}
+
 /// The law file's field of an "unknown field `x`" error (a table parsed
 /// without its spans cannot say where it is): `bond.x`, `contact.x` or
 /// `simulation.x`; empty if no table of the law has that key.
@@ -623,11 +633,7 @@ impl LabTest {
             )));
         };
         let root = scene_root(kind, law, opts, &[pa, pb], &[ra, rb], &[[0, 1]]);
-        let scene: Scene = toml::Value::Table(root).try_into().map_err(|e: toml::de::Error| {
-            let message = e.message().to_string();
-            scene_error(SceneError::new(unknown_key_field(&message, law), message))
-        })?;
-        scene.build(false).map_err(|e| scene_error(law_field(e)))?;
+        build_scene(root, law)?;
         Ok(())
     }
 
@@ -741,11 +747,7 @@ impl LabTest {
             }
         }
         root.insert("wall".into(), toml::Value::Array(walls));
-        let scene: Scene = toml::Value::Table(root).try_into().map_err(|e: toml::de::Error| {
-            let message = e.message().to_string();
-            scene_error(SceneError::new(unknown_key_field(&message, law), message))
-        })?;
-        let built = scene.build(false).map_err(|e| scene_error(law_field(e)))?;
+        let built = build_scene(root, law)?;
         let mut sim = built.sim;
 
         // Pre-load the bonds with their parallel contacts' locked-in force.
