@@ -217,6 +217,7 @@ impl SimState {
         for (g, s) in sim.bond_groups.iter_mut().zip(&self.bond_groups) {
             g.restore(&s.bytes)?;
         }
+        sim.refresh_load_reach();
         for (w, s) in sim.walls.iter_mut().zip(self.walls) {
             w.point = s.point;
             w.velocity = s.velocity;

@@ -9,7 +9,7 @@ use crate::geometry::{self, BodyState, IncrementGeometry, PairBodies, PairKinema
 use crate::groups::{
     self, BondGroupDyn, BondInfo, ContactGroupDyn, MakeBondGroup, StepContext, bodies, body, pair_key,
 };
-use crate::integrate::{self, Integrator, LocalDamping, OrientationUpdate};
+use crate::integrate::{self, Integrator, KickSettings, LocalDamping, OrientationUpdate};
 use crate::laws::{BondModel, ContactModel, Failure, FailureMode, Response, StoredForces};
 use crate::model::{DofMask, Material, Particles, Placement, Schedule, Wall};
 use crate::peers::{self, HookState, Hooks};
@@ -148,6 +148,10 @@ pub struct NewBond {
     pub shear_strength: f64,
 }
 
+/// The contact groups holding this step's sphere-sphere and sphere-wall
+/// loads, when at most one group holds each.
+type ScatterGroups = (Option<usize>, Option<usize>);
+
 /// A complete simulation.
 #[derive(Debug)]
 pub struct Simulation {
@@ -196,6 +200,9 @@ pub struct Simulation {
     hooks: Hooks,
     /// Scratch for the ordered merge of the groups' loads.
     cursors: Vec<(usize, usize)>,
+    /// The largest `b - a` over the listed pairs and the bonds
+    /// ([`groups::index_reach`]), set whenever the groups get their pairs.
+    load_reach: u32,
     /// Scratch for the failures of one computation: (bond index, group, failure).
     failures: Vec<(u32, u32, Failure)>,
     /// Scratch for the pairs kept listed however far apart at a rebuild.
@@ -305,6 +312,7 @@ impl Simulation {
             ready: false,
             hooks,
             cursors: Vec::new(),
+            load_reach: 0,
             failures: Vec::new(),
             kept_apart: Vec::new(),
             anchors: Vec::new(),
@@ -381,6 +389,16 @@ impl Simulation {
                 self.periodic.as_ref(),
             );
         }
+        self.refresh_load_reach();
+    }
+
+    /// Sets [`Simulation::load_reach`] from the listed pairs and the bonds:
+    /// called whenever the contact groups get their pairs (a rebuild, a
+    /// restored checkpoint).
+    pub(crate) fn refresh_load_reach(&mut self) {
+        let pairs = self.neighbors.pairs.iter().map(|c| (c.a, c.b));
+        let bonds = self.bond_keys.iter().map(|&k| ((k >> 32) as u32, k as u32));
+        self.load_reach = groups::index_reach(pairs.chain(bonds));
     }
 
     /// Sets the time step. At step 0 the set-up forces are computed again
@@ -415,16 +433,28 @@ impl Simulation {
         let t_mid = self.time + 0.5 * dt;
         // 0. hooks at the start of the step
         self.step_start_hooks(t_mid);
-        // 1. kick
-        let t = self.timing.start();
-        self.first_kick();
-        // 2. prescribed motion, at the middle of the interval
-        integrate::prescribe(&mut self.particles, &self.schedules, t_mid);
-        self.timing.add(Stage::Kick, t);
-        // 3. drift
-        let t = self.timing.start();
-        let bad = self.drift(t_mid);
-        self.timing.add(Stage::Drift, t);
+        let bad = if self.hooks.is_empty() {
+            // 1.-3. in one pass over the particles, with no hook between
+            // them (timed as the drift)
+            let t = self.timing.start();
+            let kick = self.kick_settings(self.first_kick_share());
+            let bad = integrate::kick_and_drift(&mut self.particles, &self.schedules, t_mid, kick);
+            self.drift_walls_and_cell(t_mid);
+            self.timing.add(Stage::Drift, t);
+            bad
+        } else {
+            // 1. kick
+            let t = self.timing.start();
+            self.first_kick();
+            // 2. prescribed motion, at the middle of the interval
+            integrate::prescribe(&mut self.particles, &self.schedules, t_mid);
+            self.timing.add(Stage::Kick, t);
+            // 3. drift
+            let t = self.timing.start();
+            let bad = self.drift(t_mid);
+            self.timing.add(Stage::Drift, t);
+            bad
+        };
         if let Some(particle) = bad {
             return Err(RunError::NonFinite {
                 step: self.step,
@@ -457,12 +487,37 @@ impl Simulation {
         let t = self.timing.start();
         self.hooks.before_forces(&mut state);
         self.timing.add(Stage::Hooks, t);
-        self.compute_forces(true);
-        // 6. second half kick
-        let t = self.timing.start();
-        self.second_kick();
-        self.timing.add(Stage::Kick, t);
+        // 6. Verlet's second half kick: with no hook, in the pass that adds
+        // the loads where it runs by particle ranges
+        let kick = (self.hooks.is_empty() && self.settings.integrator == Integrator::VelocityVerlet)
+            .then(|| self.kick_settings((0.5, 0.5)));
+        if !self.compute_forces_and_kick(true, kick) {
+            let t = self.timing.start();
+            self.second_kick();
+            self.timing.add(Stage::Kick, t);
+        }
         Ok(())
+    }
+
+    /// The first kick's share of the step and where its damping estimates
+    /// the velocity, in steps.
+    fn first_kick_share(&self) -> (f64, f64) {
+        match self.settings.integrator {
+            Integrator::VelocityVerlet => (0.5, 0.0),
+            Integrator::LeapFrog => (1.0, 0.5),
+        }
+    }
+
+    /// The settings of a kick of `(share, estimate_offset)`.
+    fn kick_settings(&self, (fraction, estimate_offset): (f64, f64)) -> KickSettings {
+        let s = &self.settings;
+        KickSettings {
+            gravity: s.gravity,
+            damping: s.damping,
+            dt: s.dt,
+            fraction,
+            estimate_offset,
+        }
     }
 
     /// Stage 0: what the peers' hooks do at the start of a step.
@@ -497,7 +552,10 @@ impl Simulation {
                     integrate::kick(&mut self.particles, s.gravity, s.damping, s.dt, 0.5, 0.0);
                 }
             }
-            Integrator::LeapFrog => integrate::kick(&mut self.particles, s.gravity, s.damping, s.dt, 1.0, 0.5),
+            Integrator::LeapFrog => {
+                let (fraction, offset) = self.first_kick_share();
+                integrate::kick(&mut self.particles, s.gravity, s.damping, s.dt, fraction, offset)
+            }
         }
     }
 
@@ -528,6 +586,14 @@ impl Simulation {
             anchors: &mut self.anchors,
         };
         self.hooks.after_drift(&mut state);
+        self.drift_walls_and_cell(t_mid);
+        bad
+    }
+
+    /// The rest of stage 3 after the particles: walls and the periodic
+    /// cell move; the step count advances.
+    fn drift_walls_and_cell(&mut self, t_mid: f64) {
+        let dt = self.settings.dt;
         for wall in &mut self.walls {
             wall.velocity = wall.schedule.at(t_mid).0;
             wall.point += wall.velocity * dt;
@@ -537,7 +603,6 @@ impl Simulation {
         }
         self.step += 1;
         self.time = self.step as f64 * dt;
-        bad
     }
 
     /// Stage 6: Verlet's second half kick (nothing for leap-frog).
@@ -551,6 +616,13 @@ impl Simulation {
     /// Resets and accumulates all forces and torques at the current positions.
     /// With `advance` false, histories are not advanced.
     fn compute_forces(&mut self, advance: bool) {
+        self.compute_forces_and_kick(advance, None);
+    }
+
+    /// [`Simulation::compute_forces`], then `kick` in the pass that adds
+    /// the loads when they are added by particle ranges; true if the kick
+    /// was done.
+    fn compute_forces_and_kick(&mut self, advance: bool, kick: Option<KickSettings>) -> bool {
         let t = self.timing.start();
         let g = self.settings.gravity;
         let p = &mut self.particles;
@@ -591,8 +663,23 @@ impl Simulation {
         }
         self.timing.add(Stage::Walls, t);
         let t = self.timing.start();
+        let by_range = self.scatter_by_range();
         let p = &mut self.particles;
-        if let Some(list) = &self.lammps_bonds {
+        if let Some((contacts, walls)) = by_range {
+            // Every sum bit for bit the serial one below (scatter_loads_by_range).
+            let contact_loads = contacts.map_or(&[][..], |g| self.contact_groups[g].loads());
+            let wall_loads = walls.map_or(&[][..], |g| self.contact_groups[g].wall_loads());
+            let bond_loads = self.bond_groups.first().map_or(&[][..], |g| g.loads());
+            groups::scatter_loads_by_range(
+                contact_loads,
+                bond_loads,
+                wall_loads,
+                self.load_reach,
+                kick,
+                p,
+                &mut self.walls,
+            );
+        } else if let Some(list) = &self.lammps_bonds {
             // LAMMPS's order (bond_sum_order = "lammps")
             let (contacts, bonds, slots) = (&self.contact_groups, &self.bond_groups, &self.bond_slots);
             peers::lammps::scatter_loads(list, contacts, bonds, slots, &mut self.cursors, p);
@@ -637,14 +724,52 @@ impl Simulation {
                 strength: f.strength,
             });
         }
-        groups::scatter_wall_loads(
-            &self.contact_groups,
-            &self.neighbors.wall_pairs,
-            &mut self.cursors,
-            p,
-            &mut self.walls,
-        );
+        if by_range.is_none() {
+            groups::scatter_wall_loads(
+                &self.contact_groups,
+                &self.neighbors.wall_pairs,
+                &mut self.cursors,
+                &mut self.particles,
+                &mut self.walls,
+            );
+        }
         self.timing.add(Stage::Sum, t);
+        by_range.is_some() && kick.is_some()
+    }
+
+    /// Whether this step's loads are added by ranges of particles in
+    /// parallel ([`groups::scatter_loads_by_range`]), and then the contact
+    /// groups holding the sphere-sphere and the sphere-wall loads. It needs
+    /// at most one group of each kind with loads (several are merged in
+    /// list order on one thread), the native order of bond sums, two
+    /// threads, and two ranges of particles. The sums are the same either
+    /// way; one thread keeps the serial loop, which reads each load once.
+    /// Whether the loads of the last force computation were added by
+    /// particle ranges in parallel (see [`groups::scatter_loads_by_range`]);
+    /// for tests and profiles, since the sums are the same either way.
+    pub fn loads_summed_by_range(&self) -> bool {
+        self.scatter_by_range().is_some()
+    }
+
+    fn scatter_by_range(&self) -> Option<ScatterGroups> {
+        if self.lammps_bonds.is_some()
+            || self.bond_groups.len() > 1
+            || rayon::current_num_threads() < 2
+            || self.particles.len() < 2 * groups::SCATTER_RANGE_MIN
+        {
+            return None;
+        }
+        let single = |has: &dyn Fn(&dyn ContactGroupDyn) -> bool| -> Result<Option<usize>, ()> {
+            let mut with = self.contact_groups.iter().enumerate().filter(|(_, g)| has(g.as_ref()));
+            match (with.next(), with.next()) {
+                (None, _) => Ok(None),
+                (Some((i, _)), None) => Ok(Some(i)),
+                _ => Err(()),
+            }
+        };
+        let contacts = single(&|g| g.loads().iter().any(|c| !c.is_empty())).ok()?;
+        let walls = single(&|g| !g.wall_loads().is_empty()).ok()?;
+        Some((contacts, walls))
     }
 
     /// Kinematics of particles `a`, `b` now, with their relative velocity at

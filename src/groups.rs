@@ -14,6 +14,7 @@
 use crate::Vec3;
 use crate::detect::{Candidate, WallCandidate, carry_history};
 use crate::geometry::{self, BodyState, IncrementGeometry, PairBodies, PairKinematics, YadeGeometry};
+use crate::integrate::{self, KickInputs, KickSettings};
 use crate::laws::{BondLaw, ContactLaw, ContactModel, ContactVisitor, Failure, Kinematics, Response, StoredForces};
 use crate::model::{Particles, Wall};
 use crate::periodic::{self, PeriodicCell};
@@ -495,8 +496,17 @@ impl<L: ContactLaw> ContactGroupDyn for ContactGroup<L> {
 
     fn compute_walls(&mut self, ctx: &StepContext, walls: &[Wall]) {
         let law = &self.law;
-        self.wall_loads.clear();
-        for c in &mut self.walls {
+        // One load per candidate, each computed on its own into its slot
+        // (in parallel for more than a chunk): the list's order whatever
+        // the thread count.
+        let unset = WallLoad {
+            wall: 0,
+            particle: 0,
+            force: Vec3::zeros(),
+            torque: Vec3::zeros(),
+        };
+        self.wall_loads.resize(self.walls.len(), unset);
+        let wall_load = |c: &mut WallContact<L::State>| {
             let wall = &walls[c.wall as usize];
             let i = c.particle as usize;
             let k = geometry::wall_sphere_with(
@@ -510,13 +520,27 @@ impl<L: ContactLaw> ContactGroupDyn for ContactGroup<L> {
                 ctx.advance,
             );
             let r = law.apply(&k, &YadeGeometry::IDENTITY, &mut c.state);
-            self.wall_loads.push(WallLoad {
+            WallLoad {
                 wall: c.wall,
                 particle: c.particle,
                 force: r.force_on_b,
                 torque: r.moment_on_b + k.branch_b.cross(&r.force_on_b),
-            });
+            }
+        };
+        if self.walls.len() <= CHUNK {
+            for (c, l) in self.walls.iter_mut().zip(&mut self.wall_loads) {
+                *l = wall_load(c);
+            }
+            return;
         }
+        self.walls
+            .par_chunks_mut(CHUNK)
+            .zip(self.wall_loads.par_chunks_mut(CHUNK))
+            .for_each(|(cs, ls)| {
+                for (c, l) in cs.iter_mut().zip(ls) {
+                    *l = wall_load(c);
+                }
+            });
     }
 
     fn loads(&self) -> &[Vec<PairLoad>] {
@@ -686,6 +710,150 @@ pub fn scatter_contact_loads(
         let (c, o) = cursors[g];
         groups[g].loads()[c][o].scatter(p);
         cursors[g] = (c, o + 1);
+    }
+}
+
+/// The largest index gap `b - a` over `pairs` (sorted lists of pairs with
+/// a < b): how far below a particle the first particle of a pair holding it
+/// can be, which bounds the part of a sorted load list a range of particles
+/// has to read ([`scatter_loads_by_range`]).
+pub fn index_reach(pairs: impl Iterator<Item = (u32, u32)>) -> u32 {
+    pairs.map(|(a, b)| b.saturating_sub(a)).max().unwrap_or(0)
+}
+
+/// Particles per range of [`scatter_loads_by_range`], at least: below this,
+/// the part of the load lists the ranges read twice (the reach) outweighs
+/// the second thread.
+pub const SCATTER_RANGE_MIN: usize = 1024;
+
+/// Adds to the particles of one range (`force` and `torque` start at
+/// particle `lo`) the loads of `chunks` (a load list sorted by pair, cut in
+/// chunks) that hold one of them, in list order. Only the loads whose first
+/// particle is at least `lo - reach` and below the range's end are read.
+fn add_range_loads<'a>(
+    chunks: impl Iterator<Item = &'a [PairLoad]>,
+    lo: usize,
+    reach: usize,
+    force: &mut [Vec3],
+    torque: &mut [Vec3],
+) {
+    let hi = lo + force.len();
+    let first = lo.saturating_sub(reach);
+    for chunk in chunks {
+        match (chunk.first(), chunk.last()) {
+            (Some(f), Some(l)) if (l.a as usize) >= first => {
+                if f.a as usize >= hi {
+                    break;
+                }
+            }
+            _ => continue,
+        }
+        let start = chunk.partition_point(|l| (l.a as usize) < first);
+        for l in &chunk[start..] {
+            let (a, b) = (l.a as usize, l.b as usize);
+            if a >= hi {
+                return;
+            }
+            if (lo..hi).contains(&b) {
+                force[b - lo] += l.force_on_b;
+                torque[b - lo] += l.torque_b;
+            }
+            if a >= lo {
+                force[a - lo] -= l.force_on_b;
+                torque[a - lo] += l.torque_a;
+            }
+        }
+    }
+}
+
+/// The loads of one computation, added to the particles by ranges of
+/// particles in parallel: each range adds, for each of its particles, the
+/// same terms in the same order as the serial sums (the contacts' loads in
+/// list order, then the bonds', then the walls'), so every sum is bit for
+/// bit the serial one. `contacts` and `bonds` are load lists sorted by pair
+/// whose pairs span at most `reach` in index (a range reads the loads from
+/// `reach` below its first particle to its last); walls' loads are added to
+/// the walls afterwards, in list order, on one thread. With `kick`, each
+/// range then kicks its particles under their summed loads (Verlet's second
+/// half kick, [`integrate::kick_particle`]), in the same pass.
+pub fn scatter_loads_by_range(
+    contacts: &[Vec<PairLoad>],
+    bonds: &[BondChunk],
+    wall_loads: &[WallLoad],
+    reach: u32,
+    kick: Option<KickSettings>,
+    p: &mut Particles,
+    walls: &mut [Wall],
+) {
+    let range = p
+        .len()
+        .div_ceil(2 * rayon::current_num_threads())
+        .max(SCATTER_RANGE_MIN);
+    scatter_ranges(range, contacts, bonds, wall_loads, reach, kick, p, walls);
+}
+
+/// [`scatter_loads_by_range`] with ranges of `range` particles.
+#[allow(clippy::too_many_arguments)]
+fn scatter_ranges(
+    range: usize,
+    contacts: &[Vec<PairLoad>],
+    bonds: &[BondChunk],
+    wall_loads: &[WallLoad],
+    reach: u32,
+    kick: Option<KickSettings>,
+    p: &mut Particles,
+    walls: &mut [Wall],
+) {
+    let reach = reach as usize;
+    let Particles {
+        mass,
+        inertia,
+        fixed,
+        force,
+        torque,
+        velocity,
+        angular_velocity,
+        ..
+    } = p;
+    let kick = kick.map(|settings| KickInputs {
+        mass,
+        inertia,
+        fixed,
+        settings,
+    });
+    force
+        .par_chunks_mut(range)
+        .zip(torque.par_chunks_mut(range))
+        .zip(velocity.par_chunks_mut(range))
+        .zip(angular_velocity.par_chunks_mut(range))
+        .enumerate()
+        .for_each(|(r, (((force, torque), velocity), angular_velocity))| {
+            let lo = r * range;
+            let hi = lo + force.len();
+            add_range_loads(contacts.iter().map(|c| c.as_slice()), lo, reach, force, torque);
+            add_range_loads(bonds.iter().map(|c| c.loads()), lo, reach, force, torque);
+            for l in wall_loads {
+                let i = l.particle as usize;
+                if (lo..hi).contains(&i) {
+                    force[i - lo] += l.force;
+                    torque[i - lo] += l.torque;
+                }
+            }
+            if let Some(k) = &kick {
+                for j in 0..force.len() {
+                    integrate::kick_particle(
+                        lo + j,
+                        &mut velocity[j],
+                        &mut angular_velocity[j],
+                        force[j],
+                        torque[j],
+                        k,
+                    );
+                }
+            }
+        });
+    for l in wall_loads {
+        walls[l.wall as usize].force -= l.force;
     }
 }
 
@@ -1164,6 +1332,159 @@ impl crate::laws::BondVisitor for MakeBondGroup<'_> {
         match self.contact {
             None => Box::new(BondGroup::<B, NoContact>::new(law.clone(), None)),
             Some(c) => c.visit(WithContact(law)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod range_sum_tests {
+    use super::*;
+
+    /// A small deterministic generator (the test needs no crate for it).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> u64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            self.0 >> 11
+        }
+        fn unit(&mut self) -> f64 {
+            self.next() as f64 / (1u64 << 53) as f64 - 0.5
+        }
+        fn vec(&mut self) -> Vec3 {
+            Vec3::new(self.unit(), self.unit() * 1e3, self.unit() * 1e-3)
+        }
+    }
+
+    fn rng_wall_force() -> Vec3 {
+        Vec3::new(0.25, -1.5e3, 3e-4)
+    }
+
+    fn particles(n: usize, rng: &mut Lcg) -> Particles {
+        let mut p = Particles::default();
+        for i in 0..n {
+            p.push_sphere(Vec3::new(i as f64, 0.0, 0.0), 1e-3, 2500.0, 0);
+            p.force[i] = rng.vec();
+            p.torque[i] = rng.vec();
+        }
+        p
+    }
+
+    /// Sorted pairs (a < b) with gaps up to `reach`, their loads cut into
+    /// chunks of uneven lengths (some empty), as the force loops leave them.
+    fn loads(n: usize, count: usize, reach: u64, rng: &mut Lcg) -> Vec<Vec<PairLoad>> {
+        let mut pairs: Vec<(u32, u32)> = (0..count)
+            .map(|_| {
+                let a = rng.next() % (n as u64 - 1);
+                let b = (a + 1 + rng.next() % reach).min(n as u64 - 1);
+                (a as u32, b as u32)
+            })
+            .collect();
+        pairs.sort_unstable();
+        let mut chunks = vec![Vec::new()];
+        for (a, b) in pairs {
+            if rng.next().is_multiple_of(97) {
+                chunks.push(Vec::new());
+                if rng.next().is_multiple_of(2) {
+                    chunks.push(Vec::new());
+                }
+            }
+            chunks.last_mut().unwrap().push(PairLoad {
+                a,
+                b,
+                force_on_b: rng.vec(),
+                torque_a: rng.vec(),
+                torque_b: rng.vec(),
+            });
+        }
+        chunks
+    }
+
+    /// The loads added by ranges of particles, for any range length and
+    /// pairs spanning up to the whole list, give every particle's and
+    /// wall's sum bit for bit as the serial loop adds them (contacts in
+    /// list order, then bonds, then walls).
+    #[test]
+    fn range_sums_are_the_serial_sums_bit_for_bit() {
+        let mut rng = Lcg(7);
+        for (n, reach) in [(3000, 5u64), (3000, 400), (2500, 2500), (1, 1), (2, 1)] {
+            let base = particles(n, &mut rng);
+            let contacts = if n > 1 {
+                loads(n, 4 * n, reach, &mut rng)
+            } else {
+                Vec::new()
+            };
+            let bonds: Vec<BondChunk> = if n > 1 {
+                loads(n, 2 * n, reach, &mut rng)
+                    .into_iter()
+                    .map(|loads| BondChunk {
+                        loads,
+                        failures: Vec::new(),
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            let wall_loads: Vec<WallLoad> = (0..n / 3)
+                .map(|_| WallLoad {
+                    wall: (rng.next() % 2) as u32,
+                    particle: (rng.next() % n as u64) as u32,
+                    force: rng.vec(),
+                    torque: rng.vec(),
+                })
+                .collect();
+            let wall = || Wall {
+                name: "w".into(),
+                point: Vec3::zeros(),
+                normal: Vec3::z(),
+                material: 0,
+                schedule: Default::default(),
+                velocity: Vec3::zeros(),
+                force: rng_wall_force(),
+            };
+            let mut serial = base.clone();
+            let mut serial_walls = vec![wall(), wall()];
+            for l in contacts.iter().flatten().chain(bonds.iter().flat_map(|c| c.loads())) {
+                l.scatter(&mut serial);
+            }
+            for l in &wall_loads {
+                let i = l.particle as usize;
+                serial.force[i] += l.force;
+                serial.torque[i] += l.torque;
+                serial_walls[l.wall as usize].force -= l.force;
+            }
+            let pairs = contacts.iter().chain(bonds.iter().map(|c| &c.loads)).flatten();
+            let reach_found = index_reach(pairs.map(|l| (l.a, l.b)));
+            for range in [1, 7, 64, 1000, n.max(1)] {
+                let mut ranged = base.clone();
+                let mut ranged_walls = vec![wall(), wall()];
+                scatter_ranges(
+                    range,
+                    &contacts,
+                    &bonds,
+                    &wall_loads,
+                    reach_found,
+                    None,
+                    &mut ranged,
+                    &mut ranged_walls,
+                );
+                let bits = |v: &[Vec3]| v.iter().flat_map(|x| x.iter().map(|c| c.to_bits())).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&ranged.force),
+                    bits(&serial.force),
+                    "forces, n {n}, reach {reach}, range {range}"
+                );
+                assert_eq!(
+                    bits(&ranged.torque),
+                    bits(&serial.torque),
+                    "torques, n {n}, range {range}"
+                );
+                for (w, s) in ranged_walls.iter().zip(&serial_walls) {
+                    assert_eq!(bits(&[w.force]), bits(&[s.force]), "wall force, n {n}, range {range}");
+                }
+            }
         }
     }
 }

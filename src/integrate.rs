@@ -76,6 +76,94 @@ fn damp(force: f64, velocity: f64, alpha: f64) -> f64 {
     force - alpha * force.abs() * velocity.signum()
 }
 
+/// What a kick reads besides each particle's velocities and load: the
+/// particles' masses, inertias and fixed degrees of freedom, and the
+/// settings.
+#[derive(Clone, Copy)]
+pub(crate) struct KickInputs<'a> {
+    pub mass: &'a [f64],
+    pub inertia: &'a [f64],
+    pub fixed: &'a [crate::model::DofMask],
+    pub settings: KickSettings,
+}
+
+/// Kicks particle `i` (its velocity `v` and angular velocity `w`, under
+/// its force `f` and torque `t`): the arithmetic of [`kick`] for one
+/// particle, so a pass that does more per particle gives the same bits.
+#[inline(always)]
+pub(crate) fn kick_particle(i: usize, v: &mut Vec3, w: &mut Vec3, f: Vec3, t: Vec3, k: &KickInputs) {
+    let KickSettings {
+        gravity,
+        damping,
+        dt,
+        fraction,
+        estimate_offset,
+    } = k.settings;
+    let alpha = damping.coefficient;
+    let fixed = k.fixed[i];
+    if fixed == crate::model::DofMask::ALL {
+        return;
+    }
+    let m = k.mass[i];
+    let inertia = k.inertia[i];
+    if fixed == crate::model::DofMask::NONE && (alpha == 0.0 || damping.damp_gravity) {
+        // The common case without a branch per component: the same
+        // operations in the same order as the loops below.
+        if alpha > 0.0 {
+            let v_est = *v + f / m * estimate_offset * dt;
+            let w_est = *w + t / inertia * estimate_offset * dt;
+            let fd = Vec3::new(
+                damp(f.x, v_est.x, alpha),
+                damp(f.y, v_est.y, alpha),
+                damp(f.z, v_est.z, alpha),
+            );
+            let td = Vec3::new(
+                damp(t.x, w_est.x, alpha),
+                damp(t.y, w_est.y, alpha),
+                damp(t.z, w_est.z, alpha),
+            );
+            *v += fd / m * fraction * dt;
+            *w += td / inertia * fraction * dt;
+        } else {
+            *v += f / m * fraction * dt;
+            *w += t / inertia * fraction * dt;
+        }
+        return;
+    }
+    let gravity_force = gravity * m;
+    for k in 0..3 {
+        if fixed.translation(k) {
+            continue;
+        }
+        let mut fk = f[k];
+        if alpha > 0.0 && !damping.damp_gravity {
+            // YADE (dampGravity = false) damps the acceleration of
+            // the force without gravity, its velocity estimate
+            // built from that acceleration too, and adds g after.
+            let a = (fk - gravity_force[k]) / m;
+            let v_est = v[k] + a * estimate_offset * dt;
+            v[k] += (damp(a, v_est, alpha) + gravity[k]) * fraction * dt;
+            continue;
+        }
+        if alpha > 0.0 {
+            let v_est = v[k] + fk / m * estimate_offset * dt;
+            fk = damp(fk, v_est, alpha);
+        }
+        v[k] += fk / m * fraction * dt;
+    }
+    for k in 0..3 {
+        if fixed.rotation(k) {
+            continue;
+        }
+        let mut tk = t[k];
+        if alpha > 0.0 {
+            let w_est = w[k] + tk / inertia * estimate_offset * dt;
+            tk = damp(tk, w_est, alpha);
+        }
+        w[k] += tk / inertia * fraction * dt;
+    }
+}
+
 /// v += a * fraction * dt for every free degree of freedom. The damping's
 /// velocity estimate is v + a * estimate_offset * dt (the velocity at the time
 /// the force was computed), with a the damped acceleration: without
@@ -88,7 +176,6 @@ pub fn kick(
     fraction: f64,
     estimate_offset: f64,
 ) {
-    let alpha = damping.coefficient;
     let Particles {
         mass,
         inertia,
@@ -99,74 +186,22 @@ pub fn kick(
         angular_velocity,
         ..
     } = particles;
-    let (mass, inertia, force, torque, fixed) = (&*mass, &*inertia, &*force, &*torque, &*fixed);
+    let k = KickInputs {
+        mass,
+        inertia,
+        fixed,
+        settings: KickSettings {
+            gravity,
+            damping,
+            dt,
+            fraction,
+            estimate_offset,
+        },
+    };
     for_chunks(velocity, angular_velocity, |start, velocity, angular_velocity| {
         for (j, (v, w)) in velocity.iter_mut().zip(angular_velocity).enumerate() {
             let i = start + j;
-            let fixed = fixed[i];
-            if fixed == crate::model::DofMask::ALL {
-                continue;
-            }
-            let m = mass[i];
-            let inertia = inertia[i];
-            let f = force[i];
-            let t = torque[i];
-            if fixed == crate::model::DofMask::NONE && (alpha == 0.0 || damping.damp_gravity) {
-                // The common case without a branch per component: the same
-                // operations in the same order as the loops below.
-                if alpha > 0.0 {
-                    let v_est = *v + f / m * estimate_offset * dt;
-                    let w_est = *w + t / inertia * estimate_offset * dt;
-                    let fd = Vec3::new(
-                        damp(f.x, v_est.x, alpha),
-                        damp(f.y, v_est.y, alpha),
-                        damp(f.z, v_est.z, alpha),
-                    );
-                    let td = Vec3::new(
-                        damp(t.x, w_est.x, alpha),
-                        damp(t.y, w_est.y, alpha),
-                        damp(t.z, w_est.z, alpha),
-                    );
-                    *v += fd / m * fraction * dt;
-                    *w += td / inertia * fraction * dt;
-                } else {
-                    *v += f / m * fraction * dt;
-                    *w += t / inertia * fraction * dt;
-                }
-                continue;
-            }
-            let gravity_force = gravity * m;
-            for k in 0..3 {
-                if fixed.translation(k) {
-                    continue;
-                }
-                let mut fk = f[k];
-                if alpha > 0.0 && !damping.damp_gravity {
-                    // YADE (dampGravity = false) damps the acceleration of
-                    // the force without gravity, its velocity estimate
-                    // built from that acceleration too, and adds g after.
-                    let a = (fk - gravity_force[k]) / m;
-                    let v_est = v[k] + a * estimate_offset * dt;
-                    v[k] += (damp(a, v_est, alpha) + gravity[k]) * fraction * dt;
-                    continue;
-                }
-                if alpha > 0.0 {
-                    let v_est = v[k] + fk / m * estimate_offset * dt;
-                    fk = damp(fk, v_est, alpha);
-                }
-                v[k] += fk / m * fraction * dt;
-            }
-            for k in 0..3 {
-                if fixed.rotation(k) {
-                    continue;
-                }
-                let mut tk = t[k];
-                if alpha > 0.0 {
-                    let w_est = w[k] + tk / inertia * estimate_offset * dt;
-                    tk = damp(tk, w_est, alpha);
-                }
-                w[k] += tk / inertia * fraction * dt;
-            }
+            kick_particle(i, v, w, force[i], torque[i], &k);
         }
         None
     });
@@ -177,15 +212,27 @@ pub fn kick(
 pub fn prescribe(particles: &mut Particles, schedules: &[Schedule], t: f64) {
     for i in 0..particles.len() {
         let Some(s) = particles.schedule[i] else { continue };
-        let (v, w) = schedules[s as usize].at(t);
         let fixed = particles.fixed[i];
-        for k in 0..3 {
-            if fixed.translation(k) {
-                particles.velocity[i][k] = v[k];
-            }
-            if fixed.rotation(k) {
-                particles.angular_velocity[i][k] = w[k];
-            }
+        prescribe_particle(
+            &mut particles.velocity[i],
+            &mut particles.angular_velocity[i],
+            fixed,
+            &schedules[s as usize],
+            t,
+        );
+    }
+}
+
+/// [`prescribe`] for one particle that follows `schedule`.
+#[inline]
+fn prescribe_particle(v: &mut Vec3, w: &mut Vec3, fixed: crate::model::DofMask, schedule: &Schedule, t: f64) {
+    let (vs, ws) = schedule.at(t);
+    for k in 0..3 {
+        if fixed.translation(k) {
+            v[k] = vs[k];
+        }
+        if fixed.rotation(k) {
+            w[k] = ws[k];
         }
     }
 }
@@ -205,19 +252,97 @@ pub fn drift(particles: &mut Particles, dt: f64) -> Option<usize> {
         let mut bad = None;
         for (j, (x, q)) in position.iter_mut().zip(orientation).enumerate() {
             let i = start + j;
-            let v = velocity[i];
-            let w = angular_velocity[i];
-            *x += v * dt;
-            if w != Vec3::zeros() {
-                let r = Quat::from_scaled_axis(w * dt) * *q;
-                *q = Quat::new_normalize(r.into_inner());
-            }
-            if bad.is_none() && !(x.iter().all(|c| c.is_finite()) && w.iter().all(|c| c.is_finite())) {
+            if !drift_particle(x, q, velocity[i], angular_velocity[i], dt) && bad.is_none() {
                 bad = Some(i);
             }
         }
         bad
     })
+}
+
+/// [`drift`] for one particle; false if its state is no longer finite.
+#[inline(always)]
+fn drift_particle(x: &mut Vec3, q: &mut Quat, v: Vec3, w: Vec3, dt: f64) -> bool {
+    *x += v * dt;
+    if w != Vec3::zeros() {
+        let r = Quat::from_scaled_axis(w * dt) * *q;
+        *q = Quat::new_normalize(r.into_inner());
+    }
+    x.iter().all(|c| c.is_finite()) && w.iter().all(|c| c.is_finite())
+}
+
+/// The kick, the prescribed velocities at `t_mid` and the drift of every
+/// particle in one pass over the particles, for a scene with no peer hook
+/// in between: each particle is kicked, prescribed and moved on its own,
+/// so the bits are those of [`kick`], [`prescribe`] and [`drift`] in turn.
+/// Returns the first particle gone non-finite, if any.
+pub fn kick_and_drift(
+    particles: &mut Particles,
+    schedules: &[Schedule],
+    t_mid: f64,
+    kick: KickSettings,
+) -> Option<usize> {
+    let Particles {
+        mass,
+        inertia,
+        force,
+        torque,
+        fixed,
+        schedule,
+        velocity,
+        angular_velocity,
+        position,
+        orientation,
+        ..
+    } = particles;
+    let k = KickInputs {
+        mass,
+        inertia,
+        fixed,
+        settings: kick,
+    };
+    let (schedule, dt) = (&*schedule, kick.dt);
+    let chunks = |start: usize, v: &mut [Vec3], w: &mut [Vec3], x: &mut [Vec3], q: &mut [Quat]| {
+        let mut bad = None;
+        let particles = v.iter_mut().zip(w).zip(x).zip(q);
+        for (j, (((v, w), x), q)) in particles.enumerate() {
+            let i = start + j;
+            kick_particle(i, v, w, force[i], torque[i], &k);
+            if let Some(s) = schedule[i] {
+                prescribe_particle(v, w, k.fixed[i], &schedules[s as usize], t_mid);
+            }
+            if !drift_particle(x, q, *v, *w, dt) && bad.is_none() {
+                bad = Some(i);
+            }
+        }
+        bad
+    };
+    if velocity.len() <= CHUNK {
+        return chunks(0, velocity, angular_velocity, position, orientation);
+    }
+    velocity
+        .par_chunks_mut(CHUNK)
+        .zip(angular_velocity.par_chunks_mut(CHUNK))
+        .zip(position.par_chunks_mut(CHUNK))
+        .zip(orientation.par_chunks_mut(CHUNK))
+        .enumerate()
+        .filter_map(|(c, (((v, w), x), q))| chunks(c * CHUNK, v, w, x, q))
+        .min()
+}
+
+/// What a kick applies besides the particles' own loads and masses.
+#[derive(Clone, Copy, Debug)]
+pub struct KickSettings {
+    /// Gravity, m/s^2.
+    pub gravity: Vec3,
+    /// Local damping.
+    pub damping: LocalDamping,
+    /// Time step, s.
+    pub dt: f64,
+    /// The kick's share of the step (1 for leap-frog, 0.5 for a Verlet half).
+    pub fraction: f64,
+    /// Where the damping's velocity estimate is taken, in steps.
+    pub estimate_offset: f64,
 }
 
 #[cfg(test)]

@@ -368,9 +368,7 @@ pub fn resume(dir: &Path, scene: Option<&Path>, opts: &RunOptions) -> Result<Run
     let bounds = Bounds::of(&built.sim);
     let mut built = built;
     let outputs = c.outputs.clone();
-    let monitor = Monitor {
-        previous_kinetic: c.previous_kinetic,
-    };
+    let monitor = Monitor::resumed(c.previous_kinetic);
     let mut c = c;
     let state = std::mem::replace(&mut c.sim, checkpoint::SimState::none());
     let writer = Checkpointer::from_checkpoint(&c, opts.checkpoint.as_ref().map(|p| p.every));

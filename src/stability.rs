@@ -25,6 +25,7 @@
 use crate::engine::Simulation;
 use crate::error::RunError;
 use crate::model::DofMask;
+use rayon::prelude::*;
 
 /// Largest travel in one step, as a fraction of the particle's radius.
 pub const MAX_STEP_TRAVEL: f64 = 0.5;
@@ -48,11 +49,27 @@ pub struct Bounds {
 }
 
 /// The state the check carries from one step to the next.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct Monitor {
     /// Free particles' kinetic energy at the previous step, J.
     pub previous_kinetic: Option<f64>,
+    /// Scratch: each particle's share of the kinetic energy (0 for those
+    /// not free), filled in parallel and summed in particle order.
+    kinetic_terms: Vec<f64>,
 }
+
+impl Monitor {
+    /// The state of a run resumed with this kinetic energy at its last step.
+    pub fn resumed(previous_kinetic: Option<f64>) -> Self {
+        Self {
+            previous_kinetic,
+            kinetic_terms: Vec::new(),
+        }
+    }
+}
+
+/// Particles per task of the parallel particle check.
+const CHUNK: usize = 2048;
 
 impl Bounds {
     /// The bounds of `sim` at its current time step.
@@ -85,8 +102,53 @@ fn unstable(sim: &Simulation, check: &'static str, culprit: String, detail: Stri
 }
 
 /// The particle checks (every step): non-finite state, speed, kinetic
-/// energy growth.
+/// energy growth. The particles are checked in parallel, each one's kinetic
+/// energy kept, and the energies summed in particle order, so the sum (and
+/// the first particle named) is the serial loop's, on any thread count.
 pub fn check_particles(sim: &Simulation, b: &Bounds, m: &mut Monitor) -> Result<(), RunError> {
+    let p = &sim.particles;
+    if p.len() <= CHUNK || rayon::current_num_threads() == 1 {
+        return check_particles_serially(sim, b, m);
+    }
+    m.kinetic_terms.resize(p.len(), 0.0);
+    let failed = m
+        .kinetic_terms
+        .par_chunks_mut(CHUNK)
+        .enumerate()
+        .filter_map(|(c, terms)| {
+            for (j, term) in terms.iter_mut().enumerate() {
+                let i = c * CHUNK + j;
+                let v2 = p.velocity[i].norm_squared();
+                let travel = MAX_STEP_TRAVEL * p.radius[i] / b.dt;
+                let sum = v2
+                    + p.position[i].norm_squared()
+                    + p.angular_velocity[i].norm_squared()
+                    + p.force[i].norm_squared()
+                    + p.torque[i].norm_squared();
+                // Written as the serial loop's tests, so the same particles pass.
+                if !sum.is_finite() || v2 > travel * travel {
+                    return Some(i);
+                }
+                *term = if p.fixed[i] == DofMask::NONE && p.schedule[i].is_none() {
+                    0.5 * p.mass[i] * v2
+                } else {
+                    0.0
+                };
+            }
+            None
+        })
+        .min();
+    if failed.is_some() {
+        // The serial loop names the first particle and the reason.
+        return check_particles_serially(sim, b, m);
+    }
+    // A particle not free adds +0.0, which leaves the sum's bits as they are.
+    let kinetic = m.kinetic_terms.iter().fold(0.0, |sum, term| sum + term);
+    energy_growth(sim, b, m, kinetic)
+}
+
+/// [`check_particles`] in one loop.
+fn check_particles_serially(sim: &Simulation, b: &Bounds, m: &mut Monitor) -> Result<(), RunError> {
     let p = &sim.particles;
     let mut kinetic = 0.0;
     for i in 0..p.len() {
@@ -135,6 +197,11 @@ pub fn check_particles(sim: &Simulation, b: &Bounds, m: &mut Monitor) -> Result<
             kinetic += 0.5 * p.mass[i] * v2;
         }
     }
+    energy_growth(sim, b, m, kinetic)
+}
+
+/// The kinetic energy growth check, given the free particles' energy now.
+fn energy_growth(sim: &Simulation, b: &Bounds, m: &mut Monitor, kinetic: f64) -> Result<(), RunError> {
     if let Some(before) = m.previous_kinetic
         && before > b.energy_floor
         && kinetic > MAX_ENERGY_RATIO * before

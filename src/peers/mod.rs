@@ -134,6 +134,11 @@ impl Hooks {
             h.after_force_reset(p);
         }
     }
+    /// Whether there is no hook (a native scene): the stages of a step may
+    /// then share passes over the particles.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
     /// The first hook's half kick, if one has its own; true if done.
     pub fn half_kick(&self, p: &mut Particles, dt: f64) -> bool {
         self.0.iter().any(|h| h.half_kick(p, dt))
