@@ -228,21 +228,38 @@ pub fn check_overlaps(sim: &Simulation) -> Result<(), RunError> {
         let overlap = p.radius[a] + p.radius[b] - (p.position[b] - p.position[a]).norm();
         (overlap > MAX_OVERLAP * p.radius[a].min(p.radius[b])).then_some(overlap)
     };
-    let pairs = sim.neighbors.pairs.iter().map(|c| (c.a, c.b));
-    let bonds = sim.bonds().map(|c| (c.a, c.b));
-    for (a, b) in pairs.chain(bonds) {
-        let (a, b) = (a as usize, b as usize);
-        if let Some(overlap) = deep(a, b) {
-            return Err(unstable(
-                sim,
-                "overlap",
-                format!("pair ({a}, {b})"),
-                format!(
-                    "overlap {overlap:.3e} m, more than {MAX_OVERLAP} of the smaller radius {:.3e} m",
-                    p.radius[a].min(p.radius[b])
-                ),
-            ));
-        }
+    // The first deep pair in list order (neighbour pairs, then bonds), as
+    // a serial walk finds it, searched in parallel.
+    let pairs = &sim.neighbors.pairs;
+    let bond = |i: usize| {
+        let b = sim.bond(i);
+        (b.a as usize, b.b as usize)
+    };
+    let first_deep = match pairs
+        .par_iter()
+        .position_first(|c| deep(c.a as usize, c.b as usize).is_some())
+    {
+        Some(i) => Some((pairs[i].a as usize, pairs[i].b as usize)),
+        None => (0..sim.bond_count())
+            .into_par_iter()
+            .position_first(|i| {
+                let (a, b) = bond(i);
+                deep(a, b).is_some()
+            })
+            .map(bond),
+    };
+    if let Some((a, b)) = first_deep
+        && let Some(overlap) = deep(a, b)
+    {
+        return Err(unstable(
+            sim,
+            "overlap",
+            format!("pair ({a}, {b})"),
+            format!(
+                "overlap {overlap:.3e} m, more than {MAX_OVERLAP} of the smaller radius {:.3e} m",
+                p.radius[a].min(p.radius[b])
+            ),
+        ));
     }
     for w in &sim.neighbors.wall_pairs {
         let (i, wall) = (w.particle as usize, &sim.walls[w.wall as usize]);
