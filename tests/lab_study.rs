@@ -206,3 +206,26 @@ fn bad_study_files_are_refused_with_the_field_named_and_nothing_run() {
         "study.specimens.ucs",
     );
 }
+
+/// The Lac du Bonnet study (`fixtures/lab/study_ucs_t_ldb.toml`) starts from
+/// the law the calibration ended at: its point 0, with the calibration's stop
+/// fraction, is the calibration's final UCS and Brazilian jobs (the hashes of
+/// `docs/validation/lac_du_bonnet/report.md`), so the study's table and the
+/// report's law are the same material.
+#[test]
+fn the_lac_du_bonnet_study_starts_from_the_calibrations_final_jobs() {
+    let s = bondlab::lab::study::Study::read(&lab("study_ucs_t_ldb.toml")).unwrap();
+    assert_eq!(s.tests, vec![TestKind::Ucs, TestKind::Brazilian]);
+    assert_eq!(s.points.len(), 21);
+    let p0 = &s.points[0];
+    let mut opts = p0.options.clone();
+    assert_eq!(opts.stop_fraction, 0.9);
+    opts.stop_fraction = 0.7;
+    for (kind, hash) in [
+        (TestKind::Ucs, "cd8ec603b9b8a826"),
+        (TestKind::Brazilian, "7faa651c836af214"),
+    ] {
+        let t = LabTest::new(kind, &s.specimens[&kind], &p0.law, &opts).unwrap();
+        assert!(t.job_hash().starts_with(hash), "{kind:?}: {}", t.job_hash());
+    }
+}
