@@ -118,14 +118,7 @@ pub fn check_particles(sim: &Simulation, b: &Bounds, m: &mut Monitor) -> Result<
         .filter_map(|(c, terms)| {
             for (j, term) in terms.iter_mut().enumerate() {
                 let i = c * CHUNK + j;
-                let v2 = p.velocity[i].norm_squared();
-                let travel = MAX_STEP_TRAVEL * p.radius[i] / b.dt;
-                let sum = v2
-                    + p.position[i].norm_squared()
-                    + p.angular_velocity[i].norm_squared()
-                    + p.force[i].norm_squared()
-                    + p.torque[i].norm_squared();
-                // Written as the serial loop's tests, so the same particles pass.
+                let (v2, sum, travel) = particle_sums(p, i, b.dt);
                 if !sum.is_finite() || v2 > travel * travel {
                     return Some(i);
                 }
@@ -147,21 +140,27 @@ pub fn check_particles(sim: &Simulation, b: &Bounds, m: &mut Monitor) -> Result<
     energy_growth(sim, b, m, kinetic)
 }
 
+/// What the particle checks compare for particle `i`: its squared speed,
+/// the sum of its squared magnitudes (one comparison settles the common
+/// case; NaN fails every comparison) and the speed bound of a step of `dt`.
+#[inline]
+fn particle_sums(p: &crate::model::Particles, i: usize, dt: f64) -> (f64, f64, f64) {
+    let v2 = p.velocity[i].norm_squared();
+    let sum = v2
+        + p.position[i].norm_squared()
+        + p.angular_velocity[i].norm_squared()
+        + p.force[i].norm_squared()
+        + p.torque[i].norm_squared();
+    (v2, sum, MAX_STEP_TRAVEL * p.radius[i] / dt)
+}
+
 /// [`check_particles`] in one loop.
 fn check_particles_serially(sim: &Simulation, b: &Bounds, m: &mut Monitor) -> Result<(), RunError> {
     let p = &sim.particles;
     let mut kinetic = 0.0;
     for i in 0..p.len() {
         let v = p.velocity[i];
-        let v2 = v.norm_squared();
-        let travel = MAX_STEP_TRAVEL * p.radius[i] / b.dt;
-        // One comparison settles the common case; the rest only when it fails
-        // or something is not finite (NaN fails every comparison).
-        let sum = v2
-            + p.position[i].norm_squared()
-            + p.angular_velocity[i].norm_squared()
-            + p.force[i].norm_squared()
-            + p.torque[i].norm_squared();
+        let (v2, sum, travel) = particle_sums(p, i, b.dt);
         if !sum.is_finite() {
             let quantity = [
                 ("position", p.position[i]),
