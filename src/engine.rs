@@ -148,6 +148,10 @@ pub struct NewBond {
     pub shear_strength: f64,
 }
 
+/// Verlet's second half kick: its share of the step, and where its damping
+/// estimates the velocity (at the end of the step), in steps.
+const SECOND_HALF_KICK: (f64, f64) = (0.5, 0.5);
+
 /// The contact groups holding this step's sphere-sphere and sphere-wall
 /// loads, when at most one group holds each.
 type ScatterGroups = (Option<usize>, Option<usize>);
@@ -490,7 +494,7 @@ impl Simulation {
         // 6. Verlet's second half kick: with no hook, in the pass that adds
         // the loads where it runs by particle ranges
         let kick = (self.hooks.is_empty() && self.settings.integrator == Integrator::VelocityVerlet)
-            .then(|| self.kick_settings((0.5, 0.5)));
+            .then(|| self.kick_settings(SECOND_HALF_KICK));
         if !self.compute_forces_and_kick(true, kick) {
             let t = self.timing.start();
             self.second_kick();
@@ -546,17 +550,12 @@ impl Simulation {
     /// Stage 1: the whole kick of leap-frog, or Verlet's first half.
     fn first_kick(&mut self) {
         let s = &self.settings;
-        match s.integrator {
-            Integrator::VelocityVerlet => {
-                if !self.hooks.half_kick(&mut self.particles, s.dt) {
-                    integrate::kick(&mut self.particles, s.gravity, s.damping, s.dt, 0.5, 0.0);
-                }
-            }
-            Integrator::LeapFrog => {
-                let (fraction, offset) = self.first_kick_share();
-                integrate::kick(&mut self.particles, s.gravity, s.damping, s.dt, fraction, offset)
-            }
+        // A peer's hook may do Verlet's half kick its own way.
+        if s.integrator == Integrator::VelocityVerlet && self.hooks.half_kick(&mut self.particles, s.dt) {
+            return;
         }
+        let (fraction, offset) = self.first_kick_share();
+        integrate::kick(&mut self.particles, s.gravity, s.damping, s.dt, fraction, offset);
     }
 
     /// Stage 3: particles, walls and the periodic cell move through the
@@ -609,7 +608,8 @@ impl Simulation {
     fn second_kick(&mut self) {
         let s = &self.settings;
         if s.integrator == Integrator::VelocityVerlet && !self.hooks.half_kick(&mut self.particles, s.dt) {
-            integrate::kick(&mut self.particles, s.gravity, s.damping, s.dt, 0.5, 0.5);
+            let (fraction, offset) = SECOND_HALF_KICK;
+            integrate::kick(&mut self.particles, s.gravity, s.damping, s.dt, fraction, offset);
         }
     }
 
